@@ -1,0 +1,60 @@
+#pragma once
+// Bed preparation: random loose deposition of grains above a rough bottom of fixed grains,
+// settled under gravity until the kinetic energy per grain is below a tolerance.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "libsed/contact/registry.hpp"
+#include "libsed/distribution.hpp"
+#include "libsed/domain.hpp"
+#include "libsed/grains.hpp"
+
+namespace sed {
+
+struct BedOptions {
+  DomainOptions domain;  ///< the paper's box by default: 1000 d x 1 d, open top
+  GrainSizeOptions grain_size;
+  contact::ContactOptions contact;
+  /// Number of mobile grains; 0 (default) derives it from `thickness`.
+  std::size_t grains = 0;
+  /// Requested bed thickness above the rough bottom [d] (used when grains == 0), allowed (0, 1e4].
+  /// The paper's ~15000-grain bed in 1000 d x 1 d is about 11 d.
+  double thickness = 11.0;
+  /// Settled when the mean kinetic energy per mobile grain, rattlers excluded, is below this [m g d].
+  double kinetic_energy_tolerance = 1e-6;
+  /// Rattlers: the most energetic fraction of grains left out of the settling criterion (caged
+  /// grains that keep buzzing do not block settling); they are counted and reported. Allowed [0, 0.1].
+  double rattler_fraction = 0.005;
+  double max_time = 1000.0;  ///< give up (settled = false) after this simulated time [sqrt(d/g)]
+  std::uint64_t seed = 1;
+  int threads = 1;
+
+  void validate() const;
+  /// Grain count that `thickness` asks for (volume fraction 0.68 assumed in a quasi-2-D slab, 0.61 in 3-D).
+  std::size_t grain_count() const;
+};
+
+struct Bed {
+  DomainOptions domain;
+  Grains grains;  ///< fixed bottom grains first, then mobile grains, at rest
+  std::uint64_t seed = 0;
+  // What the preparation measured.
+  bool settled = false;
+  double settle_time = 0;                ///< simulated time used [sqrt(d/g)]
+  double kinetic_energy_per_grain = 0;   ///< at the end, rattlers excluded [m g d]
+  std::size_t rattlers = 0;              ///< grains with more than 10x the tolerance at the end
+  double volume_fraction = 0;            ///< phi_b in the bulk of the bed [-]
+  double surface_height = 0;             ///< z where phi = phi_b / 2 [d]
+  double bottom_height = 0;              ///< top of the rough bottom layer [d]
+};
+
+Bed prepare_bed(const BedOptions& options);
+
+/// Volume-fraction profile phi(z) of the grains, exact sphere-slab volumes, bins of height dz.
+std::vector<double> volume_fraction_profile(const Grains& grains, const DomainOptions& domain, double dz,
+                                            double z_max);
+/// Measures phi_b (mean phi between bottom_height + 1 and the surface - 2) and the surface height.
+void measure_bed(Bed& bed);
+
+}  // namespace sed

@@ -1,0 +1,33 @@
+#pragma once
+// Grain-size distributions (registry by name). Diameters are in units of the mean diameter d.
+#include <string>
+#include <vector>
+
+#include "libsed/rng.hpp"
+
+namespace sed {
+
+struct GrainSizeOptions {
+  /// "monodisperse", "uniform" (d in [1-w, 1+w]) or "lognormal" (ln d normal, mean of d = 1).
+  std::string distribution = "uniform";
+  /// Half-width w of the uniform distribution (our default 0.2: PHYSICS.md); allowed [0, 1).
+  double uniform_half_width = 0.2;
+  /// Standard deviation of ln(d) for "lognormal"; allowed (0, 1]. Samples are truncated to
+  /// [lognormal_min, lognormal_max] (in d) so that no grain is vanishingly small or huge.
+  double lognormal_sigma = 0.2;
+  double lognormal_min = 0.3;
+  double lognormal_max = 3.0;
+
+  void validate() const;
+  /// Largest and smallest diameter the distribution can produce.
+  double max_diameter() const;
+  double min_diameter() const;
+  double draw(Rng& rng) const;
+  std::vector<double> draw(Rng& rng, std::size_t n) const;
+  /// Mean grain volume (pi/6) <d^3>, used to convert a bed thickness into a grain count.
+  double mean_volume() const;
+};
+
+std::vector<std::string> grain_size_distribution_names();
+
+}  // namespace sed

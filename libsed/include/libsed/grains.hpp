@@ -1,0 +1,42 @@
+#pragma once
+// Structure-of-arrays grain state, in reduced units (units.hpp).
+// Index i is a grain's permanent identity: libsed never reorders the arrays.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace sed {
+
+struct Grains {
+  // Kinematics. Positions are unwrapped between neighbour-list rebuilds and wrapped into the
+  // periodic box at each rebuild (see NeighbourList::build).
+  std::vector<double> x, y, z;     ///< centre position [d]
+  std::vector<double> vx, vy, vz;  ///< velocity [sqrt(g d)]
+  std::vector<double> wx, wy, wz;  ///< angular velocity [sqrt(g/d)]
+  // Accumulated loads of the current step.
+  std::vector<double> fx, fy, fz;  ///< force [m g]
+  std::vector<double> tx, ty, tz;  ///< torque [m g d]
+  // Properties.
+  std::vector<double> diameter;     ///< d_p [d]
+  std::vector<double> mass;         ///< d_p^3 [m] (one material density)
+  std::vector<double> inv_mass;     ///< 1/mass, 0 for fixed grains [1/m]
+  std::vector<double> inv_inertia;  ///< 1/I with I = mass d_p^2 / 10, 0 for fixed grains [1/(m d^2)]
+  std::vector<std::uint8_t> fixed;  ///< 1: grain never moves (rough bottom)
+
+  std::size_t size() const { return x.size(); }
+  std::size_t mobile_count() const {
+    std::size_t n = 0;
+    for (auto f : fixed) n += f ? 0 : 1;
+    return n;
+  }
+
+  /// Appends a grain at rest. mass = d^3, I = m d^2/10 (Eq. 1 of the paper).
+  std::size_t add(double px, double py, double pz, double d, bool is_fixed = false);
+  /// Validates sizes and that every value is finite; throws ParameterError naming the grain.
+  void validate() const;
+  void clear_loads();
+  /// Translational + rotational kinetic energy of the mobile grains [m g d].
+  double kinetic_energy() const;
+};
+
+}  // namespace sed

@@ -1,0 +1,114 @@
+#pragma once
+// The DEM engine: assembles the contact law, neighbour list and force terms a scene asks for and
+// advances the grains by velocity Verlet with rotation (I = m d_p^2 / 10).
+//
+// One step (dt):  v += dt/2 a;  w += dt/2 alpha;  x += dt v;  [rebuild list if needed];
+//                 loads = contacts(x, v, w) + walls + force terms;  v += dt/2 a;  w += dt/2 alpha.
+// Contact dashpots and springs see the half-step velocities (as in LAMMPS' velocity Verlet).
+// Same options + same grains + same thread count give bit-identical trajectories; in fact the
+// summation order does not depend on the thread count at all (see neighbours.hpp).
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "libsed/contact/registry.hpp"
+#include "libsed/domain.hpp"
+#include "libsed/forces.hpp"
+#include "libsed/grains.hpp"
+#include "libsed/neighbours.hpp"
+
+namespace sed {
+
+struct SimulationOptions {
+  DomainOptions domain;
+  contact::ContactOptions contact;
+  /// Time step [sqrt(d/g)]; NaN (default) means time_step_fraction * t_c, with t_c the binary
+  /// contact time of the two smallest grains. A step beyond the stability bound is refused.
+  double time_step = std::numeric_limits<double>::quiet_NaN();
+  double time_step_fraction = 1.0 / 20.0;  ///< default dt / t_c, allowed (0, 0.5]
+  double skin = 0.2;                       ///< Verlet skin [d], allowed (0, 2]
+  /// Gravity [g]; the magnitude is 1 in reduced units, tilt it to model an incline.
+  double gravity_x = 0.0, gravity_y = 0.0, gravity_z = -1.0;
+  /// Density ratio s = rho_p / rho_f for buoyancy (acceleration g (1 - 1/s)); +inf = no fluid.
+  double density_ratio = std::numeric_limits<double>::infinity();
+  int threads = 1;  ///< OpenMP threads, allowed [1, 256]
+  /// A contact whose overlap exceeds this fraction of the smaller diameter stops the run with an
+  /// InstabilityError (diagnosis in the message). Allowed (0, 1].
+  double max_overlap_fraction = 0.25;
+
+  void validate(double min_diameter, double max_diameter) const;
+};
+
+/// Wall-clock seconds spent per phase since the last reset.
+struct PhaseTimes {
+  double neighbours = 0, contacts = 0, integration = 0, external = 0;
+  double total() const { return neighbours + contacts + integration + external; }
+};
+
+class Simulation {
+ public:
+  Simulation(const SimulationOptions& options, Grains grains);
+
+  /// Advances n steps; throws InstabilityError (state kept as it was before the failing step's
+  /// forces were used) when a contact overlap or a non-finite value shows the run went unstable.
+  void step(std::size_t n = 1);
+  /// Steps until time() >= t.
+  void run_until(double t);
+
+  double time() const { return time_; }
+  std::size_t steps() const { return steps_; }
+  double time_step() const { return dt_; }
+  /// Binary contact time of the two smallest grains and the stability bound of the step [sqrt(d/g)].
+  double contact_time() const { return contact_time_; }
+  double stable_time_step() const { return stable_dt_; }
+
+  Grains& grains() { return grains_; }
+  const Grains& grains() const { return grains_; }
+  const NeighbourList& neighbours() const { return list_; }
+  NeighbourList& neighbours() { return list_; }
+  const SimulationOptions& options() const { return options_; }
+  const contact::ContactModel& contact_model() const { return model_; }
+
+  void add_force_term(std::shared_ptr<ForceTerm> term);
+  void clear_force_terms() { terms_.clear(); }
+
+  /// Kinetic energy (translation + rotation) of mobile grains [m g d].
+  double kinetic_energy() const { return grains_.kinetic_energy(); }
+  /// Gravitational (with buoyancy) potential energy plus elastic normal-spring energy of all
+  /// contacts and walls [m g d]. Tangential springs are not included.
+  double potential_energy() const;
+
+  const PhaseTimes& phase_times() const { return times_; }
+  void reset_phase_times() { times_ = PhaseTimes{}; }
+
+ private:
+  template <class Law>
+  void advance(const Law& law, std::size_t n);
+  template <class Law>
+  void compute_loads(const Law& law);
+  template <class Law>
+  void pair_forces(const Law& law);
+  template <class Law>
+  void wall_forces(const Law& law);
+  void half_kick();
+  void drift();
+  void check_state(double max_overlap_ratio, std::int64_t worst_pair);
+
+  SimulationOptions options_;
+  Grains grains_;
+  contact::ContactModel model_;
+  NeighbourList list_;
+  std::vector<std::shared_ptr<ForceTerm>> terms_;
+  double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
+  double ax_ = 0, ay_ = 0, az_ = 0;  // gravity with buoyancy
+  std::size_t steps_ = 0;
+  PhaseTimes times_;
+  // per-pair loads from the vectorised pass, scattered in the second pass
+  std::vector<double> pf_x_, pf_y_, pf_z_, pt_x_, pt_y_, pt_z_, pr_x_, pr_y_, pr_z_;
+  std::vector<double> wall_hist_tx_, wall_hist_ty_, wall_hist_tz_, wall_hist_rx_, wall_hist_ry_, wall_hist_rz_;
+};
+
+}  // namespace sed

@@ -1,0 +1,25 @@
+find_package(Catch2 REQUIRED)
+
+add_executable(sed_tests
+  main.cpp
+  test_units_rng.cpp
+  contact/test_binary_collision.cpp
+  contact/test_friction_rolling.cpp
+  test_energy.cpp
+  test_neighbours.cpp
+  test_bed.cpp
+  test_determinism.cpp
+  test_validation.cpp
+)
+target_link_libraries(sed_tests PRIVATE sed::sed)
+target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)
+if(Catch2_VERSION VERSION_GREATER_EQUAL 3)
+  target_link_libraries(sed_tests PRIVATE Catch2::Catch2WithMain)
+  target_compile_definitions(sed_tests PRIVATE SED_CATCH3)
+else()
+  target_link_libraries(sed_tests PRIVATE Catch2::Catch2)
+endif()
+target_compile_definitions(sed_tests PRIVATE SED_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+include(Catch)
+catch_discover_tests(sed_tests)

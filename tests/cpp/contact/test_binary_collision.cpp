@@ -1,0 +1,121 @@
+// Head-on binary collisions against the analytic spring-dashpot solution and Hertz theory.
+#include <cmath>
+
+#include "../catch_compat.hpp"
+#include "../helpers.hpp"
+#include "libsed/contact/registry.hpp"
+
+using sed::Grains;
+using sed::Simulation;
+
+namespace {
+
+struct Collision {
+  double contact_time;
+  double restitution;
+};
+
+// Two grains approach along x at relative speed v (or one grain hits a fixed one).
+Collision collide(sed::SimulationOptions o, double d1, double d2, double v, bool fixed_partner) {
+  Grains g;
+  const double gap = 0.02;
+  const double x1 = 10.0 - 0.5 * (d1 + d2) / 2 - gap, x2 = 10.0 + 0.5 * (d1 + d2) / 2;
+  g.add(x1, 10.0, 10.0, d1);
+  g.add(x2, 10.0, 10.0, d2, fixed_partner);
+  g.vx[0] = fixed_partner ? v : 0.5 * v;
+  if (!fixed_partner) g.vx[1] = -0.5 * v;
+  Simulation sim(o, g);
+  auto overlap = [&] {
+    const auto& s = sim.grains();
+    return 0.5 * (s.diameter[0] + s.diameter[1]) - std::fabs(s.x[1] - s.x[0]);
+  };
+  double t_prev = sim.time(), f_prev = overlap(), t_start = -1, t_end = -1;
+  while (t_end < 0 && sim.time() < 10.0) {
+    sim.step();
+    const double f = overlap();
+    if (t_start < 0 && f_prev <= 0 && f > 0) t_start = sedtest::crossing(t_prev, f_prev, sim.time(), f);
+    if (t_start >= 0 && f_prev > 0 && f <= 0) t_end = sedtest::crossing(t_prev, f_prev, sim.time(), f);
+    t_prev = sim.time();
+    f_prev = f;
+  }
+  REQUIRE(t_end > 0);
+  sim.step(5);
+  const auto& s = sim.grains();
+  const double v_after = s.vx[1] - s.vx[0];
+  return {t_end - t_start, v_after / v};
+}
+
+struct LinearTheory {
+  double tc, e;
+};
+LinearTheory linear_theory(double k, double gamma, double m_eff) {
+  const double w0 = std::sqrt(k / m_eff), eta = gamma / (2 * m_eff);
+  const double tc = M_PI / std::sqrt(w0 * w0 - eta * eta);
+  return {tc, std::exp(-eta * tc)};
+}
+
+}  // namespace
+
+TEST_CASE("linear spring-dashpot: restitution and contact time of two free grains", "[contact][linear]") {
+  auto o = sedtest::free_space();
+  const auto th = linear_theory(5000.0, 4.7, 0.5);
+  CHECK(th.e == Approx(0.8626).epsilon(1e-3));  // the value attributed to Duran et al. 2012
+  SECTION("fine step t_c/500: 1e-3") {
+    o.time_step_fraction = 1.0 / 500;
+    const auto c = collide(o, 1.0, 1.0, 1.0, false);
+    CHECK(c.contact_time == Approx(th.tc).epsilon(1e-3));
+    CHECK(c.restitution == Approx(th.e).epsilon(1e-3));
+  }
+  SECTION("default step t_c/20: 2%") {
+    const auto c = collide(o, 1.0, 1.0, 1.0, false);
+    CHECK(c.contact_time == Approx(th.tc).epsilon(0.02));
+    CHECK(c.restitution == Approx(th.e).epsilon(0.02));
+  }
+}
+
+TEST_CASE("linear spring-dashpot: a grain against a fixed grain", "[contact][linear]") {
+  auto o = sedtest::free_space();
+  o.time_step_fraction = 1.0 / 500;
+  const auto th = linear_theory(5000.0, 4.7, 1.0);
+  CHECK(th.e == Approx(0.90).epsilon(2e-3));
+  const auto c = collide(o, 1.0, 1.0, 1.0, true);
+  CHECK(c.contact_time == Approx(th.tc).epsilon(1e-3));
+  CHECK(c.restitution == Approx(th.e).epsilon(1e-3));
+  CHECK(sed::contact::binary_contact_time(o.contact, 1.0, 1.0, true) == Approx(th.tc).epsilon(1e-12));
+}
+
+TEST_CASE("linear law with a restitution coefficient reproduces it for any pair", "[contact][linear]") {
+  auto o = sedtest::free_space();
+  o.contact.restitution = 0.6;
+  // The dashpot sees half-step velocities, an error of order eta dt: strong damping needs a finer
+  // step for 1e-3 (t_c/500 gives 1.3e-3 here).
+  o.time_step_fraction = 1.0 / 1000;
+  for (double d2 : {0.8, 1.0, 1.2}) {
+    const auto c = collide(o, 1.0, d2, 2.0, false);
+    CHECK(c.restitution == Approx(0.6).epsilon(1e-3));
+  }
+  const auto c = collide(o, 0.9, 1.1, 0.5, true);
+  CHECK(c.restitution == Approx(0.6).epsilon(1e-3));
+}
+
+TEST_CASE("hertz-mindlin: contact time against Hertz theory", "[contact][hertz]") {
+  auto o = sedtest::free_space();
+  o.contact.law = "hertz-mindlin";
+  o.contact.normal_damping = 0.0;
+  o.contact.young_modulus = 1e5;
+  o.contact.poisson_ratio = 0.25;
+  const double v = 2.0;
+  o.contact.reference_velocity = v;
+  o.time_step_fraction = 1.0 / 200;
+  const double e_eff = 1e5 / (2 * (1 - 0.25 * 0.25));
+  for (double d2 : {1.0, 0.8}) {
+    const double m1 = 1.0, m2 = d2 * d2 * d2, m_eff = m1 * m2 / (m1 + m2);
+    const double r_eff = 0.5 * 0.5 * d2 / (0.5 + 0.5 * d2);
+    // Johnson (1985): delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^{2/5}, t_c = 2.9432 delta_max / v.
+    const double dmax = std::pow(15.0 * m_eff * v * v / (16.0 * e_eff * std::sqrt(r_eff)), 0.4);
+    const double tc = 2.9432 * dmax / v;
+    const auto c = collide(o, 1.0, d2, v, false);
+    CHECK(c.contact_time == Approx(tc).epsilon(0.01));
+    CHECK(c.restitution == Approx(1.0).epsilon(1e-3));
+  }
+}

@@ -1,0 +1,166 @@
+// The Verlet list equals brute force (periodic images included), keeps contact history through
+// rebuilds and periodic wrapping, and costs nothing for empty height.
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "catch_compat.hpp"
+#include "libsed/neighbours.hpp"
+#include "libsed/rng.hpp"
+
+using Key = std::tuple<int, int, int, int>;  // lower index, higher index, shift x, shift y (lower -> higher)
+
+namespace {
+
+sed::Grains random_grains(std::size_t n, const sed::DomainOptions& dom, std::uint64_t seed, double zmax) {
+  sed::Rng rng(seed);
+  sed::Grains g;
+  for (std::size_t i = 0; i < n; ++i)
+    g.add(rng.uniform(0, dom.length_x), rng.uniform(0, dom.width_y), rng.uniform(0, zmax), rng.uniform(0.5, 1.5),
+          rng.uniform() < 0.1);
+  return g;
+}
+
+std::set<Key> listed(const sed::NeighbourList& L) {
+  std::set<Key> s;
+  for (std::size_t p = 0; p < L.size(); ++p) {
+    const int i = L.pair_i[p], j = L.pair_j[p];
+    const bool fwd = i < j;
+    const Key k{std::min(i, j), std::max(i, j), fwd ? L.shift_x[p] : -L.shift_x[p], fwd ? L.shift_y[p] : -L.shift_y[p]};
+    REQUIRE(s.count(k) == 0);  // each contact listed once
+    s.insert(k);
+  }
+  return s;
+}
+
+std::set<Key> brute_force(const sed::Grains& g, const sed::DomainOptions& dom, double skin) {
+  std::set<Key> s;
+  for (int i = 0; i < (int)g.size(); ++i)
+    for (int j = i + 1; j < (int)g.size(); ++j) {
+      if (g.fixed[i] && g.fixed[j]) continue;
+      for (int sx = -4; sx <= 4; ++sx)
+        for (int sy = -4; sy <= 4; ++sy) {
+          const double dx = g.x[j] + sx * dom.length_x - g.x[i], dy = g.y[j] + sy * dom.width_y - g.y[i],
+                       dz = g.z[j] - g.z[i];
+          const double reach = 0.5 * (g.diameter[i] + g.diameter[j]) + skin;
+          if (dx * dx + dy * dy + dz * dz < reach * reach) s.insert(Key{i, j, sx, sy});
+        }
+    }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("neighbour list equals brute force on random polydisperse configurations", "[neighbours]") {
+  for (double width : {1.0, 2.5, 9.0}) {
+    for (double length : {3.0, 13.0, 40.0}) {
+      sed::DomainOptions dom;
+      dom.length_x = length;
+      dom.width_y = width;
+      dom.height_z = 10;
+      auto g = random_grains(static_cast<std::size_t>(length * width * 2), dom, 7, 6.0);
+      sed::NeighbourList L(0.3);
+      L.build(g, dom);
+      INFO("L_x " << length << " W_y " << width << " strips " << L.strips());
+      CHECK(listed(L) == brute_force(g, dom, 0.3));
+    }
+  }
+}
+
+TEST_CASE("a grain wider than the box is never in contact with its own image", "[neighbours]") {
+  sed::DomainOptions dom;
+  dom.length_x = 10;
+  dom.width_y = 1.0;
+  sed::Grains g;
+  g.add(5, 0.5, 2, 1.2);
+  sed::NeighbourList L(0.3);
+  L.build(g, dom);
+  CHECK(L.size() == 0);
+  // ... but two grains in a 1 d wide box touch through several images, each listed on its own.
+  g.add(5.9, 0.5, 2, 1.2);
+  L.build(g, dom);
+  std::set<int> shifts_y;
+  for (std::size_t p = 0; p < L.size(); ++p) shifts_y.insert(L.shift_y[p] * (L.pair_i[p] < L.pair_j[p] ? 1 : -1));
+  CHECK(shifts_y == std::set<int>{-1, 0, 1});
+}
+
+TEST_CASE("contact history survives rebuilds, periodic wrapping and changes of ownership", "[neighbours]") {
+  sed::DomainOptions dom;
+  dom.length_x = 24;
+  dom.width_y = 1;
+  dom.height_z = 10;
+  auto g = random_grains(60, dom, 3, 4.0);
+  sed::NeighbourList L(0.3);
+  L.build(g, dom);
+  REQUIRE(L.strips() >= 4);
+  auto key_of = [&](std::size_t p) {
+    const int i = L.pair_i[p], j = L.pair_j[p];
+    const bool f = i < j;
+    return Key{std::min(i, j), std::max(i, j), f ? L.shift_x[p] : -L.shift_x[p], f ? L.shift_y[p] : -L.shift_y[p]};
+  };
+  auto tag = [](const Key& k, bool with_shift) {
+    return 1.0 + std::get<0>(k) * 1e-2 + std::get<1>(k) * 1e-5 +
+           (with_shift ? std::get<2>(k) * 0.1 + std::get<3>(k) * 0.3 : 0.0);
+  };
+  // History tagged with the canonical key; its sign follows the pair's orientation.
+  auto sign = [&](std::size_t p) { return L.pair_i[p] < L.pair_j[p] ? 1.0 : -1.0; };
+  for (std::size_t p = 0; p < L.size(); ++p) {
+    L.hist_tx[p] = sign(p) * tag(key_of(p), true);
+    L.hist_rz[p] = -sign(p) * tag(key_of(p), true);
+  }
+  const std::size_t tagged = L.size();
+
+  // Between rebuilds positions are unwrapped, so any motion must be one that could happen
+  // continuously: here, translations of the whole packing.
+  SECTION("moving grains by whole box lengths: same contacts, same images, same history") {
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      g.x[i] += 2 * dom.length_x;
+      g.y[i] -= 3 * dom.width_y;
+    }
+    L.build(g, dom);
+    REQUIRE(L.size() == tagged);
+    for (std::size_t p = 0; p < L.size(); ++p) {
+      CHECK(L.hist_tx[p] == Approx(sign(p) * tag(key_of(p), true)).epsilon(1e-14));
+      CHECK(L.hist_rz[p] == Approx(-sign(p) * tag(key_of(p), true)).epsilon(1e-14));
+    }
+  }
+  SECTION("a translation by (6, 0.5) d: wrapping shifts change and ownership moves between strips") {
+    std::vector<int> wrapped(g.size()), wrapped_y(g.size());
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      wrapped[i] = g.x[i] + 6.0 >= dom.length_x ? 1 : 0;
+      wrapped_y[i] = g.y[i] + 0.5 >= dom.width_y ? 1 : 0;
+      g.x[i] += 6.0;
+      g.y[i] += 0.5;
+    }
+    L.build(g, dom);
+    std::size_t found = 0;
+    for (std::size_t p = 0; p < L.size(); ++p) {
+      if (L.hist_tx[p] == 0) continue;
+      ++found;
+      auto k = key_of(p);
+      // The same image before the move had shift (new shift - wraps of the higher + wraps of the lower).
+      std::get<2>(k) -= wrapped[std::get<1>(k)] - wrapped[std::get<0>(k)];
+      std::get<3>(k) -= wrapped_y[std::get<1>(k)] - wrapped_y[std::get<0>(k)];
+      CHECK(L.hist_tx[p] == Approx(sign(p) * tag(k, true)).epsilon(1e-14));
+      CHECK(L.hist_rz[p] == Approx(-L.hist_tx[p]));
+    }
+    CHECK(found == tagged);
+  }
+}
+
+TEST_CASE("tall sparse domains cost no memory for empty height", "[neighbours]") {
+  sed::DomainOptions dom;
+  dom.length_x = 100;
+  dom.width_y = 1;
+  dom.height_z = 20;
+  auto g = random_grains(300, dom, 5, 10.0);
+  sed::NeighbourList a(0.3);
+  a.build(g, dom);
+  dom.height_z = 1e7;
+  g.z[0] = 5e6;  // one grain far above the bed
+  sed::NeighbourList b(0.3);
+  b.build(g, dom);
+  CHECK(b.memory_bytes() <= a.memory_bytes() * 1.1);
+}
