@@ -1,0 +1,226 @@
+// pybind11 bindings: libsed types, zero-copy numpy views, errors. No physics here.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "libsed/bed.hpp"
+#include "libsed/contact/registry.hpp"
+#include "libsed/distribution.hpp"
+#include "libsed/domain.hpp"
+#include "libsed/error.hpp"
+#include "libsed/io/bed_file.hpp"
+#include "libsed/simulation.hpp"
+#include "libsed/units.hpp"
+#include "libsed/version.hpp"
+
+namespace py = pybind11;
+using namespace sed;
+
+namespace {
+
+// A numpy array viewing a std::vector owned by `owner` (kept alive by the array).
+template <class T>
+py::array_t<T> view(std::vector<T>& v, py::handle owner) {
+  return py::array_t<T>({v.size()}, {sizeof(T)}, v.data(), owner);
+}
+
+template <class T>
+std::vector<T> to_vector(py::array_t<T, py::array::c_style | py::array::forcecast> a, const char* name) {
+  if (a.ndim() != 1) throw ParameterError(std::string(name) + ": expected a 1-D array");
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "pysed._core: the libsed C++ core (use the pysed package, not this module)";
+  m.attr("__version__") = version();
+
+  static py::exception<ParameterError> parameter_error(m, "ParameterError", PyExc_ValueError);
+  static py::exception<InstabilityError> instability_error(m, "InstabilityError", PyExc_RuntimeError);
+  static py::exception<IoError> io_error(m, "IoError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ParameterError& e) {
+      py::set_error(parameter_error, e.what());
+    } catch (const InstabilityError& e) {
+      py::set_error(instability_error, e.what());
+    } catch (const IoError& e) {
+      py::set_error(io_error, e.what());
+    }
+  });
+
+  py::class_<UnitSystem>(m, "UnitSystem", "SI <-> reduced units (d, g, m = pi/6 rho_p d^3)")
+      .def(py::init<>())
+      .def_readwrite("diameter_m", &UnitSystem::diameter_m)
+      .def_readwrite("grain_density", &UnitSystem::grain_density)
+      .def_readwrite("fluid_density", &UnitSystem::fluid_density)
+      .def_readwrite("kinematic_viscosity", &UnitSystem::kinematic_viscosity)
+      .def_readwrite("gravity", &UnitSystem::gravity)
+      .def("validate", &UnitSystem::validate)
+      .def("length", &UnitSystem::length)
+      .def("time", &UnitSystem::time)
+      .def("velocity", &UnitSystem::velocity)
+      .def("mass", &UnitSystem::mass)
+      .def("force", &UnitSystem::force)
+      .def("stiffness", &UnitSystem::stiffness)
+      .def("damping", &UnitSystem::damping)
+      .def("stress", &UnitSystem::stress)
+      .def("inertia", &UnitSystem::inertia)
+      .def("angular_velocity", &UnitSystem::angular_velocity)
+      .def("density_ratio", &UnitSystem::density_ratio)
+      .def("galileo_number", &UnitSystem::galileo_number)
+      .def("shields_number", &UnitSystem::shields_number, py::arg("shear_velocity"))
+      .def("reduced_viscosity", &UnitSystem::reduced_viscosity);
+
+  py::class_<contact::ContactOptions>(m, "ContactOptions")
+      .def(py::init<>())
+      .def_readwrite("law", &contact::ContactOptions::law)
+      .def_readwrite("normal_stiffness", &contact::ContactOptions::normal_stiffness)
+      .def_readwrite("young_modulus", &contact::ContactOptions::young_modulus)
+      .def_readwrite("poisson_ratio", &contact::ContactOptions::poisson_ratio)
+      .def_readwrite("reference_velocity", &contact::ContactOptions::reference_velocity)
+      .def_readwrite("normal_damping", &contact::ContactOptions::normal_damping)
+      .def_readwrite("restitution", &contact::ContactOptions::restitution)
+      .def_readwrite("tangential_stiffness_ratio", &contact::ContactOptions::tangential_stiffness_ratio)
+      .def_readwrite("friction", &contact::ContactOptions::friction)
+      .def_readwrite("tangential_damping_ratio", &contact::ContactOptions::tangential_damping_ratio)
+      .def_readwrite("rolling_friction", &contact::ContactOptions::rolling_friction)
+      .def_readwrite("rolling_damping", &contact::ContactOptions::rolling_damping)
+      .def("validate", &contact::ContactOptions::validate);
+
+  py::class_<DomainOptions>(m, "DomainOptions")
+      .def(py::init<>())
+      .def_readwrite("length_x", &DomainOptions::length_x)
+      .def_readwrite("width_y", &DomainOptions::width_y)
+      .def_readwrite("height_z", &DomainOptions::height_z)
+      .def_readwrite("top", &DomainOptions::top)
+      .def_readwrite("bottom", &DomainOptions::bottom)
+      .def("validate", &DomainOptions::validate, py::arg("max_diameter"));
+
+  py::class_<GrainSizeOptions>(m, "GrainSizeOptions")
+      .def(py::init<>())
+      .def_readwrite("distribution", &GrainSizeOptions::distribution)
+      .def_readwrite("uniform_half_width", &GrainSizeOptions::uniform_half_width)
+      .def_readwrite("lognormal_sigma", &GrainSizeOptions::lognormal_sigma)
+      .def_readwrite("lognormal_min", &GrainSizeOptions::lognormal_min)
+      .def_readwrite("lognormal_max", &GrainSizeOptions::lognormal_max)
+      .def("validate", &GrainSizeOptions::validate)
+      .def("max_diameter", &GrainSizeOptions::max_diameter)
+      .def("min_diameter", &GrainSizeOptions::min_diameter)
+      .def("mean_volume", &GrainSizeOptions::mean_volume);
+
+  py::class_<SimulationOptions>(m, "SimulationOptions")
+      .def(py::init<>())
+      .def_readwrite("domain", &SimulationOptions::domain)
+      .def_readwrite("contact", &SimulationOptions::contact)
+      .def_readwrite("time_step", &SimulationOptions::time_step)
+      .def_readwrite("time_step_fraction", &SimulationOptions::time_step_fraction)
+      .def_readwrite("skin", &SimulationOptions::skin)
+      .def_readwrite("gravity_x", &SimulationOptions::gravity_x)
+      .def_readwrite("gravity_y", &SimulationOptions::gravity_y)
+      .def_readwrite("gravity_z", &SimulationOptions::gravity_z)
+      .def_readwrite("density_ratio", &SimulationOptions::density_ratio)
+      .def_readwrite("threads", &SimulationOptions::threads)
+      .def_readwrite("max_overlap_fraction", &SimulationOptions::max_overlap_fraction);
+
+  py::class_<BedOptions>(m, "BedOptions")
+      .def(py::init<>())
+      .def_readwrite("domain", &BedOptions::domain)
+      .def_readwrite("grain_size", &BedOptions::grain_size)
+      .def_readwrite("contact", &BedOptions::contact)
+      .def_readwrite("grains", &BedOptions::grains)
+      .def_readwrite("thickness", &BedOptions::thickness)
+      .def_readwrite("kinetic_energy_tolerance", &BedOptions::kinetic_energy_tolerance)
+      .def_readwrite("rattler_fraction", &BedOptions::rattler_fraction)
+      .def_readwrite("max_time", &BedOptions::max_time)
+      .def_readwrite("seed", &BedOptions::seed)
+      .def_readwrite("threads", &BedOptions::threads)
+      .def("validate", &BedOptions::validate)
+      .def("grain_count", &BedOptions::grain_count);
+
+  py::class_<Grains>(m, "Grains", "Structure-of-arrays grain state; array attributes are zero-copy views")
+      .def(py::init<>())
+      .def("__len__", &Grains::size)
+      .def("add", &Grains::add, py::arg("x"), py::arg("y"), py::arg("z"), py::arg("diameter"), py::arg("fixed") = false)
+      .def("validate", &Grains::validate)
+      .def("kinetic_energy", &Grains::kinetic_energy)
+      .def("mobile_count", &Grains::mobile_count)
+#define SED_VIEW(name) .def_property_readonly(#name, [](py::object self) { return view(self.cast<Grains&>().name, self); })
+      SED_VIEW(x) SED_VIEW(y) SED_VIEW(z) SED_VIEW(vx) SED_VIEW(vy) SED_VIEW(vz) SED_VIEW(wx) SED_VIEW(wy) SED_VIEW(wz)
+      SED_VIEW(fx) SED_VIEW(fy) SED_VIEW(fz) SED_VIEW(tx) SED_VIEW(ty) SED_VIEW(tz) SED_VIEW(diameter) SED_VIEW(mass)
+      SED_VIEW(inv_mass) SED_VIEW(inv_inertia) SED_VIEW(fixed)
+#undef SED_VIEW
+      .def_static("from_arrays", [](py::array_t<double> x, py::array_t<double> y, py::array_t<double> z,
+                                    py::array_t<double> diameter, py::object fixed) {
+        const auto vx = to_vector<double>(x, "x"), vy = to_vector<double>(y, "y"), vz = to_vector<double>(z, "z"),
+                   vd = to_vector<double>(diameter, "diameter");
+        std::vector<std::uint8_t> vf(vx.size(), 0);
+        if (!fixed.is_none()) vf = to_vector<std::uint8_t>(fixed.cast<py::array_t<std::uint8_t>>(), "fixed");
+        if (vy.size() != vx.size() || vz.size() != vx.size() || vd.size() != vx.size() || vf.size() != vx.size())
+          throw ParameterError("Grains.from_arrays: x, y, z, diameter and fixed must have the same length");
+        Grains g;
+        for (std::size_t i = 0; i < vx.size(); ++i) g.add(vx[i], vy[i], vz[i], vd[i], vf[i] != 0);
+        return g;
+      }, py::arg("x"), py::arg("y"), py::arg("z"), py::arg("diameter"), py::arg("fixed") = py::none());
+
+  py::class_<Bed>(m, "Bed", "A settled bed and what its preparation measured")
+      .def(py::init<>())
+      .def_readwrite("domain", &Bed::domain)
+      .def_readwrite("grains", &Bed::grains)
+      .def_readonly("seed", &Bed::seed)
+      .def_readonly("settled", &Bed::settled)
+      .def_readonly("settle_time", &Bed::settle_time)
+      .def_readonly("kinetic_energy_per_grain", &Bed::kinetic_energy_per_grain)
+      .def_readonly("rattlers", &Bed::rattlers)
+      .def_readonly("volume_fraction", &Bed::volume_fraction)
+      .def_readonly("surface_height", &Bed::surface_height)
+      .def_readonly("bottom_height", &Bed::bottom_height);
+
+  py::class_<PhaseTimes>(m, "PhaseTimes")
+      .def_readonly("neighbours", &PhaseTimes::neighbours)
+      .def_readonly("contacts", &PhaseTimes::contacts)
+      .def_readonly("integration", &PhaseTimes::integration)
+      .def_readonly("external", &PhaseTimes::external)
+      .def("total", &PhaseTimes::total);
+
+  py::class_<Simulation>(m, "Simulation")
+      .def(py::init<const SimulationOptions&, Grains>(), py::arg("options"), py::arg("grains"))
+      .def("step", &Simulation::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
+      .def("run_until", &Simulation::run_until, py::arg("t"), py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("time", &Simulation::time)
+      .def_property_readonly("steps", &Simulation::steps)
+      .def_property_readonly("time_step", &Simulation::time_step)
+      .def_property_readonly("contact_time", &Simulation::contact_time)
+      .def_property_readonly("stable_time_step", &Simulation::stable_time_step)
+      .def_property_readonly("grains", [](py::object self) -> Grains& { return self.cast<Simulation&>().grains(); },
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("options", &Simulation::options)
+      .def_property_readonly("pair_count", [](const Simulation& s) { return s.neighbours().size(); })
+      .def_property_readonly("active_contacts", [](const Simulation& s) { return s.neighbours().active_contacts(); })
+      .def_property_readonly("neighbour_builds", [](const Simulation& s) { return s.neighbours().builds(); })
+      .def_property_readonly("strips", [](const Simulation& s) { return s.neighbours().strips(); })
+      .def("kinetic_energy", &Simulation::kinetic_energy)
+      .def("potential_energy", &Simulation::potential_energy)
+      .def_property_readonly("phase_times", &Simulation::phase_times)
+      .def("reset_phase_times", &Simulation::reset_phase_times)
+      .def("add_horizontal_body_force", [](Simulation& s, double z_min, double acceleration_x) {
+        s.add_force_term(std::make_shared<HorizontalBodyForce>(z_min, acceleration_x));
+      }, py::arg("z_min"), py::arg("acceleration_x"))
+      .def("clear_force_terms", &Simulation::clear_force_terms);
+
+  m.def("contact_names", &contact::names, "Names of the registered contact laws");
+  m.def("grain_size_distribution_names", &grain_size_distribution_names);
+  m.def("top_boundary_names", &top_boundary_names);
+  m.def("bottom_boundary_names", &bottom_boundary_names);
+  m.def("binary_contact_time", &contact::binary_contact_time, py::arg("options"), py::arg("d_i"), py::arg("d_j"),
+        py::arg("fixed_partner") = false);
+  m.def("stability_time_step", &contact::stability_time_step, py::arg("options"), py::arg("d_min"));
+  m.def("prepare_bed", &prepare_bed, py::arg("options"), py::call_guard<py::gil_scoped_release>());
+  m.def("measure_bed", &measure_bed, py::arg("bed"));
+  m.def("volume_fraction_profile", &volume_fraction_profile, py::arg("grains"), py::arg("domain"), py::arg("dz"),
+        py::arg("z_max"));
+  m.def("save_bed", &io::save_bed, py::arg("path"), py::arg("bed"));
+  m.def("load_bed", &io::load_bed, py::arg("path"));
+}

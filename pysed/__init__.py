@@ -1,0 +1,37 @@
+"""pysed: grain-resolved simulation of sediment transport by a fluid.
+
+Grains are spheres moved by a discrete element method (the C++ core libsed, exposed as the
+private extension ``pysed._core``); the fluid column comes with the next release. Everything is in
+the reduced units of Duran, Andreotti & Claudin (2014): lengths in mean grain diameters d, times
+in sqrt(d/g), masses in m = (pi/6) rho_p d^3 (see :class:`UnitSystem` for SI conversion).
+"""
+from __future__ import annotations
+
+from . import _core
+from ._core import (
+    Bed,
+    Grains,
+    InstabilityError,
+    IoError,
+    ParameterError,
+    UnitSystem,
+    __version__,
+)
+from . import contact
+from .bed import load_bed, prepare_bed, save_bed
+from .simulation import Simulation
+
+__all__ = [
+    "Bed",
+    "Grains",
+    "InstabilityError",
+    "IoError",
+    "ParameterError",
+    "Simulation",
+    "UnitSystem",
+    "__version__",
+    "contact",
+    "load_bed",
+    "prepare_bed",
+    "save_bed",
+]

@@ -1,0 +1,54 @@
+"""The contact-law registry from Python, and a binary collision against the analytic solution."""
+import math
+
+import numpy as np
+import pytest
+
+import pysed
+
+
+def test_registry_names():
+    assert set(pysed.contact.names()) == {"linear", "hertz-mindlin"}
+
+
+def test_unknown_law_lists_the_valid_names():
+    with pytest.raises(pysed.ParameterError, match=r"contact.law = 'hooke'.*'hertz-mindlin', 'linear'"):
+        pysed.contact.options(law="hooke")
+
+
+def test_unknown_option_lists_the_valid_options():
+    with pytest.raises(pysed.ParameterError, match=r"unknown option 'stiffness'.*normal_stiffness"):
+        pysed.contact.options(stiffness=1.0)
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    ({"normal_stiffness": -1.0}, r"contact.normal_stiffness = -1 is invalid: must be > 0"),
+    ({"friction": -0.5}, r"contact.friction = -0.5 is invalid: must be >= 0"),
+    ({"restitution": 1.2}, r"contact.restitution = 1.2 is invalid: must be in \(0, 1\]"),
+    ({"normal_stiffness": math.nan}, r"contact.normal_stiffness = nan is invalid: must be a finite number"),
+    ({"friction": "a lot"}, r"contact.friction = 'a lot' has the wrong type: expected float"),
+])
+def test_bad_contact_values(kwargs, fragment):
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        pysed.contact.options(**kwargs)
+
+
+def test_contact_time_is_the_analytic_one():
+    k, gamma, m_eff = 5000.0, 4.7, 0.5
+    w0, eta = math.sqrt(k / m_eff), gamma / (2 * m_eff)
+    assert pysed.contact.contact_time() == pytest.approx(math.pi / math.sqrt(w0 ** 2 - eta ** 2), rel=1e-12)
+
+
+def test_binary_collision_restitution_from_python():
+    g = pysed.Grains()
+    g.add(9.49, 5.0, 5.0, 1.0)
+    g.add(10.5, 5.0, 5.0, 1.0)
+    sim = pysed.Simulation(g, domain={"length_x": 20.0, "width_y": 10.0, "height_z": 10.0, "bottom": "flat"},
+                           gravity=(0.0, 0.0, 0.0), time_step_fraction=1 / 500)
+    sim.grains.vx[:] = [0.5, -0.5]
+    sim.run_until(0.2)
+    e = (sim.grains.vx[1] - sim.grains.vx[0]) / 1.0
+    w0, eta = math.sqrt(5000.0 / 0.5), 4.7
+    expected = math.exp(-eta * math.pi / math.sqrt(w0 ** 2 - eta ** 2))
+    assert e == pytest.approx(expected, rel=1e-3)
+    assert expected == pytest.approx(0.8626, abs=1e-3)

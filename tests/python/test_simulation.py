@@ -1,0 +1,81 @@
+"""The Simulation wrapper: zero-copy state, validated keywords, free fall, determinism."""
+import math
+
+import numpy as np
+import pytest
+
+import pysed
+
+BOX = {"length_x": 10.0, "width_y": 10.0, "height_z": 50.0, "bottom": "flat"}
+
+
+def one_grain(z=20.0):
+    g = pysed.Grains()
+    g.add(5.0, 5.0, z, 1.0)
+    return g
+
+
+def test_grain_arrays_are_zero_copy_views():
+    sim = pysed.Simulation(one_grain(), domain=BOX, gravity=(0, 0, 0))
+    x = sim.grains.x
+    assert np.shares_memory(x, sim.grains.x)
+    sim.grains.vx[0] = 2.0  # writes reach the simulation
+    sim.run_until(1.0)
+    assert x[0] == pytest.approx(5.0 + 2.0 * sim.time, rel=1e-12) or x[0] == pytest.approx(
+        (5.0 + 2.0 * sim.time) % 10.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("density_ratio, g_eff", [(math.inf, 1.0), (2.0, 0.5), (2650 / 1.2, 1 - 1.2 / 2650)])
+def test_free_fall_with_buoyancy_is_exact(density_ratio, g_eff):
+    """Velocity Verlet integrates a constant acceleration exactly: z = z0 - g (1 - 1/s) t^2 / 2."""
+    sim = pysed.Simulation(one_grain(), domain=BOX, density_ratio=density_ratio)
+    sim.step(1000)
+    t = sim.time
+    assert sim.grains.z[0] == pytest.approx(20.0 - 0.5 * g_eff * t * t, rel=1e-12)
+    assert sim.grains.vz[0] == pytest.approx(-g_eff * t, rel=1e-10)
+
+
+def test_a_grain_comes_to_rest_on_the_floor_at_its_static_overlap():
+    sim = pysed.Simulation(one_grain(z=1.0), domain=BOX, contact={"normal_damping": 10.0})
+    sim.run_until(20.0)
+    # k_n delta = m g  ->  z = r - m g / k_n
+    assert sim.grains.z[0] == pytest.approx(0.5 - 1.0 / 5000.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    ({"time_step": 0.5}, r"time_step = 0.5 exceeds the stability bound"),
+    ({"skin": -1.0}, r"skin = -1 is invalid"),
+    ({"threads": 0}, r"threads = 0 is invalid"),
+    ({"gravity": (0, -1)}, r"gravity = \(0, -1\) is invalid: must be 3 numbers"),
+    ({"density_ratio": 0.5}, r"density_ratio = 0.5 is invalid"),
+    ({"domain": {"length": 3}}, r"domain: unknown option 'length'; valid options: bottom, height_z, length_x"),
+    ({"domain": {**BOX, "top": "roof"}}, r"domain.top = 'roof' is unknown; valid choices: 'open', 'lid'"),
+])
+def test_bad_simulation_keywords(kwargs, fragment):
+    kwargs.setdefault("domain", BOX)
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        pysed.Simulation(one_grain(), **kwargs)
+
+
+def test_grains_must_be_a_bed_or_grains():
+    with pytest.raises(pysed.ParameterError, match="expected a pysed.Bed or pysed.Grains"):
+        pysed.Simulation([1, 2, 3], domain=BOX)
+
+
+def test_nan_input_is_refused():
+    g = one_grain()
+    g.vz[0] = math.nan
+    with pytest.raises(pysed.ParameterError, match="grain 0 vz = nan is invalid: must be a finite number"):
+        pysed.Simulation(g, domain=BOX)
+
+
+def test_same_seed_same_bytes_any_thread_count(small_bed):
+    def run(threads):
+        sim = pysed.Simulation(small_bed, threads=threads)
+        sim.add_body_force(z_min=small_bed.surface_height - 1.5, acceleration_x=0.6)
+        sim.step(500)
+        return sim.grains.x.copy(), sim.grains.vx.copy(), sim.grains.wy.copy()
+
+    a, b, c = run(1), run(1), run(2)
+    for u, v, w in zip(a, b, c):
+        assert u.tobytes() == v.tobytes() == w.tobytes()
