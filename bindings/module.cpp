@@ -19,8 +19,8 @@ using namespace sed;
 namespace {
 
 // A numpy array viewing a std::vector owned by `owner` (kept alive by the array).
-template <class T>
-py::array_t<T> view(std::vector<T>& v, py::handle owner) {
+template <class T, class A>
+py::array_t<T> view(std::vector<T, A>& v, py::handle owner) {
   return py::array_t<T>({v.size()}, {sizeof(T)}, v.data(), owner);
 }
 

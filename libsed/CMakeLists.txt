@@ -22,9 +22,10 @@ target_include_directories(sed PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_compile_features(sed PUBLIC cxx_std_17)
 target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE HDF5::HDF5)
-# -fno-math-errno lets the contact loop vectorise (sqrt without errno); no -ffast-math: results
+# -fno-math-errno and -fno-trapping-math let the contact loop vectorise (sqrt without errno,
+# selects between divisions); no -ffast-math: results
 # stay IEEE-exact and reproducible.
-target_compile_options(sed PRIVATE -Wall -Wextra -fno-math-errno $<$<CONFIG:Release>:-O3>
+target_compile_options(sed PRIVATE -Wall -Wextra -fno-math-errno -fno-trapping-math $<$<CONFIG:Release>:-O3>
   $<$<BOOL:${SED_NATIVE}>:-march=native>)
 set_target_properties(sed PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sed)
 

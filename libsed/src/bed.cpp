@@ -86,6 +86,11 @@ void measure_bed(Bed& bed) {
       if (phi[k] >= 0.5 * phib) return (k + 1) * dz;
     return 0.0;
   };
+  if (top - bottom < 4.0) {  // too thin for a bulk: the densest layer stands for it
+    bed.volume_fraction = *std::max_element(phi.begin(), phi.end());
+    bed.surface_height = top;
+    return;
+  }
   double phib = mean_between(bottom + 1.0, top - 3.0);
   double surface = surface_for(phib);
   for (int it = 0; it < 3; ++it) {
@@ -110,12 +115,14 @@ Bed prepare_bed(const BedOptions& o) {
   // fall through its gaps).
   double floor_top = 0.0;
   if (dom.rough_bottom()) {
-    const long nbx = std::max(1L, std::lround(Lx / 0.9));
-    const long nby = quasi2d ? 1 : std::max(1L, std::lround(Wy / 0.9));
+    const long nbx = std::max(1L, static_cast<long>(std::ceil(Lx / 0.9)));
+    // One row across a slab up to 1 d wide (the paper's box), a lattice row every <= 0.9 d beyond.
+    const bool one_row = Wy <= 1.0 + 1e-12;
+    const long nby = one_row ? 1 : static_cast<long>(std::ceil(Wy / 0.9));
     for (long ix = 0; ix < nbx; ++ix)
       for (long iy = 0; iy < nby; ++iy) {
         const double d = o.grain_size.draw(rng);
-        const double y = quasi2d ? rng.uniform(0.0, Wy) : (iy + 0.5) * Wy / nby;
+        const double y = one_row ? rng.uniform(0.0, Wy) : (iy + 0.5) * Wy / nby;
         g.add((ix + 0.5) * Lx / nbx, y, 0.5 * d, d, true);
         floor_top = std::max(floor_top, d);
       }

@@ -163,7 +163,13 @@ double stability_time_step(const ContactOptions& o, double d_min) {
   const double w_t2 = 3.5 * k_t * p.inv_m_sum;
   const double w_r2 = 2.25 * o.rolling_friction * o.rolling_friction * k_n * p.r_eff * p.r_eff * 2.5 * 4.0 /
                       (d_min * d_min) * p.inv_m_sum;
-  return 2.0 / std::sqrt(std::max({w_n2, w_t2, w_r2}));
+  // A dashpot lowers velocity Verlet's bound 2/omega by sqrt(1 + zeta^2) - zeta (zeta: damping ratio).
+  const double w_n = std::sqrt(w_n2);
+  const double zeta = o.uses_restitution() ? RestitutionDamping::beta(o.restitution) *
+                                                 (o.law == "linear" ? 1.0 : std::sqrt(5.0 / 6.0))
+                                           : o.normal_damping / (2.0 * std::sqrt(k_n * p.m_eff));
+  const double normal_bound = 2.0 / w_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  return std::min(normal_bound, 2.0 / std::sqrt(std::max(w_t2, w_r2)));
 }
 
 }  // namespace sed::contact

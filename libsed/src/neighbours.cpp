@@ -100,6 +100,8 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
       const std::int32_t i = pair_i[p], j = pair_j[p];
       int sx = shift_x[p] + wrap_x_[j] - wrap_x_[i];
       int sy = shift_y[p] + wrap_y_[j] - wrap_y_[i];
+      // Swapping i and j flips n, the relative velocity and so the tangential spring; the rolling
+      // displacement R* (w_i - w_j) x n is unchanged.
       const double sign = i < j ? 1.0 : -1.0;
       if (i > j) sx = -sx, sy = -sy;
       const std::size_t q = fill[std::min(i, j)]++;
@@ -107,7 +109,7 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
       old.sx[q] = sx;
       old.sy[q] = sy;
       const double* src[6] = {&hist_tx[p], &hist_ty[p], &hist_tz[p], &hist_rx[p], &hist_ry[p], &hist_rz[p]};
-      for (int c = 0; c < 6; ++c) old.h[c][q] = sign * *src[c];
+      for (int c = 0; c < 6; ++c) old.h[c][q] = (c < 3 ? sign : 1.0) * *src[c];
     }
   }
 
@@ -120,6 +122,10 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
   const double cell_x = Lx / ncx, cell_y = Wy / ncy;
   const int kx = static_cast<int>(std::ceil(cutoff / cell_x - 1e-12));
   const int ky = static_cast<int>(std::ceil(cutoff / cell_y - 1e-12));
+  if (kx > 100 || ky > 100)
+    throw ParameterError("domain: the box (" + detail::format_value(Lx) + " x " + detail::format_value(Wy) +
+                         " d) is too narrow for grains of diameter " + detail::format_value(dmax) +
+                         ": each periodic side must be at least (largest diameter + skin) / 100");
   const std::size_t ncol = static_cast<std::size_t>(ncx) * ncy;
   auto column_x = [&](double x) { return std::min(ncx - 1, static_cast<int>(x / cell_x)); };
   auto column_y = [&](double y) { return std::min(ncy - 1, static_cast<int>(y / cell_y)); };
@@ -164,8 +170,8 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
   }
 
   // 5. Enumerate pairs.
-  std::vector<std::int32_t> ni, nj;
-  std::vector<std::int8_t> nsx, nsy;
+  Array<std::int32_t> ni, nj;
+  Array<std::int8_t> nsx, nsy;
   ni.reserve(pair_i.size() + n);
   nj.reserve(pair_i.size() + n);
   nsx.reserve(pair_i.size() + n);
@@ -206,7 +212,7 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
   shift_y.swap(nsy);
   offset_x.resize(np);
   offset_y.resize(np);
-  std::vector<double>* hist[6] = {&hist_tx, &hist_ty, &hist_tz, &hist_rx, &hist_ry, &hist_rz};
+  Array<double>* hist[6] = {&hist_tx, &hist_ty, &hist_tz, &hist_rx, &hist_ry, &hist_rz};
   for (auto* h : hist) h->assign(np, 0.0);
   for (std::size_t p = 0; p < np; ++p) {
     offset_x[p] = shift_x[p] * Lx;
@@ -217,7 +223,7 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
     for (std::size_t q = old.start[a]; q < old.start[a + 1]; ++q) {
       if (old.other[q] == b && old.sx[q] == sx && old.sy[q] == sy) {
         const double sign = i < j ? 1.0 : -1.0;
-        for (int c = 0; c < 6; ++c) (*hist[c])[p] = sign * old.h[c][q];
+        for (int c = 0; c < 6; ++c) (*hist[c])[p] = (c < 3 ? sign : 1.0) * old.h[c][q];
         break;
       }
     }

@@ -72,14 +72,33 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
   az_ = options_.gravity_z * buoyancy;
   for (auto* h : {&wall_hist_tx_, &wall_hist_ty_, &wall_hist_tz_, &wall_hist_rx_, &wall_hist_ry_, &wall_hist_rz_})
     h->assign(n, 0.0);
+  rebuild();
+  std::visit([&](const auto& law) { compute_loads(law, 0.0); }, model_);
+}
+
+void Simulation::rebuild() {
   list_.build(grains_, options_.domain);
-  std::visit([&](const auto& law) { compute_loads(law); }, model_);
+  // Walls: grains that can reach a wall before the next rebuild (they move less than skin/2),
+  // or still carry a wall history.
+  floor_candidates_.clear();
+  lid_candidates_.clear();
+  const Grains& g = grains_;
+  const double reach = 0.5 * list_.skin();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i]) continue;
+    const double r = 0.5 * g.diameter[i];
+    const bool history = wall_hist_tx_[i] != 0 || wall_hist_ty_[i] != 0 || wall_hist_tz_[i] != 0 ||
+                         wall_hist_rx_[i] != 0 || wall_hist_ry_[i] != 0 || wall_hist_rz_[i] != 0;
+    if (g.z[i] - r < reach || history) floor_candidates_.push_back(static_cast<std::int32_t>(i));
+    if (options_.domain.has_lid() && options_.domain.height_z - g.z[i] - r < reach)
+      lid_candidates_.push_back(static_cast<std::int32_t>(i));
+  }
 }
 
 void Simulation::add_force_term(std::shared_ptr<ForceTerm> term) {
   if (!term) throw ParameterError("force term: null");
   terms_.push_back(std::move(term));
-  std::visit([&](const auto& law) { compute_loads(law); }, model_);
+  std::visit([&](const auto& law) { compute_loads(law, 0.0); }, model_);
 }
 
 void Simulation::step(std::size_t n) {
@@ -114,42 +133,71 @@ void Simulation::half_kick() {
   }
 }
 
-void Simulation::drift() {
+double Simulation::kick_drift_clear() {
   Grains& g = grains_;
   const std::size_t n = g.size();
-  const double dt = dt_;
+  const double h = 0.5 * dt_, dt = dt_, ax = ax_, ay = ay_, az = az_;
   double *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
-  const double *vx = g.vx.data(), *vy = g.vy.data(), *vz = g.vz.data();
-#pragma omp parallel for simd num_threads(options_.threads) schedule(static)
+  double *vx = g.vx.data(), *vy = g.vy.data(), *vz = g.vz.data();
+  double *wx = g.wx.data(), *wy = g.wy.data(), *wz = g.wz.data();
+  double *fx = g.fx.data(), *fy = g.fy.data(), *fz = g.fz.data();
+  double *tx = g.tx.data(), *ty = g.ty.data(), *tz = g.tz.data();
+  const double *im = g.inv_mass.data(), *ii = g.inv_inertia.data();
+  const bool have_reference = list_.reference_x().size() == n;
+  const double *x0 = list_.reference_x().data(), *y0 = list_.reference_y().data(), *z0 = list_.reference_z().data();
+  double moved2 = 0.0;
+  int bad = 0;
+#pragma omp parallel for simd num_threads(options_.threads) schedule(static) reduction(max : moved2) reduction(+ : bad)
   for (std::size_t i = 0; i < n; ++i) {
+    const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
+    vx[i] += h * (fx[i] * im[i] + mobile * ax);
+    vy[i] += h * (fy[i] * im[i] + mobile * ay);
+    vz[i] += h * (fz[i] * im[i] + mobile * az);
+    wx[i] += h * tx[i] * ii[i];
+    wy[i] += h * ty[i] * ii[i];
+    wz[i] += h * tz[i] * ii[i];
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
+    fx[i] = fy[i] = fz[i] = 0.0;
+    tx[i] = ty[i] = tz[i] = 0.0;
+    if (have_reference) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      moved2 = d2 > moved2 ? d2 : moved2;
+    }
+    const double probe = x[i] + y[i] + z[i] + vx[i] + vy[i] + vz[i] + wx[i] + wy[i] + wz[i];
+    bad += (probe - probe != 0.0) ? 1 : 0;  // NaN or infinity
   }
+  if (bad) return INFINITY;
+  return have_reference ? moved2 : INFINITY;
+}
+
+void Simulation::report_non_finite() const {
+  const Grains& g = grains_;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (!std::isfinite(g.x[i] + g.y[i] + g.z[i] + g.vx[i] + g.vy[i] + g.vz[i] + g.wx[i] + g.wy[i] + g.wz[i])) {
+      std::ostringstream m;
+      m << "the run went unstable at step " << steps_ + 1 << " (t = " << time_ + dt_ << "): grain " << i
+        << " has a non-finite position, velocity or angular velocity; the time step " << dt_
+        << " sqrt(d/g) is too large for this state (the default is t_c/20 = " << contact_time_ / 20.0 << ")";
+      throw InstabilityError(m.str());
+    }
+  throw InstabilityError("the run went unstable at step " + std::to_string(steps_ + 1) + ": non-finite state");
 }
 
 template <class Law>
 void Simulation::advance(const Law& law, std::size_t nsteps) {
   for (std::size_t s = 0; s < nsteps; ++s) {
     const auto t0 = Clock::now();
-    half_kick();
-    drift();
+    const double moved2 = kick_drift_clear();
     const auto t1 = Clock::now();
-    const double moved2 = list_.max_displacement_squared(grains_);
-    if (!(moved2 < INFINITY) && list_.reference_x().size() == grains_.size()) {
-      for (std::size_t i = 0; i < grains_.size(); ++i)
-        if (!std::isfinite(grains_.x[i] + grains_.y[i] + grains_.z[i] + grains_.vx[i] + grains_.vy[i] + grains_.vz[i])) {
-          std::ostringstream m;
-          m << "the run went unstable at step " << steps_ + 1 << " (t = " << time_ + dt_ << "): grain " << i
-            << " has a non-finite position or velocity; the time step " << dt_
-            << " sqrt(d/g) is above the stable range for this state (default t_c/20 = " << contact_time_ / 20.0
-            << ")";
-          throw InstabilityError(m.str());
-        }
+    if (!(moved2 <= 0.25 * list_.skin() * list_.skin())) {
+      if (!(moved2 < INFINITY) && list_.reference_x().size() == grains_.size()) report_non_finite();
+      rebuild();
     }
-    if (moved2 > 0.25 * list_.skin() * list_.skin()) list_.build(grains_, options_.domain);
     const auto t2 = Clock::now();
-    compute_loads(law);
+    compute_loads(law, dt_);
     const auto t3 = Clock::now();
     half_kick();
     const auto t4 = Clock::now();
@@ -161,11 +209,11 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
 }
 
 template <class Law>
-void Simulation::compute_loads(const Law& law) {
+void Simulation::compute_loads(const Law& law, double dt_history) {
   const auto t0 = Clock::now();
-  grains_.clear_loads();
-  pair_forces(law);
-  wall_forces(law);
+  if (dt_history == 0.0) grains_.clear_loads();  // in a step, kick_drift_clear did it
+  pair_forces(law, dt_history);
+  wall_forces(law, dt_history);
   const auto t1 = Clock::now();
   for (auto& term : terms_) term->add(grains_, time_ + dt_);
   const auto t2 = Clock::now();
@@ -173,14 +221,94 @@ void Simulation::compute_loads(const Law& law) {
   times_.external += seconds(t1, t2);
 }
 
+namespace {
+
+struct PairArrays {
+  const std::int32_t *__restrict pi, *__restrict pj;
+  const double *__restrict ox, *__restrict oy;
+  double *__restrict htx, *__restrict hty, *__restrict htz, *__restrict hrx, *__restrict hry, *__restrict hrz;
+  const double *__restrict x, *__restrict y, *__restrict z, *__restrict vx, *__restrict vy, *__restrict vz;
+  const double *__restrict wx, *__restrict wy, *__restrict wz, *__restrict dia, *__restrict im;
+  double *__restrict fx, *__restrict fy, *__restrict fz, *__restrict tx, *__restrict ty, *__restrict tz;
+  double *__restrict rx, *__restrict ry, *__restrict rz;
+};
+
+// Loads of pairs [begin, end): a plain counted loop the compiler vectorises. Returns the largest
+// overlap in excess of max_overlap_fraction of the smaller diameter (-1 when none is touching).
 template <class Law>
-void Simulation::pair_forces(const Law& law) {
+double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction, std::size_t begin,
+                   std::size_t end) {
+  const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
+  const double *__restrict ox = a.ox, *__restrict oy = a.oy;
+  double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
+  double *__restrict hrx = a.hrx, *__restrict hry = a.hry, *__restrict hrz = a.hrz;
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
+  const double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
+  const double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
+  const double *__restrict dia = a.dia, *__restrict im = a.im;
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
+  double *__restrict rx = a.rx, *__restrict ry = a.ry, *__restrict rz = a.rz;
+  double worst = 0.0;
+#pragma omp simd reduction(max : worst)
+  for (std::size_t p = begin; p < end; ++p) {
+    const std::int32_t i = pi[p], j = pj[p];
+    const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double ri = 0.5 * dia[i], rj = 0.5 * dia[j], rs = ri + rj;
+    const bool touching = d2 < rs * rs;
+    const double dist = std::sqrt(d2);
+    const double inv = 1.0 / (dist > 1e-300 ? dist : 1e-300);
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const double delta = rs - dist;
+    // contact-point velocity of i relative to j: v_i - v_j + (r_i w_i + r_j w_j) x n
+    const double sx = ri * wx[i] + rj * wx[j], sy = ri * wy[i] + rj * wy[j], sz = ri * wz[i] + rj * wz[j];
+    const double vcx = vx[i] - vx[j] + (sy * nz - sz * ny);
+    const double vcy = vy[i] - vy[j] + (sz * nx - sx * nz);
+    const double vcz = vz[i] - vz[j] + (sx * ny - sy * nx);
+    const double r_eff = ri * rj / rs;
+    const double m_eff = 1.0 / (im[i] + im[j]);
+    double xtx = htx[p], xty = hty[p], xtz = htz[p];
+    double xrx = 0.0, xry = 0.0, xrz = 0.0, rtx = 0.0, rty = 0.0, rtz = 0.0;
+    if constexpr (Law::has_rolling) xrx = hrx[p], xry = hry[p], xrz = hrz[p];
+    double ffx, ffy, ffz, nfx, nfy, nfz;
+    lw.evaluate(touching ? 1.0 : 0.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
+                 r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz, ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
+    htx[p] = xtx;
+    hty[p] = xty;
+    htz[p] = xtz;
+    fx[p] = ffx;
+    fy[p] = ffy;
+    fz[p] = ffz;
+    tx[p] = nfx;
+    ty[p] = nfy;
+    tz[p] = nfz;
+    if constexpr (Law::has_rolling) {
+      hrx[p] = xrx;
+      hry[p] = xry;
+      hrz[p] = xrz;
+      rx[p] = rtx;
+      ry[p] = rty;
+      rz[p] = rtz;
+    }
+    // Overlap beyond the allowed fraction of the smaller diameter (> 0: unstable); no division.
+    const double excess = delta - max_overlap_fraction * 2.0 * (ri < rj ? ri : rj);
+    const double contact_excess = touching ? excess : -1.0;
+    worst = contact_excess > worst ? contact_excess : worst;
+  }
+  return worst;
+}
+
+}  // namespace
+
+template <class Law>
+void Simulation::pair_forces(const Law& law, double dt_history) {
   Grains& g = grains_;
   NeighbourList& L = list_;
   const std::size_t np = L.size();
   for (auto* b : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &pr_x_, &pr_y_, &pr_z_})
     if (b->size() < np) b->resize(np);
-  const double dt = dt_;
+  const double dt = dt_history;
   const std::int32_t *pi = L.pair_i.data(), *pj = L.pair_j.data();
   const double *ox = L.offset_x.data(), *oy = L.offset_y.data();
   double *htx = L.hist_tx.data(), *hty = L.hist_ty.data(), *htz = L.hist_tz.data();
@@ -192,48 +320,23 @@ void Simulation::pair_forces(const Law& law) {
   double *fx = pf_x_.data(), *fy = pf_y_.data(), *fz = pf_z_.data();
   double *tx = pt_x_.data(), *ty = pt_y_.data(), *tz = pt_z_.data();
   double *rx = pr_x_.data(), *ry = pr_y_.data(), *rz = pr_z_.data();
-  double worst = 0.0;
+  double worst = -1.0;
+  const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
+  const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
+                          fx, fy, fz, tx, ty, tz, rx, ry, rz};
 
-  // Pass 1: loads per pair (independent, vectorisable).
-#pragma omp parallel for simd num_threads(options_.threads) schedule(static) reduction(max : worst)
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::int32_t i = pi[p], j = pj[p];
-    const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    const double ri = 0.5 * dia[i], rj = 0.5 * dia[j], rs = ri + rj;
-    const bool touching = d2 < rs * rs;
-    const double dist = std::sqrt(d2);
-    const double inv = 1.0 / std::max(dist, 1e-300);
-    const V3 n{dx * inv, dy * inv, dz * inv};
-    const double delta = rs - dist;
-    const V3 wsum{ri * wx[i] + rj * wx[j], ri * wy[i] + rj * wy[j], ri * wz[i] + rj * wz[j]};
-    const V3 vc = V3{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]} + cross(wsum, n);
-    const V3 wrel{wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j]};
-    const double r_eff = ri * rj / rs;
-    const double m_eff = 1.0 / (im[i] + im[j]);
-    V3 xt{htx[p], hty[p], htz[p]};
-    V3 xr{hrx[p], hry[p], hrz[p]};
-    contact::ContactOutput out;
-    law.evaluate(touching, delta, n, vc, wrel, r_eff, m_eff, dt, xt, xr, out);
-    htx[p] = xt.x;
-    hty[p] = xt.y;
-    htz[p] = xt.z;
-    fx[p] = out.force_i.x;
-    fy[p] = out.force_i.y;
-    fz[p] = out.force_i.z;
-    tx[p] = out.n_cross_ft.x;
-    ty[p] = out.n_cross_ft.y;
-    tz[p] = out.n_cross_ft.z;
-    if constexpr (Law::has_rolling) {
-      hrx[p] = xr.x;
-      hry[p] = xr.y;
-      hrz[p] = xr.z;
-      rx[p] = out.rolling_torque_i.x;
-      ry[p] = out.rolling_torque_i.y;
-      rz[p] = out.rolling_torque_i.z;
-    }
-    const double ratio = touching ? delta / (2.0 * std::min(ri, rj)) : 0.0;
-    worst = std::max(worst, ratio);
+  // Pass 1: loads per pair (independent, vectorised), in contiguous chunks, one per thread.
+#pragma omp parallel num_threads(options_.threads)
+  {
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    const std::size_t begin = np * t / nt, end = np * (t + 1) / nt;
+    const double w = pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, begin, end);
+#pragma omp critical(sed_worst_overlap)
+    worst = std::max(worst, w);
   }
 
   // Pass 2: scatter, strip by strip (even strips in parallel, then odd strips): no two threads
@@ -241,31 +344,45 @@ void Simulation::pair_forces(const Law& law) {
   double *gfx = g.fx.data(), *gfy = g.fy.data(), *gfz = g.fz.data();
   double *gtx = g.tx.data(), *gty = g.ty.data(), *gtz = g.tz.data();
   const std::size_t* sb = L.strip_begin.data();
+  // Pairs of one owner are contiguous: its loads are summed in registers and written once.
   auto scatter = [&](int s) {
-    for (std::size_t p = sb[s]; p < sb[s + 1]; ++p) {
-      const std::int32_t i = pi[p], j = pj[p];
-      const double ri = 0.5 * dia[i], rj = 0.5 * dia[j];
-      gfx[i] += fx[p];
-      gfy[i] += fy[p];
-      gfz[i] += fz[p];
-      gfx[j] -= fx[p];
-      gfy[j] -= fy[p];
-      gfz[j] -= fz[p];
-      if constexpr (Law::has_rolling) {
-        gtx[i] += ri * tx[p] + rx[p];
-        gty[i] += ri * ty[p] + ry[p];
-        gtz[i] += ri * tz[p] + rz[p];
-        gtx[j] += rj * tx[p] - rx[p];
-        gty[j] += rj * ty[p] - ry[p];
-        gtz[j] += rj * tz[p] - rz[p];
-      } else {
-        gtx[i] += ri * tx[p];
-        gty[i] += ri * ty[p];
-        gtz[i] += ri * tz[p];
-        gtx[j] += rj * tx[p];
-        gty[j] += rj * ty[p];
-        gtz[j] += rj * tz[p];
+    std::size_t p = sb[s];
+    const std::size_t end = sb[s + 1];
+    while (p < end) {
+      const std::int32_t i = pi[p];
+      double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0, srx = 0, sry = 0, srz = 0;
+      for (; p < end && pi[p] == i; ++p) {
+        const std::int32_t j = pj[p];
+        const double rj = 0.5 * dia[j];
+        sfx += fx[p];
+        sfy += fy[p];
+        sfz += fz[p];
+        stx += tx[p];
+        sty += ty[p];
+        stz += tz[p];
+        gfx[j] -= fx[p];
+        gfy[j] -= fy[p];
+        gfz[j] -= fz[p];
+        if constexpr (Law::has_rolling) {
+          srx += rx[p];
+          sry += ry[p];
+          srz += rz[p];
+          gtx[j] += rj * tx[p] - rx[p];
+          gty[j] += rj * ty[p] - ry[p];
+          gtz[j] += rj * tz[p] - rz[p];
+        } else {
+          gtx[j] += rj * tx[p];
+          gty[j] += rj * ty[p];
+          gtz[j] += rj * tz[p];
+        }
       }
+      const double ri = 0.5 * dia[i];
+      gfx[i] += sfx;
+      gfy[i] += sfy;
+      gfz[i] += sfz;
+      gtx[i] += ri * stx + srx;
+      gty[i] += ri * sty + sry;
+      gtz[i] += ri * stz + srz;
     }
   };
   const int ns = L.strips();
@@ -278,7 +395,7 @@ void Simulation::pair_forces(const Law& law) {
     }
   }
 
-  if (worst > options_.max_overlap_fraction) {
+  if (worst > 0.0) {
     // Diagnosis (rare path): find the worst pair again.
     std::size_t wp = 0;
     double wr = -1;
@@ -310,25 +427,27 @@ void Simulation::pair_forces(const Law& law) {
 }
 
 template <class Law>
-void Simulation::wall_forces(const Law& law) {
+void Simulation::wall_forces(const Law& law, double dt_history) {
   Grains& g = grains_;
-  const std::size_t n = g.size();
-  const double dt = dt_;
   const double* dia = g.diameter.data();
+  double worst = 0.0;
+  std::int32_t worst_grain = -1;
   // Bottom plane z = 0: frictional wall with the scene's law (the floor under a rough bottom).
-  for (std::size_t i = 0; i < n; ++i) {
-    if (g.fixed[i]) continue;
+  for (const std::int32_t i : floor_candidates_) {
     const double r = 0.5 * dia[i];
     const double delta = r - g.z[i];
     const bool touching = delta > 0.0;
-    if (!touching && wall_hist_tx_[i] == 0.0 && wall_hist_ty_[i] == 0.0 && wall_hist_tz_[i] == 0.0) continue;
+    if (!touching && wall_hist_tx_[i] == 0.0 && wall_hist_ty_[i] == 0.0 && wall_hist_tz_[i] == 0.0 &&
+        wall_hist_rx_[i] == 0.0 && wall_hist_ry_[i] == 0.0 && wall_hist_rz_[i] == 0.0)
+      continue;
+    if (touching && delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
     const V3 nrm{0.0, 0.0, -1.0};
     const V3 w{g.wx[i], g.wy[i], g.wz[i]};
     const V3 vc = V3{g.vx[i], g.vy[i], g.vz[i]} + cross(r * w, nrm);
     V3 xt{wall_hist_tx_[i], wall_hist_ty_[i], wall_hist_tz_[i]};
     V3 xr{wall_hist_rx_[i], wall_hist_ry_[i], wall_hist_rz_[i]};
     contact::ContactOutput out;
-    law.evaluate(touching, delta, nrm, vc, w, r, g.mass[i], dt, xt, xr, out);
+    law.evaluate(touching, delta, nrm, vc, w, r, g.mass[i], dt_history, xt, xr, out);
     wall_hist_tx_[i] = xt.x, wall_hist_ty_[i] = xt.y, wall_hist_tz_[i] = xt.z;
     wall_hist_rx_[i] = xr.x, wall_hist_ry_[i] = xr.y, wall_hist_rz_[i] = xr.z;
     g.fx[i] += out.force_i.x;
@@ -339,23 +458,34 @@ void Simulation::wall_forces(const Law& law) {
     g.ty[i] += t.y;
     g.tz[i] += t.z;
   }
-  if (!options_.domain.has_lid()) return;
-  // Frictionless lid z = H_z: normal spring and dashpot only.
-  Law lid = law;
-  lid.friction = 0.0;
-  lid.tangential_damping_ratio = 0.0;
-  if constexpr (Law::has_rolling) lid.rolling.mu = 0.0;
-  const double H = options_.domain.height_z;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (g.fixed[i]) continue;
-    const double r = 0.5 * dia[i];
-    const double delta = r - (H - g.z[i]);
-    if (delta <= 0.0) continue;
-    const V3 nrm{0.0, 0.0, 1.0};
-    V3 xt{0, 0, 0}, xr{0, 0, 0};
-    contact::ContactOutput out;
-    lid.evaluate(true, delta, nrm, V3{0.0, 0.0, g.vz[i]}, V3{0, 0, 0}, r, g.mass[i], dt, xt, xr, out);
-    g.fz[i] += out.force_i.z;
+  if (options_.domain.has_lid()) {
+    // Frictionless lid z = H_z: normal spring and dashpot only.
+    Law lid = law;
+    lid.friction = 0.0;
+    lid.tangential_damping_ratio = 0.0;
+    if constexpr (Law::has_rolling) lid.rolling.mu = 0.0;
+    const double H = options_.domain.height_z;
+    for (const std::int32_t i : lid_candidates_) {
+      const double r = 0.5 * dia[i];
+      const double delta = r - (H - g.z[i]);
+      if (delta <= 0.0) continue;
+      if (delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
+      V3 xt{0, 0, 0}, xr{0, 0, 0};
+      contact::ContactOutput out;
+      lid.evaluate(true, delta, V3{0.0, 0.0, 1.0}, V3{0.0, 0.0, g.vz[i]}, V3{0, 0, 0}, r, g.mass[i], dt_history, xt,
+                   xr, out);
+      g.fz[i] += out.force_i.z;
+    }
+  }
+  if (worst > options_.max_overlap_fraction) {
+    std::ostringstream m;
+    const double k = law.normal.stiffness(worst * dia[worst_grain], 0.5 * dia[worst_grain]);
+    m << "the run went unstable at step " << steps_ << " (t = " << time_ << "): grain " << worst_grain
+      << " overlaps a wall by " << worst * dia[worst_grain] << " d (" << 100.0 * worst << "% of its diameter, limit "
+      << 100.0 * options_.max_overlap_fraction << "%), moving at vz = " << g.vz[worst_grain]
+      << " sqrt(g d). A stable time step for this contact is <= "
+      << 0.1 * 2.0 / std::sqrt(k / g.mass[worst_grain]) << " sqrt(d/g) (current " << dt_ << ")";
+    throw InstabilityError(m.str());
   }
 }
 

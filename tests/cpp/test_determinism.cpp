@@ -26,7 +26,7 @@ sed::Grains sheared(int threads, std::uint64_t seed) {
   return sim.grains();
 }
 
-bool identical(const std::vector<double>& a, const std::vector<double>& b) {
+bool identical(const sed::Array<double>& a, const sed::Array<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 

@@ -104,11 +104,13 @@ TEST_CASE("contact history survives rebuilds, periodic wrapping and changes of o
     return 1.0 + std::get<0>(k) * 1e-2 + std::get<1>(k) * 1e-5 +
            (with_shift ? std::get<2>(k) * 0.1 + std::get<3>(k) * 0.3 : 0.0);
   };
-  // History tagged with the canonical key; its sign follows the pair's orientation.
+  // History tagged with the canonical key. The tangential spring follows the pair's orientation
+  // (swapping i and j flips n and the relative velocity); the rolling spring R* (w_i - w_j) x n
+  // does not change sign.
   auto sign = [&](std::size_t p) { return L.pair_i[p] < L.pair_j[p] ? 1.0 : -1.0; };
   for (std::size_t p = 0; p < L.size(); ++p) {
     L.hist_tx[p] = sign(p) * tag(key_of(p), true);
-    L.hist_rz[p] = -sign(p) * tag(key_of(p), true);
+    L.hist_rz[p] = -tag(key_of(p), true);
   }
   const std::size_t tagged = L.size();
 
@@ -123,7 +125,7 @@ TEST_CASE("contact history survives rebuilds, periodic wrapping and changes of o
     REQUIRE(L.size() == tagged);
     for (std::size_t p = 0; p < L.size(); ++p) {
       CHECK(L.hist_tx[p] == Approx(sign(p) * tag(key_of(p), true)).epsilon(1e-14));
-      CHECK(L.hist_rz[p] == Approx(-sign(p) * tag(key_of(p), true)).epsilon(1e-14));
+      CHECK(L.hist_rz[p] == Approx(-tag(key_of(p), true)).epsilon(1e-14));
     }
   }
   SECTION("a translation by (6, 0.5) d: wrapping shifts change and ownership moves between strips") {
@@ -144,7 +146,7 @@ TEST_CASE("contact history survives rebuilds, periodic wrapping and changes of o
       std::get<2>(k) -= wrapped[std::get<1>(k)] - wrapped[std::get<0>(k)];
       std::get<3>(k) -= wrapped_y[std::get<1>(k)] - wrapped_y[std::get<0>(k)];
       CHECK(L.hist_tx[p] == Approx(sign(p) * tag(k, true)).epsilon(1e-14));
-      CHECK(L.hist_rz[p] == Approx(-L.hist_tx[p]));
+      CHECK(L.hist_rz[p] == Approx(-tag(k, true)).epsilon(1e-14));
     }
     CHECK(found == tagged);
   }

@@ -5,23 +5,25 @@
 #include <cstdint>
 #include <vector>
 
+#include "libsed/array.hpp"
+
 namespace sed {
 
 struct Grains {
   // Kinematics. Positions are unwrapped between neighbour-list rebuilds and wrapped into the
   // periodic box at each rebuild (see NeighbourList::build).
-  std::vector<double> x, y, z;     ///< centre position [d]
-  std::vector<double> vx, vy, vz;  ///< velocity [sqrt(g d)]
-  std::vector<double> wx, wy, wz;  ///< angular velocity [sqrt(g/d)]
+  Array<double> x, y, z;     ///< centre position [d]
+  Array<double> vx, vy, vz;  ///< velocity [sqrt(g d)]
+  Array<double> wx, wy, wz;  ///< angular velocity [sqrt(g/d)]
   // Accumulated loads of the current step.
-  std::vector<double> fx, fy, fz;  ///< force [m g]
-  std::vector<double> tx, ty, tz;  ///< torque [m g d]
+  Array<double> fx, fy, fz;  ///< force [m g]
+  Array<double> tx, ty, tz;  ///< torque [m g d]
   // Properties.
-  std::vector<double> diameter;     ///< d_p [d]
-  std::vector<double> mass;         ///< d_p^3 [m] (one material density)
-  std::vector<double> inv_mass;     ///< 1/mass, 0 for fixed grains [1/m]
-  std::vector<double> inv_inertia;  ///< 1/I with I = mass d_p^2 / 10, 0 for fixed grains [1/(m d^2)]
-  std::vector<std::uint8_t> fixed;  ///< 1: grain never moves (rough bottom)
+  Array<double> diameter;     ///< d_p [d]
+  Array<double> mass;         ///< d_p^3 [m] (one material density)
+  Array<double> inv_mass;     ///< 1/mass, 0 for fixed grains [1/m]
+  Array<double> inv_inertia;  ///< 1/I with I = mass d_p^2 / 10, 0 for fixed grains [1/(m d^2)]
+  Array<std::uint8_t> fixed;  ///< 1: grain never moves (rough bottom)
 
   std::size_t size() const { return x.size(); }
   std::size_t mobile_count() const {

@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "libsed/array.hpp"
+
 #include "libsed/domain.hpp"
 #include "libsed/grains.hpp"
 
@@ -41,9 +43,9 @@ class NeighbourList {
   int strips() const { return static_cast<int>(strip_begin.size()) - 1; }
   std::size_t builds() const { return builds_; }
   /// Positions at the last build (the reference of the displacement criterion).
-  const std::vector<double>& reference_x() const { return x0_; }
-  const std::vector<double>& reference_y() const { return y0_; }
-  const std::vector<double>& reference_z() const { return z0_; }
+  const Array<double>& reference_x() const { return x0_; }
+  const Array<double>& reference_y() const { return y0_; }
+  const Array<double>& reference_z() const { return z0_; }
   /// Bytes held by the search structures (independent of H_z by construction).
   std::size_t memory_bytes() const;
   /// Number of pairs with an active contact history.
@@ -51,21 +53,21 @@ class NeighbourList {
 
   // Pair data (one entry per listed pair), grouped by strip: pairs of strip k are
   // [strip_begin[k], strip_begin[k+1]).
-  std::vector<std::int32_t> pair_i, pair_j;
-  std::vector<std::int8_t> shift_x, shift_y;
-  std::vector<double> offset_x, offset_y;  ///< shift * box length [d]
-  std::vector<double> hist_tx, hist_ty, hist_tz;  ///< tangential spring displacement [d]
-  std::vector<double> hist_rx, hist_ry, hist_rz;  ///< rolling spring displacement [d]
-  std::vector<std::size_t> strip_begin;
+  Array<std::int32_t> pair_i, pair_j;
+  Array<std::int8_t> shift_x, shift_y;
+  Array<double> offset_x, offset_y;  ///< shift * box length [d]
+  Array<double> hist_tx, hist_ty, hist_tz;  ///< tangential spring displacement [d]
+  Array<double> hist_rx, hist_ry, hist_rz;  ///< rolling spring displacement [d]
+  Array<std::size_t> strip_begin;
 
  private:
   double skin_;
   std::size_t builds_ = 0;
-  std::vector<double> x0_, y0_, z0_;  // positions at the last build
+  Array<double> x0_, y0_, z0_;  // positions at the last build
   // scratch for the column grid
-  std::vector<std::int32_t> column_start_, sorted_;
-  std::vector<double> sorted_z_;
-  std::vector<int> wrap_x_, wrap_y_;
+  Array<std::int32_t> column_start_, sorted_;
+  Array<double> sorted_z_;
+  Array<int> wrap_x_, wrap_y_;
 };
 
 }  // namespace sed

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "libsed/array.hpp"
+
 #include "libsed/contact/registry.hpp"
 #include "libsed/domain.hpp"
 #include "libsed/forces.hpp"
@@ -87,28 +89,34 @@ class Simulation {
  private:
   template <class Law>
   void advance(const Law& law, std::size_t n);
+  // dt_history: the time over which the springs' history advances (dt in a step, 0 when loads are
+  // only re-evaluated, e.g. at construction).
   template <class Law>
-  void compute_loads(const Law& law);
+  void compute_loads(const Law& law, double dt_history);
   template <class Law>
-  void pair_forces(const Law& law);
+  void pair_forces(const Law& law, double dt_history);
   template <class Law>
-  void wall_forces(const Law& law);
+  void wall_forces(const Law& law, double dt_history);
   void half_kick();
-  void drift();
-  void check_state(double max_overlap_ratio, std::int64_t worst_pair);
+  /// Second half of the previous step's kick, drift, clearing the loads: one pass. Returns the
+  /// largest squared displacement since the last list build (+inf if a value is not finite).
+  double kick_drift_clear();
+  void rebuild();
+  [[noreturn]] void report_non_finite() const;
 
   SimulationOptions options_;
   Grains grains_;
   contact::ContactModel model_;
   NeighbourList list_;
   std::vector<std::shared_ptr<ForceTerm>> terms_;
+  Array<std::int32_t> floor_candidates_, lid_candidates_;  // grains that may touch a wall before the next rebuild
   double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
   double ax_ = 0, ay_ = 0, az_ = 0;  // gravity with buoyancy
   std::size_t steps_ = 0;
   PhaseTimes times_;
   // per-pair loads from the vectorised pass, scattered in the second pass
-  std::vector<double> pf_x_, pf_y_, pf_z_, pt_x_, pt_y_, pt_z_, pr_x_, pr_y_, pr_z_;
-  std::vector<double> wall_hist_tx_, wall_hist_ty_, wall_hist_tz_, wall_hist_rx_, wall_hist_ry_, wall_hist_rz_;
+  Array<double> pf_x_, pf_y_, pf_z_, pt_x_, pt_y_, pt_z_, pr_x_, pr_y_, pr_z_;
+  Array<double> wall_hist_tx_, wall_hist_ty_, wall_hist_tz_, wall_hist_rx_, wall_hist_ry_, wall_hist_rz_;
 };
 
 }  // namespace sed

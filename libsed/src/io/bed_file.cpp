@@ -61,8 +61,8 @@ std::string read_string(hid_t loc, const char* name) {
   return s;
 }
 
-template <class T>
-void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, std::size_t cols, hid_t type) {
+template <class V>
+void write_dataset(hid_t loc, const char* name, const V& data, std::size_t cols, hid_t type) {
   const hsize_t dims[2] = {data.size() / cols, cols};
   Handle space(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose, "create a dataspace");
   Handle d(H5Dcreate2(loc, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
@@ -83,7 +83,8 @@ std::vector<T> read_dataset(hid_t loc, const char* name, std::size_t cols, hid_t
   return v;
 }
 
-std::vector<double> interleave(const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& c) {
+template <class V>
+std::vector<double> interleave(const V& a, const V& b, const V& c) {
   std::vector<double> v(3 * a.size());
   for (std::size_t i = 0; i < a.size(); ++i) v[3 * i] = a[i], v[3 * i + 1] = b[i], v[3 * i + 2] = c[i];
   return v;

@@ -38,57 +38,101 @@ struct Law {
 
   static constexpr bool has_rolling = Rolling::enabled;
 
-  /// Evaluates one contact; in_contact == false returns zero loads and resets the history.
-  /// Branch-free, so loops over pairs vectorise.
-  inline void evaluate(bool in_contact, double delta_raw, V3 n, V3 vc, V3 wrel, double r_eff, double m_eff,
-                       double dt, V3& xi_t, V3& xi_r, ContactOutput& out) const {
-    const double delta = std::max(delta_raw, 0.0);
+  /// Evaluates one contact; touching == 0 returns zero loads and resets the history (touching is
+  /// 1 or 0). Written on scalars, branch-free, so that loops over pairs vectorise.
+  /// Inputs: overlap delta_raw, unit normal n, contact-point relative velocity vc, relative angular
+  /// velocity wr, R*, m*, dt (history advance). In/out: tangential (xt) and rolling (xr) springs.
+  /// Outputs: force on i (f), n x F_t (nf), rolling torque on i (rt).
+  [[gnu::always_inline]] inline void evaluate(double touching, double delta_raw, double nx, double ny, double nz, double vcx, double vcy,
+                       double vcz, double wrx, double wry, double wrz, double r_eff, double m_eff, double dt,
+                       double& xtx, double& xty, double& xtz, double& xrx, double& xry, double& xrz, double& fx,
+                       double& fy, double& fz, double& nfx, double& nfy, double& nfz, double& rtx, double& rty,
+                       double& rtz) const {
+    const double delta = delta_raw > 0.0 ? delta_raw : 0.0;
     const double k_n = normal.stiffness(delta, r_eff);
     const double gamma_n = damping.coefficient(k_n, m_eff);
-    const double vn = dot(vc, n);
+    const double vn = vcx * nx + vcy * ny + vcz * nz;
     const double fn = normal.force(delta, r_eff) + gamma_n * vn;
-    const V3 vt = vc - vn * n;
+    const double fn_pos = fn > 0.0 ? fn : 0.0;
+    const double vtx = vcx - vn * nx, vty = vcy - vn * ny, vtz = vcz - vn * nz;
 
-    // Tangential spring: rotate the history into the current tangent plane, keeping its length.
-    const double k_t = std::max(tangential.stiffness(delta, r_eff), 1e-300);
+    // Tangential spring: rotate the history into the current tangent plane, add the tangential
+    // displacement of this step, cap by Coulomb.
+    const double kt_raw = tangential.stiffness(delta, r_eff);
+    const double k_t = kt_raw > 1e-300 ? kt_raw : 1e-300;
     const double gamma_t = tangential_damping_ratio * gamma_n;
-    V3 xi = rotate_into_plane(xi_t, n);
-    xi = xi + dt * vt;
-    V3 ft = (-k_t) * xi - gamma_t * vt;
-    const double ft2 = dot(ft, ft);
-    const double ft_max = friction * std::max(fn, 0.0);
+    double ax = xtx, ay = xty, az = xtz;
+    rotate_into_plane(ax, ay, az, nx, ny, nz);
+    ax += dt * vtx;
+    ay += dt * vty;
+    az += dt * vtz;
+    double ftx = -k_t * ax - gamma_t * vtx, fty = -k_t * ay - gamma_t * vty, ftz = -k_t * az - gamma_t * vtz;
+    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+    const double ft_max = friction * fn_pos;
     const bool slip = ft2 > ft_max * ft_max;
     const double scale = slip ? ft_max / std::sqrt(ft2) : 1.0;
-    ft = scale * ft;
-    const V3 xi_slip = (-1.0 / k_t) * (ft + gamma_t * vt);
-    xi = slip ? xi_slip : xi;
+    ftx *= scale;
+    fty *= scale;
+    ftz *= scale;
+    const double inv_kt = 1.0 / k_t;
+    ax = slip ? -(ftx + gamma_t * vtx) * inv_kt : ax;
+    ay = slip ? -(fty + gamma_t * vty) * inv_kt : ay;
+    az = slip ? -(ftz + gamma_t * vtz) * inv_kt : az;
 
-    const V3 f = (-fn) * n + ft;
-    out.force_i = in_contact ? f : V3{0, 0, 0};
-    const V3 nxf = cross(n, ft);
-    out.n_cross_ft = in_contact ? nxf : V3{0, 0, 0};
-    xi_t = in_contact ? xi : V3{0, 0, 0};
+    const double m = touching;
+    fx = m * (ftx - fn * nx);
+    fy = m * (fty - fn * ny);
+    fz = m * (ftz - fn * nz);
+    nfx = m * (ny * ftz - nz * fty);
+    nfy = m * (nz * ftx - nx * ftz);
+    nfz = m * (nx * fty - ny * ftx);
+    xtx = m * ax;
+    xty = m * ay;
+    xtz = m * az;
 
     if constexpr (Rolling::enabled) {
-      const V3 vr = r_eff * cross(wrel, n);
-      const double k_r = std::max(rolling.stiffness(k_n), 1e-300);
-      V3 xr = rotate_into_plane(xi_r, n);
-      xr = xr + dt * vr;
-      V3 fr = (-k_r) * xr - rolling.damping * vr;
-      const double fr2 = dot(fr, fr);
-      const double fr_max = rolling.mu * std::max(fn, 0.0);
+      // Rolling displacement rate R* (w_i - w_j) x n, spring capped at mu_r F_n.
+      const double vrx = r_eff * (wry * nz - wrz * ny), vry = r_eff * (wrz * nx - wrx * nz),
+                   vrz = r_eff * (wrx * ny - wry * nx);
+      const double kr_raw = rolling.stiffness(k_n);
+      const double k_r = kr_raw > 1e-300 ? kr_raw : 1e-300;
+      double bx = xrx, by = xry, bz = xrz;
+      rotate_into_plane(bx, by, bz, nx, ny, nz);
+      bx += dt * vrx;
+      by += dt * vry;
+      bz += dt * vrz;
+      const double g_r = rolling.damping;
+      double frx = -k_r * bx - g_r * vrx, fry = -k_r * by - g_r * vry, frz = -k_r * bz - g_r * vrz;
+      const double fr2 = frx * frx + fry * fry + frz * frz;
+      const double fr_max = rolling.mu * fn_pos;
       const bool rslip = fr2 > fr_max * fr_max;
       const double rscale = rslip ? fr_max / std::sqrt(fr2) : 1.0;
-      fr = rscale * fr;
-      const V3 xr_slip = (-1.0 / k_r) * (fr + rolling.damping * vr);
-      xr = rslip ? xr_slip : xr;
-      const V3 tr = r_eff * cross(n, fr);
-      out.rolling_torque_i = in_contact ? tr : V3{0, 0, 0};
-      xi_r = in_contact ? xr : V3{0, 0, 0};
+      frx *= rscale;
+      fry *= rscale;
+      frz *= rscale;
+      const double inv_kr = 1.0 / k_r;
+      bx = rslip ? -(frx + g_r * vrx) * inv_kr : bx;
+      by = rslip ? -(fry + g_r * vry) * inv_kr : by;
+      bz = rslip ? -(frz + g_r * vrz) * inv_kr : bz;
+      rtx = m * r_eff * (ny * frz - nz * fry);
+      rty = m * r_eff * (nz * frx - nx * frz);
+      rtz = m * r_eff * (nx * fry - ny * frx);
+      xrx = m * bx;
+      xry = m * by;
+      xrz = m * bz;
     } else {
-      (void)wrel;
-      (void)xi_r;
+      (void)wrx, (void)wry, (void)wrz;
+      rtx = rty = rtz = 0.0;
     }
+  }
+
+  /// The same on vectors (walls, tests).
+  inline void evaluate(bool in_contact, double delta_raw, V3 n, V3 vc, V3 wrel, double r_eff, double m_eff,
+                       double dt, V3& xi_t, V3& xi_r, ContactOutput& out) const {
+    evaluate(in_contact ? 1.0 : 0.0, delta_raw, n.x, n.y, n.z, vc.x, vc.y, vc.z, wrel.x, wrel.y, wrel.z, r_eff, m_eff,
+             dt, xi_t.x, xi_t.y, xi_t.z, xi_r.x, xi_r.y, xi_r.z, out.force_i.x, out.force_i.y, out.force_i.z,
+             out.n_cross_ft.x, out.n_cross_ft.y, out.n_cross_ft.z, out.rolling_torque_i.x, out.rolling_torque_i.y,
+             out.rolling_torque_i.z);
   }
 
   /// Elastic energy stored in the normal spring [m g d] (tangential springs are not counted).
@@ -96,12 +140,14 @@ struct Law {
     return delta > 0 ? normal.energy(delta, r_eff) : 0.0;
   }
 
-  static inline V3 rotate_into_plane(V3 xi, V3 n) {
-    const double len2 = dot(xi, xi);
-    const V3 p = xi - dot(xi, n) * n;
-    const double p2 = dot(p, p);
-    const double s = p2 > 0.0 ? std::sqrt(len2 / std::max(p2, 1e-300)) : 0.0;
-    return s * p;
+  /// Projects (x, y, z) onto the plane normal to n (as LAMMPS' gran/hooke/history). The spring
+  /// keeps its length to O(theta^2) per step, theta the rotation of n during the step, so a
+  /// rescale (a square root and a division per contact) would buy nothing at stable steps.
+  static inline void rotate_into_plane(double& x, double& y, double& z, double nx, double ny, double nz) {
+    const double dn = x * nx + y * ny + z * nz;
+    x -= dn * nx;
+    y -= dn * ny;
+    z -= dn * nz;
   }
 };
 

@@ -62,8 +62,9 @@ ContactModel make(const ContactOptions& options);
 /// linear: pi / sqrt(k/m* - (gamma/(2 m*))^2) (throws ParameterError if overdamped);
 /// Hertz: 2.943 delta_max / v at the reference velocity (undamped).
 double binary_contact_time(const ContactOptions& options, double d_i, double d_j, bool fixed_partner = false);
-/// Largest stable velocity-Verlet step 2/omega_max for the stiffest binary contact between two
-/// grains of diameter d_min (normal, and tangential with rotation) [sqrt(d/g)].
+/// Largest stable velocity-Verlet step for the stiffest binary contact between two grains of
+/// diameter d_min: 2/omega (sqrt(1 + zeta^2) - zeta) for the damped normal mode, 2/omega for the
+/// tangential (with rotation) and rolling modes [sqrt(d/g)].
 double stability_time_step(const ContactOptions& options, double d_min);
 
 }  // namespace sed::contact
