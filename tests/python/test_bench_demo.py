@@ -28,6 +28,9 @@ def test_demo_shears_the_top_layers_downstream():
     r = demo.run(length_x=30.0, thickness=5.0, duration=3.0, threads=1, quiet=True)
     assert r["settled"]
     assert r["flux"] > 0
-    # Driven from above: the layers above the drive height move faster than those at the bottom.
-    u = [p[2] for p in r["profile"]]
-    assert u[-1] > 10 * abs(u[0])
+    # Driven from above, resisted by the fixed bottom: the mean velocity grows with height through
+    # the bed (bins holding at least 10 grains) and the top moves several times faster than the base.
+    u = [p[2] for p in r["profile"] if p[3] >= 10]
+    assert len(u) >= 3
+    assert all(b > a for a, b in zip(u, u[1:]))
+    assert u[-1] > 5 * abs(u[0])
