@@ -185,6 +185,7 @@ Bed prepare_bed(const BedOptions& o) {
   }
   bed.settle_time = sim.time();
   bed.grains = sim.grains();
+  bed.grains.sort_spatially();
   measure_bed(bed);
   return bed;
 }

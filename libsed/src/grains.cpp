@@ -1,5 +1,6 @@
 #include "libsed/grains.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -42,6 +43,29 @@ void Grains::validate() const {
 
 void Grains::clear_loads() {
   for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz}) std::fill(v->begin(), v->end(), 0.0);
+}
+
+void Grains::permute(const std::vector<std::size_t>& order) {
+  if (order.size() != size()) throw ParameterError("grains: permutation of the wrong length");
+  auto apply = [&](auto& v) {
+    auto copy = v;
+    for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+  };
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &diameter, &mass, &inv_mass,
+                  &inv_inertia})
+    apply(*v);
+  apply(fixed);
+}
+
+void Grains::sort_spatially(double column) {
+  check_positive("column", column, "d");
+  std::vector<std::size_t> order(size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double ca = std::floor(x[a] / column), cb = std::floor(x[b] / column);
+    return ca < cb || (ca == cb && z[a] < z[b]);
+  });
+  permute(order);
 }
 
 double Grains::kinetic_energy() const {

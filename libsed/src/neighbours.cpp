@@ -159,14 +159,15 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
     if (si == sj) return i < j;
     return sj == (si + 1) % ns;
   };
-  // Grains in strip order, column/height order inside a strip (locality).
+  // Owners in strip order, storage order inside a strip: the pair loop then walks the grain
+  // arrays forward, and a spatially sorted storage (prepare_bed sorts its beds) keeps every j close.
   std::vector<std::int32_t> order(n);
   {
     std::vector<std::size_t> start(ns + 1, 0);
     for (std::size_t i = 0; i < n; ++i) start[strip[i] + 1]++;
     for (int s = 0; s < ns; ++s) start[s + 1] += start[s];
     std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) order[fill[strip[sorted_[k]]]++] = sorted_[k];
+    for (std::size_t i = 0; i < n; ++i) order[fill[strip[i]]++] = static_cast<std::int32_t>(i);
   }
 
   // 5. Enumerate pairs.

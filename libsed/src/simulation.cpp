@@ -231,13 +231,38 @@ struct PairArrays {
   const double *__restrict wx, *__restrict wy, *__restrict wz, *__restrict dia, *__restrict im;
   double *__restrict fx, *__restrict fy, *__restrict fz, *__restrict tx, *__restrict ty, *__restrict tz;
   double *__restrict rx, *__restrict ry, *__restrict rz;
+  double *__restrict nhx, *__restrict nhy, *__restrict nhz, *__restrict nrx, *__restrict nry, *__restrict nrz;
 };
 
 // Loads of pairs [begin, end): a plain counted loop the compiler vectorises. Returns the largest
 // overlap in excess of max_overlap_fraction of the smaller diameter (-1 when none is touching).
+// Marks the pairs of [begin, end) that touch: their indices are compacted, in order, from
+// list + begin; the others get their history reset. Returns the end of the compacted range.
+template <bool rolling>
+std::size_t compact_touching(const PairArrays& a, std::int32_t* __restrict list, std::size_t begin,
+                             std::size_t end) {
+  std::size_t k = begin;
+  for (std::size_t p = begin; p < end; ++p) {
+    const std::int32_t i = a.pi[p], j = a.pj[p];
+    const double dx = a.x[j] + a.ox[p] - a.x[i], dy = a.y[j] + a.oy[p] - a.y[i], dz = a.z[j] - a.z[i];
+    const double rs = 0.5 * (a.dia[i] + a.dia[j]);
+    const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
+    list[k] = static_cast<std::int32_t>(p);
+    k += touching ? 1 : 0;
+    const double keep = touching ? 1.0 : 0.0;  // a contact that ended loses its springs
+    a.htx[p] *= keep;
+    a.hty[p] *= keep;
+    a.htz[p] *= keep;
+    a.hrx[p] *= keep;  // (also without rolling: measured faster than skipping these three)
+    a.hry[p] *= keep;
+    a.hrz[p] *= keep;
+  }
+  return k;
+}
+
 template <class Law>
-double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction, std::size_t begin,
-                   std::size_t end) {
+double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction,
+                   const std::int32_t* __restrict list, std::size_t begin, std::size_t end) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
   const double *__restrict ox = a.ox, *__restrict oy = a.oy;
   double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
@@ -249,9 +274,12 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
   double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
   double *__restrict rx = a.rx, *__restrict ry = a.ry, *__restrict rz = a.rz;
-  double worst = 0.0;
+  double *__restrict nhx = a.nhx, *__restrict nhy = a.nhy, *__restrict nhz = a.nhz;
+  double *__restrict nrx = a.nrx, *__restrict nry = a.nry, *__restrict nrz = a.nrz;
+  double worst = -1.0;
 #pragma omp simd reduction(max : worst)
-  for (std::size_t p = begin; p < end; ++p) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t p = static_cast<std::size_t>(list[k]);
     const std::int32_t i = pi[p], j = pj[p];
     const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
@@ -274,27 +302,40 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     double ffx, ffy, ffz, nfx, nfy, nfz;
     lw.evaluate(touching ? 1.0 : 0.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
                  r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz, ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
-    htx[p] = xtx;
-    hty[p] = xty;
-    htz[p] = xtz;
-    fx[p] = ffx;
-    fy[p] = ffy;
-    fz[p] = ffz;
-    tx[p] = nfx;
-    ty[p] = nfy;
-    tz[p] = nfz;
+    // Results go to the compacted slot k (contiguous stores vectorise; scattered ones would not);
+    // the new history is copied back to its pair afterwards.
+    nhx[k] = xtx;
+    nhy[k] = xty;
+    nhz[k] = xtz;
+    fx[k] = ffx;
+    fy[k] = ffy;
+    fz[k] = ffz;
+    tx[k] = nfx;
+    ty[k] = nfy;
+    tz[k] = nfz;
     if constexpr (Law::has_rolling) {
-      hrx[p] = xrx;
-      hry[p] = xry;
-      hrz[p] = xrz;
-      rx[p] = rtx;
-      ry[p] = rty;
-      rz[p] = rtz;
+      nrx[k] = xrx;
+      nry[k] = xry;
+      nrz[k] = xrz;
+      rx[k] = rtx;
+      ry[k] = rty;
+      rz[k] = rtz;
     }
     // Overlap beyond the allowed fraction of the smaller diameter (> 0: unstable); no division.
     const double excess = delta - max_overlap_fraction * 2.0 * (ri < rj ? ri : rj);
     const double contact_excess = touching ? excess : -1.0;
     worst = contact_excess > worst ? contact_excess : worst;
+  }
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t p = static_cast<std::size_t>(list[k]);
+    htx[p] = nhx[k];
+    hty[p] = nhy[k];
+    htz[p] = nhz[k];
+    if constexpr (Law::has_rolling) {
+      hrx[p] = nrx[k];
+      hry[p] = nry[k];
+      hrz[p] = nrz[k];
+    }
   }
   return worst;
 }
@@ -306,7 +347,8 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   Grains& g = grains_;
   NeighbourList& L = list_;
   const std::size_t np = L.size();
-  for (auto* b : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &pr_x_, &pr_y_, &pr_z_})
+  for (auto* b : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &pr_x_, &pr_y_, &pr_z_, &nh_x_, &nh_y_, &nh_z_,
+                  &nr_x_, &nr_y_, &nr_z_})
     if (b->size() < np) b->resize(np);
   const double dt = dt_history;
   const std::int32_t *pi = L.pair_i.data(), *pj = L.pair_j.data();
@@ -323,57 +365,60 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   double worst = -1.0;
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
   const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
-                          fx, fy, fz, tx, ty, tz, rx, ry, rz};
+                          fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
+                          nr_x_.data(), nr_y_.data(), nr_z_.data()};
 
-  // Pass 1: loads per pair (independent, vectorised), in contiguous chunks, one per thread.
-#pragma omp parallel num_threads(options_.threads)
+  // Pass 0: which pairs touch (typically under half of the listed ones); only those get the full
+  // contact law and the scatter. Pass 1: loads per touching pair (independent, vectorised).
+  const int ns = L.strips();
+  const std::size_t* sb = L.strip_begin.data();
+  if (touching_.size() < np) touching_.resize(np);
+  touching_end_.resize(ns);
+  std::int32_t* list = touching_.data();
+#pragma omp parallel num_threads(options_.threads) reduction(max : worst)
   {
-    int t = 0, nt = 1;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-    nt = omp_get_num_threads();
-#endif
-    const std::size_t begin = np * t / nt, end = np * (t + 1) / nt;
-    const double w = pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, begin, end);
-#pragma omp critical(sed_worst_overlap)
-    worst = std::max(worst, w);
+#pragma omp for schedule(static)
+    for (int s = 0; s < ns; ++s) touching_end_[s] = compact_touching<Law::has_rolling>(arrays, list, sb[s], sb[s + 1]);
+#pragma omp for schedule(static)
+    for (int s = 0; s < ns; ++s)
+      worst = std::max(worst, pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, list, sb[s],
+                                          touching_end_[s]));
   }
 
   // Pass 2: scatter, strip by strip (even strips in parallel, then odd strips): no two threads
   // touch a grain at once and the summation order is the same for any thread count.
   double *gfx = g.fx.data(), *gfy = g.fy.data(), *gfz = g.fz.data();
   double *gtx = g.tx.data(), *gty = g.ty.data(), *gtz = g.tz.data();
-  const std::size_t* sb = L.strip_begin.data();
   // Pairs of one owner are contiguous: its loads are summed in registers and written once.
   auto scatter = [&](int s) {
-    std::size_t p = sb[s];
-    const std::size_t end = sb[s + 1];
-    while (p < end) {
-      const std::int32_t i = pi[p];
+    std::size_t k = sb[s];
+    const std::size_t end = touching_end_[s];
+    while (k < end) {
+      const std::int32_t i = pi[list[k]];
       double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0, srx = 0, sry = 0, srz = 0;
-      for (; p < end && pi[p] == i; ++p) {
-        const std::int32_t j = pj[p];
+      for (; k < end && pi[list[k]] == i; ++k) {
+        const std::int32_t j = pj[list[k]];
         const double rj = 0.5 * dia[j];
-        sfx += fx[p];
-        sfy += fy[p];
-        sfz += fz[p];
-        stx += tx[p];
-        sty += ty[p];
-        stz += tz[p];
-        gfx[j] -= fx[p];
-        gfy[j] -= fy[p];
-        gfz[j] -= fz[p];
+        sfx += fx[k];
+        sfy += fy[k];
+        sfz += fz[k];
+        stx += tx[k];
+        sty += ty[k];
+        stz += tz[k];
+        gfx[j] -= fx[k];
+        gfy[j] -= fy[k];
+        gfz[j] -= fz[k];
         if constexpr (Law::has_rolling) {
-          srx += rx[p];
-          sry += ry[p];
-          srz += rz[p];
-          gtx[j] += rj * tx[p] - rx[p];
-          gty[j] += rj * ty[p] - ry[p];
-          gtz[j] += rj * tz[p] - rz[p];
+          srx += rx[k];
+          sry += ry[k];
+          srz += rz[k];
+          gtx[j] += rj * tx[k] - rx[k];
+          gty[j] += rj * ty[k] - ry[k];
+          gtz[j] += rj * tz[k] - rz[k];
         } else {
-          gtx[j] += rj * tx[p];
-          gty[j] += rj * ty[p];
-          gtz[j] += rj * tz[p];
+          gtx[j] += rj * tx[k];
+          gty[j] += rj * ty[k];
+          gtz[j] += rj * tz[k];
         }
       }
       const double ri = 0.5 * dia[i];
@@ -385,7 +430,6 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
       gtz[i] += ri * stz + srz;
     }
   };
-  const int ns = L.strips();
   if (ns == 1) {
     scatter(0);
   } else {

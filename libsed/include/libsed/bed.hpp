@@ -37,7 +37,7 @@ struct BedOptions {
 
 struct Bed {
   DomainOptions domain;
-  Grains grains;  ///< fixed bottom grains first, then mobile grains, at rest
+  Grains grains;  ///< at rest, stored in spatial order (Grains::sort_spatially): x column, then height
   std::uint64_t seed = 0;
   // What the preparation measured.
   bool settled = false;

@@ -37,6 +37,11 @@ struct Grains {
   /// Validates sizes and that every value is finite; throws ParameterError naming the grain.
   void validate() const;
   void clear_loads();
+  /// Reorders the grains: new grain k is old grain order[k] (order is a permutation).
+  void permute(const std::vector<std::size_t>& order);
+  /// Storage order by x column (width `column` [d]) then height: neighbours in space become
+  /// neighbours in memory, which the contact loop's speed depends on.
+  void sort_spatially(double column = 1.5);
   /// Translational + rotational kinetic energy of the mobile grains [m g d].
   double kinetic_energy() const;
 };

@@ -109,6 +109,9 @@ class Simulation {
   contact::ContactModel model_;
   NeighbourList list_;
   std::vector<std::shared_ptr<ForceTerm>> terms_;
+  // Pairs in contact this step, compacted strip by strip (order kept): [strip_begin[s], touching_end_[s]).
+  Array<std::int32_t> touching_;
+  std::vector<std::size_t> touching_end_;
   Array<std::int32_t> floor_candidates_, lid_candidates_;  // grains that may touch a wall before the next rebuild
   double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
   double ax_ = 0, ay_ = 0, az_ = 0;  // gravity with buoyancy
@@ -116,6 +119,7 @@ class Simulation {
   PhaseTimes times_;
   // per-pair loads from the vectorised pass, scattered in the second pass
   Array<double> pf_x_, pf_y_, pf_z_, pt_x_, pt_y_, pt_z_, pr_x_, pr_y_, pr_z_;
+  Array<double> nh_x_, nh_y_, nh_z_, nr_x_, nr_y_, nr_z_;  // new history of the touching pairs
   Array<double> wall_hist_tx_, wall_hist_ty_, wall_hist_tz_, wall_hist_rx_, wall_hist_ry_, wall_hist_rz_;
 };
 
