@@ -52,7 +52,19 @@ PYBIND11_MODULE(_core, m) {
   });
 
   py::class_<UnitSystem>(m, "UnitSystem", "SI <-> reduced units (d, g, m = pi/6 rho_p d^3)")
-      .def(py::init<>())
+      .def(py::init([](double d, double rho_p, double rho_f, double nu, double g) {
+             UnitSystem u;
+             u.diameter_m = d;
+             u.grain_density = rho_p;
+             u.fluid_density = rho_f;
+             u.kinematic_viscosity = nu;
+             u.gravity = g;
+             u.validate();
+             return u;
+           }),
+           py::arg("diameter_m") = 1e-3, py::arg("grain_density") = 2650.0, py::arg("fluid_density") = 1000.0,
+           py::arg("kinematic_viscosity") = 1e-6, py::arg("gravity") = 9.81,
+           "d [m], rho_p and rho_f [kg/m^3], nu [m^2/s], g [m/s^2]")
       .def_readwrite("diameter_m", &UnitSystem::diameter_m)
       .def_readwrite("grain_density", &UnitSystem::grain_density)
       .def_readwrite("fluid_density", &UnitSystem::fluid_density)

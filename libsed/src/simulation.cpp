@@ -78,6 +78,7 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
 
 void Simulation::rebuild() {
   list_.build(grains_, options_.domain);
+  pairs_renumbered_ = true;
   // Walls: grains that can reach a wall before the next rebuild (they move less than skin/2),
   // or still carry a wall history.
   floor_candidates_.clear();
@@ -238,26 +239,61 @@ struct PairArrays {
 // overlap in excess of max_overlap_fraction of the smaller diameter (-1 when none is touching).
 // Marks the pairs of [begin, end) that touch: their indices are compacted, in order, from
 // list + begin; the others get their history reset. Returns the end of the compacted range.
-template <bool rolling>
-std::size_t compact_touching(const PairArrays& a, std::int32_t* __restrict list, std::size_t begin,
-                             std::size_t end) {
+// Marks the pairs of [begin, end) that touch: their indices are compacted, in order, from
+// list + begin. With reset_all, every other pair gets its history reset (after a rebuild);
+// otherwise reset_ended() does it for the few contacts that just ended. Returns the end of the
+// compacted range. Two loops: the geometry vectorises, the compaction is a cheap scalar pass.
+inline std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag, std::int32_t* __restrict list,
+                                    std::size_t begin, std::size_t end, bool reset_all) {
+  const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict dia = a.dia;
+  const double *__restrict ox = a.ox, *__restrict oy = a.oy;
+  double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
+  double *__restrict hrx = a.hrx, *__restrict hry = a.hry, *__restrict hrz = a.hrz;
+  if (reset_all) {
+#pragma omp simd
+    for (std::size_t p = begin; p < end; ++p) {
+      const std::int32_t i = pi[p], j = pj[p];
+      const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+      const double rs = 0.5 * (dia[i] + dia[j]);
+      const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
+      flag[p] = touching ? 1 : 0;
+      const double keep = touching ? 1.0 : 0.0;
+      htx[p] *= keep;
+      hty[p] *= keep;
+      htz[p] *= keep;
+      hrx[p] *= keep;
+      hry[p] *= keep;
+      hrz[p] *= keep;
+    }
+  } else {
+#pragma omp simd
+    for (std::size_t p = begin; p < end; ++p) {
+      const std::int32_t i = pi[p], j = pj[p];
+      const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+      const double rs = 0.5 * (dia[i] + dia[j]);
+      flag[p] = dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+    }
+  }
   std::size_t k = begin;
   for (std::size_t p = begin; p < end; ++p) {
-    const std::int32_t i = a.pi[p], j = a.pj[p];
-    const double dx = a.x[j] + a.ox[p] - a.x[i], dy = a.y[j] + a.oy[p] - a.y[i], dz = a.z[j] - a.z[i];
-    const double rs = 0.5 * (a.dia[i] + a.dia[j]);
-    const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
     list[k] = static_cast<std::int32_t>(p);
-    k += touching ? 1 : 0;
-    const double keep = touching ? 1.0 : 0.0;  // a contact that ended loses its springs
-    a.htx[p] *= keep;
-    a.hty[p] *= keep;
-    a.htz[p] *= keep;
-    a.hrx[p] *= keep;  // (also without rolling: measured faster than skipping these three)
-    a.hry[p] *= keep;
-    a.hrz[p] *= keep;
+    k += flag[p];
   }
   return k;
+}
+
+// Contacts that touched last step (prev, sorted) but not now (now, sorted) lose their springs.
+inline void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev_begin, std::size_t prev_end,
+                        const std::int32_t* now, std::size_t now_begin, std::size_t now_end) {
+  std::size_t k = now_begin;
+  for (std::size_t q = prev_begin; q < prev_end; ++q) {
+    const std::int32_t p = prev[q];
+    while (k < now_end && now[k] < p) ++k;
+    if (k < now_end && now[k] == p) continue;
+    a.htx[p] = a.hty[p] = a.htz[p] = 0.0;
+    a.hrx[p] = a.hry[p] = a.hrz[p] = 0.0;
+  }
 }
 
 template <class Law>
@@ -372,13 +408,23 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   // contact law and the scatter. Pass 1: loads per touching pair (independent, vectorised).
   const int ns = L.strips();
   const std::size_t* sb = L.strip_begin.data();
+  std::swap(touching_, touching_prev_);
+  std::swap(touching_end_, touching_prev_end_);
+  const bool reset_all = pairs_renumbered_ || touching_prev_end_.size() != static_cast<std::size_t>(ns);
+  pairs_renumbered_ = false;
   if (touching_.size() < np) touching_.resize(np);
   touching_end_.resize(ns);
   std::int32_t* list = touching_.data();
+  const std::int32_t* prev = touching_prev_.data();
+  if (touching_flag_.size() < np) touching_flag_.resize(np);
+  std::uint8_t* flags = touching_flag_.data();
 #pragma omp parallel num_threads(options_.threads) reduction(max : worst)
   {
 #pragma omp for schedule(static)
-    for (int s = 0; s < ns; ++s) touching_end_[s] = compact_touching<Law::has_rolling>(arrays, list, sb[s], sb[s + 1]);
+    for (int s = 0; s < ns; ++s) {
+      touching_end_[s] = compact_touching(arrays, flags, list, sb[s], sb[s + 1], reset_all);
+      if (!reset_all) reset_ended(arrays, prev, sb[s], touching_prev_end_[s], list, sb[s], touching_end_[s]);
+    }
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s)
       worst = std::max(worst, pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, list, sb[s],

@@ -23,3 +23,10 @@ target_compile_definitions(sed_tests PRIVATE SED_TEST_TMPDIR="${CMAKE_CURRENT_BI
 
 include(Catch)
 catch_discover_tests(sed_tests)
+
+# The installed package works for another project: `make test` installs into build/install first.
+set(SED_INSTALL_PREFIX "${CMAKE_INSTALL_PREFIX}" CACHE PATH "where the find_package test looks for libsed")
+add_test(NAME find_package_consumer
+  COMMAND ${CMAKE_COMMAND} -E env
+    bash -c "rm -rf consumer-build && ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B consumer-build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${SED_INSTALL_PREFIX} > consumer.log && ${CMAKE_COMMAND} --build consumer-build >> consumer.log && ./consumer-build/consumer"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -110,8 +110,10 @@ class Simulation {
   NeighbourList list_;
   std::vector<std::shared_ptr<ForceTerm>> terms_;
   // Pairs in contact this step, compacted strip by strip (order kept): [strip_begin[s], touching_end_[s]).
-  Array<std::int32_t> touching_;
-  std::vector<std::size_t> touching_end_;
+  Array<std::int32_t> touching_, touching_prev_;
+  Array<std::uint8_t> touching_flag_;
+  std::vector<std::size_t> touching_end_, touching_prev_end_;
+  bool pairs_renumbered_ = true;  // set by a rebuild: the previous touching set is meaningless
   Array<std::int32_t> floor_candidates_, lid_candidates_;  // grains that may touch a wall before the next rebuild
   double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
   double ax_ = 0, ay_ = 0, az_ = 0;  // gravity with buoyancy
