@@ -113,28 +113,8 @@ void Simulation::run_until(double t) {
   step(n);
 }
 
-void Simulation::half_kick() {
-  Grains& g = grains_;
-  const std::size_t n = g.size();
-  const double h = 0.5 * dt_, ax = ax_, ay = ay_, az = az_;
-  double *vx = g.vx.data(), *vy = g.vy.data(), *vz = g.vz.data();
-  double *wx = g.wx.data(), *wy = g.wy.data(), *wz = g.wz.data();
-  const double *fx = g.fx.data(), *fy = g.fy.data(), *fz = g.fz.data();
-  const double *tx = g.tx.data(), *ty = g.ty.data(), *tz = g.tz.data();
-  const double *im = g.inv_mass.data(), *ii = g.inv_inertia.data();
-#pragma omp parallel for simd num_threads(options_.threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
-    vx[i] += h * (fx[i] * im[i] + mobile * ax);
-    vy[i] += h * (fy[i] * im[i] + mobile * ay);
-    vz[i] += h * (fz[i] * im[i] + mobile * az);
-    wx[i] += h * tx[i] * ii[i];
-    wy[i] += h * ty[i] * ii[i];
-    wz[i] += h * tz[i] * ii[i];
-  }
-}
-
-double Simulation::kick_drift_clear() {
+template <bool Drift>
+double Simulation::kick() {
   Grains& g = grains_;
   const std::size_t n = g.size();
   const double h = 0.5 * dt_, dt = dt_, ax = ax_, ay = ay_, az = az_;
@@ -157,21 +137,23 @@ double Simulation::kick_drift_clear() {
     wx[i] += h * tx[i] * ii[i];
     wy[i] += h * ty[i] * ii[i];
     wz[i] += h * tz[i] * ii[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    fx[i] = fy[i] = fz[i] = 0.0;
-    tx[i] = ty[i] = tz[i] = 0.0;
-    if (have_reference) {
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      moved2 = d2 > moved2 ? d2 : moved2;
+    if constexpr (Drift) {
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      fx[i] = fy[i] = fz[i] = 0.0;
+      tx[i] = ty[i] = tz[i] = 0.0;
+      if (have_reference) {
+        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        moved2 = d2 > moved2 ? d2 : moved2;
+      }
+      const double probe = x[i] + y[i] + z[i] + vx[i] + vy[i] + vz[i] + wx[i] + wy[i] + wz[i];
+      bad += (probe - probe != 0.0) ? 1 : 0;  // NaN or infinity
     }
-    const double probe = x[i] + y[i] + z[i] + vx[i] + vy[i] + vz[i] + wx[i] + wy[i] + wz[i];
-    bad += (probe - probe != 0.0) ? 1 : 0;  // NaN or infinity
   }
-  if (bad) return INFINITY;
-  return have_reference ? moved2 : INFINITY;
+  if (bad || !have_reference) return INFINITY;
+  return moved2;
 }
 
 void Simulation::report_non_finite() const {
@@ -191,7 +173,7 @@ template <class Law>
 void Simulation::advance(const Law& law, std::size_t nsteps) {
   for (std::size_t s = 0; s < nsteps; ++s) {
     const auto t0 = Clock::now();
-    const double moved2 = kick_drift_clear();
+    const double moved2 = kick<true>();
     const auto t1 = Clock::now();
     if (!(moved2 <= 0.25 * list_.skin() * list_.skin())) {
       if (!(moved2 < INFINITY) && list_.reference_x().size() == grains_.size()) report_non_finite();
@@ -200,7 +182,7 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
     const auto t2 = Clock::now();
     compute_loads(law, dt_);
     const auto t3 = Clock::now();
-    half_kick();
+    kick<false>();
     const auto t4 = Clock::now();
     time_ += dt_;
     ++steps_;

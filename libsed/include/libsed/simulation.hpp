@@ -97,10 +97,11 @@ class Simulation {
   void pair_forces(const Law& law, double dt_history);
   template <class Law>
   void wall_forces(const Law& law, double dt_history);
-  void half_kick();
-  /// Second half of the previous step's kick, drift, clearing the loads: one pass. Returns the
-  /// largest squared displacement since the last list build (+inf if a value is not finite).
-  double kick_drift_clear();
+  /// Half kick v += dt/2 a, w += dt/2 alpha. With Drift (start of a step) also x += dt v and the
+  /// loads cleared, in the same pass; it then returns the largest squared displacement since the
+  /// last list build (+inf if a value is not finite or there is no list yet).
+  template <bool Drift>
+  double kick();
   void rebuild();
   [[noreturn]] void report_non_finite() const;
 

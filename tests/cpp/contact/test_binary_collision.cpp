@@ -119,3 +119,18 @@ TEST_CASE("hertz-mindlin: contact time against Hertz theory", "[contact][hertz]"
     CHECK(c.restitution == Approx(1.0).epsilon(1e-3));
   }
 }
+
+TEST_CASE("hertz-mindlin with a restitution coefficient: e independent of the impact speed", "[contact][hertz]") {
+  // Tsuji et al. (1992): with gamma_n = 2 sqrt(5/6) beta sqrt(S_n m*), the damped Hertz oscillator
+  // has one restitution at every impact speed (a constant dashpot would not).
+  auto o = sedtest::free_space();
+  o.contact.law = "hertz-mindlin";
+  o.contact.restitution = 0.7;
+  o.time_step_fraction = 1.0 / 400;
+  for (double v : {0.5, 2.0, 8.0}) {
+    o.contact.reference_velocity = v;  // the default step follows the impact speed
+    const auto c = collide(o, 1.0, 1.0, v, false);
+    INFO("impact speed " << v);
+    CHECK(c.restitution == Approx(0.7).epsilon(1e-3));
+  }
+}

@@ -61,23 +61,8 @@ struct Law {
     const double kt_raw = tangential.stiffness(delta, r_eff);
     const double k_t = kt_raw > 1e-300 ? kt_raw : 1e-300;
     const double gamma_t = tangential_damping_ratio * gamma_n;
-    double ax = xtx, ay = xty, az = xtz;
-    rotate_into_plane(ax, ay, az, nx, ny, nz);
-    ax += dt * vtx;
-    ay += dt * vty;
-    az += dt * vtz;
-    double ftx = -k_t * ax - gamma_t * vtx, fty = -k_t * ay - gamma_t * vty, ftz = -k_t * az - gamma_t * vtz;
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const double ft_max = friction * fn_pos;
-    const bool slip = ft2 > ft_max * ft_max;
-    const double scale = slip ? ft_max / std::sqrt(ft2) : 1.0;
-    ftx *= scale;
-    fty *= scale;
-    ftz *= scale;
-    const double inv_kt = 1.0 / k_t;
-    ax = slip ? -(ftx + gamma_t * vtx) * inv_kt : ax;
-    ay = slip ? -(fty + gamma_t * vty) * inv_kt : ay;
-    az = slip ? -(ftz + gamma_t * vtz) * inv_kt : az;
+    double ax = xtx, ay = xty, az = xtz, ftx, fty, ftz;
+    capped_spring(ax, ay, az, nx, ny, nz, vtx, vty, vtz, k_t, gamma_t, friction * fn_pos, dt, ftx, fty, ftz);
 
     const double m = touching;
     fx = m * (ftx - fn * nx);
@@ -96,24 +81,9 @@ struct Law {
                    vrz = r_eff * (wrx * ny - wry * nx);
       const double kr_raw = rolling.stiffness(k_n);
       const double k_r = kr_raw > 1e-300 ? kr_raw : 1e-300;
-      double bx = xrx, by = xry, bz = xrz;
-      rotate_into_plane(bx, by, bz, nx, ny, nz);
-      bx += dt * vrx;
-      by += dt * vry;
-      bz += dt * vrz;
-      const double g_r = rolling.damping;
-      double frx = -k_r * bx - g_r * vrx, fry = -k_r * by - g_r * vry, frz = -k_r * bz - g_r * vrz;
-      const double fr2 = frx * frx + fry * fry + frz * frz;
-      const double fr_max = rolling.mu * fn_pos;
-      const bool rslip = fr2 > fr_max * fr_max;
-      const double rscale = rslip ? fr_max / std::sqrt(fr2) : 1.0;
-      frx *= rscale;
-      fry *= rscale;
-      frz *= rscale;
-      const double inv_kr = 1.0 / k_r;
-      bx = rslip ? -(frx + g_r * vrx) * inv_kr : bx;
-      by = rslip ? -(fry + g_r * vry) * inv_kr : by;
-      bz = rslip ? -(frz + g_r * vrz) * inv_kr : bz;
+      double bx = xrx, by = xry, bz = xrz, frx, fry, frz;
+      capped_spring(bx, by, bz, nx, ny, nz, vrx, vry, vrz, k_r, rolling.damping, rolling.mu * fn_pos, dt, frx, fry,
+                    frz);
       rtx = m * r_eff * (ny * frz - nz * fry);
       rty = m * r_eff * (nz * frx - nx * frz);
       rtz = m * r_eff * (nx * fry - ny * frx);
@@ -138,6 +108,31 @@ struct Law {
   /// Elastic energy stored in the normal spring [m g d] (tangential springs are not counted).
   double normal_energy(double delta, double r_eff) const {
     return delta > 0 ? normal.energy(delta, r_eff) : 0.0;
+  }
+
+  /// A spring k on an accumulated displacement a (kept in the plane normal to n) plus a dashpot g
+  /// on the rate v, its force f capped in magnitude at `cap` (Coulomb for sliding, mu_r F_n for
+  /// rolling): a advances by dt v; on slip, a is reset to the displacement the capped force implies.
+  static inline void capped_spring(double& ax, double& ay, double& az, double nx, double ny, double nz, double vx,
+                                   double vy, double vz, double k, double g, double cap, double dt, double& fx,
+                                   double& fy, double& fz) {
+    rotate_into_plane(ax, ay, az, nx, ny, nz);
+    ax += dt * vx;
+    ay += dt * vy;
+    az += dt * vz;
+    fx = -k * ax - g * vx;
+    fy = -k * ay - g * vy;
+    fz = -k * az - g * vz;
+    const double f2 = fx * fx + fy * fy + fz * fz;
+    const bool slip = f2 > cap * cap;
+    const double scale = slip ? cap / std::sqrt(f2) : 1.0;
+    fx *= scale;
+    fy *= scale;
+    fz *= scale;
+    const double inv_k = 1.0 / k;
+    ax = slip ? -(fx + g * vx) * inv_k : ax;
+    ay = slip ? -(fy + g * vy) * inv_k : ay;
+    az = slip ? -(fz + g * vz) * inv_k : az;
   }
 
   /// Projects (x, y, z) onto the plane normal to n (as LAMMPS' gran/hooke/history). The spring
