@@ -194,7 +194,7 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
 template <class Law>
 void Simulation::compute_loads(const Law& law, double dt_history) {
   const auto t0 = Clock::now();
-  if (dt_history == 0.0) grains_.clear_loads();  // in a step, kick_drift_clear did it
+  if (dt_history == 0.0) grains_.clear_loads();  // inside a step, kick<true>() has cleared them
   pair_forces(law, dt_history);
   wall_forces(law, dt_history);
   const auto t1 = Clock::now();
