@@ -302,8 +302,7 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     const double ri = 0.5 * dia[i], rj = 0.5 * dia[j], rs = ri + rj;
-    const bool touching = d2 < rs * rs;
-    const double dist = std::sqrt(d2);
+    const double dist = std::sqrt(d2);  // every pair here touches (compact_touching)
     const double inv = 1.0 / (dist > 1e-300 ? dist : 1e-300);
     const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
     const double delta = rs - dist;
@@ -318,7 +317,7 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     double xrx = 0.0, xry = 0.0, xrz = 0.0, rtx = 0.0, rty = 0.0, rtz = 0.0;
     if constexpr (Law::has_rolling) xrx = hrx[p], xry = hry[p], xrz = hrz[p];
     double ffx, ffy, ffz, nfx, nfy, nfz;
-    lw.evaluate(touching ? 1.0 : 0.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
+    lw.evaluate(1.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
                  r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz, ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
     // Results go to the compacted slot k (contiguous stores vectorise; scattered ones would not);
     // the new history is copied back to its pair afterwards.
@@ -341,8 +340,7 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     }
     // Overlap beyond the allowed fraction of the smaller diameter (> 0: unstable); no division.
     const double excess = delta - max_overlap_fraction * 2.0 * (ri < rj ? ri : rj);
-    const double contact_excess = touching ? excess : -1.0;
-    worst = contact_excess > worst ? contact_excess : worst;
+    worst = excess > worst ? excess : worst;
   }
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t p = static_cast<std::size_t>(list[k]);

@@ -47,3 +47,23 @@ TEST_CASE("two runs with the same seed give identical bytes", "[determinism]") {
 TEST_CASE("one and two threads give identical bytes", "[determinism][threads]") {
   CHECK(identical(sheared(1, 3), sheared(2, 3)));
 }
+
+TEST_CASE("stepping in chunks gives the same bytes as stepping at once", "[determinism]") {
+  sed::BedOptions b;
+  b.domain.length_x = 20;
+  b.domain.height_z = 50;
+  b.thickness = 4;
+  b.max_time = 3;
+  const auto bed = sed::prepare_bed(b);
+  sed::SimulationOptions o;
+  o.domain = bed.domain;
+  auto run = [&](std::initializer_list<std::size_t> chunks) {
+    sed::Simulation sim(o, bed.grains);
+    sim.add_force_term(std::make_shared<sed::HorizontalBodyForce>(bed.surface_height - 1.5, 0.4));
+    for (auto c : chunks) sim.step(c);
+    return sim.grains();
+  };
+  const auto once = run({600});
+  CHECK(identical(once, run({1, 299, 300})));
+  CHECK(identical(once, run({200, 200, 200})));
+}
