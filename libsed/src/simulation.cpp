@@ -485,7 +485,13 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double vn = ((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy + (vz[i] - vz[j]) * dz) / dist;
     std::ostringstream m;
-    m << "the run went unstable at step " << steps_ << " (t = " << time_ << "): grains " << i << " and " << j
+    if (steps_ == 0 && dt_history == 0.0) {  // at construction: bad input, not an instability
+      m << "grains: the initial configuration is invalid: grains " << i << " and " << j << " overlap by " << delta
+        << " d (" << 100.0 * wr << "% of the smaller diameter, allowed up to " << 100.0 * options_.max_overlap_fraction
+        << "%); place the grains apart (prepare_bed makes valid beds)";
+      throw ParameterError(m.str());
+    }
+    m << "the run went unstable at step " << steps_ + 1 << " (t = " << time_ + dt_ << "): grains " << i << " and " << j
       << " overlap by " << delta << " d (" << 100.0 * wr << "% of the smaller diameter, limit "
       << 100.0 * options_.max_overlap_fraction << "%), approaching at " << vn
       << " sqrt(g d). With the contact stiffness at this overlap (" << k
@@ -550,7 +556,13 @@ void Simulation::wall_forces(const Law& law, double dt_history) {
   if (worst > options_.max_overlap_fraction) {
     std::ostringstream m;
     const double k = law.normal.stiffness(worst * dia[worst_grain], 0.5 * dia[worst_grain]);
-    m << "the run went unstable at step " << steps_ << " (t = " << time_ << "): grain " << worst_grain
+    if (steps_ == 0 && dt_history == 0.0) {  // at construction: bad input, not an instability
+      m << "grains: the initial configuration is invalid: grain " << worst_grain << " overlaps a wall by "
+        << worst * dia[worst_grain] << " d (" << 100.0 * worst << "% of its diameter, allowed up to "
+        << 100.0 * options_.max_overlap_fraction << "%)";
+      throw ParameterError(m.str());
+    }
+    m << "the run went unstable at step " << steps_ + 1 << " (t = " << time_ + dt_ << "): grain " << worst_grain
       << " overlaps a wall by " << worst * dia[worst_grain] << " d (" << 100.0 * worst << "% of its diameter, limit "
       << 100.0 * options_.max_overlap_fraction << "%), moving at vz = " << g.vz[worst_grain]
       << " sqrt(g d). A stable time step for this contact is <= "

@@ -65,3 +65,39 @@ TEST_CASE("a 3-D bed settles into a random packing", "[bed]") {
 TEST_CASE("loading a missing or foreign file is a clear error", "[bed][io]") {
   CHECK_THROWS_AS(sed::io::load_bed("/nonexistent/bed.h5"), sed::IoError);
 }
+
+TEST_CASE("no grain falls through the rough bottom, whatever the box width", "[bed]") {
+  for (double width : {1.0, 1.8, 2.3, 4.0}) {
+    sed::BedOptions o;
+    o.domain.length_x = 12;
+    o.domain.width_y = width;
+    o.domain.height_z = 60;
+    o.thickness = 4;
+    o.seed = 3;
+    const auto bed = sed::prepare_bed(o);
+    INFO("W_y = " << width);
+    CHECK(bed.settled);
+    std::size_t on_floor = 0;
+    for (std::size_t i = 0; i < bed.grains.size(); ++i)
+      if (!bed.grains.fixed[i] && bed.grains.z[i] < 0.5 * bed.grains.diameter[i] + 0.05) ++on_floor;
+    CHECK(on_floor == 0);
+  }
+}
+
+TEST_CASE("beds settle with every contact law and grain-size distribution", "[bed]") {
+  for (const char* law : {"linear", "hertz-mindlin"})
+    for (const char* dist : {"monodisperse", "lognormal"}) {
+      sed::BedOptions o;
+      o.domain.length_x = 20;
+      o.domain.height_z = 80;
+      o.thickness = 5;
+      o.contact.law = law;
+      o.contact.rolling_friction = std::string(law) == "linear" ? 0.05 : 0.0;
+      o.grain_size.distribution = dist;
+      const auto bed = sed::prepare_bed(o);
+      INFO(law << " " << dist << " phi " << bed.volume_fraction);
+      CHECK(bed.settled);
+      CHECK(bed.volume_fraction > 0.5);
+      CHECK(bed.volume_fraction < 0.8);
+    }
+}

@@ -8,6 +8,7 @@
 
 #include "catch_compat.hpp"
 #include "libsed/neighbours.hpp"
+#include "libsed/simulation.hpp"
 #include "libsed/rng.hpp"
 
 using Key = std::tuple<int, int, int, int>;  // lower index, higher index, shift x, shift y (lower -> higher)
@@ -165,4 +166,41 @@ TEST_CASE("tall sparse domains cost no memory for empty height", "[neighbours]")
   sed::NeighbourList b(0.3);
   b.build(g, dom);
   CHECK(b.memory_bytes() <= a.memory_bytes() * 1.1);
+}
+
+TEST_CASE("during a sheared run the list never misses a contact", "[neighbours]") {
+  // Brute force over all images after each block of steps: every touching pair must be listed
+  // (the skin criterion is what guarantees it between rebuilds).
+  sed::SimulationOptions o;
+  o.domain.length_x = 16;
+  o.domain.width_y = 1;
+  o.domain.height_z = 40;
+  o.domain.bottom = "flat";
+  sed::Rng rng(21);
+  sed::Grains g;
+  for (int k = 0; k < 120; ++k)
+    g.add((k % 12 + 0.5) * 16.0 / 12 + rng.uniform(-0.05, 0.05), rng.uniform(0, 1), 0.7 + 1.25 * (k / 12),
+          rng.uniform(0.8, 1.2));
+  sed::Simulation sim(o, g);
+  sim.add_force_term(std::make_shared<sed::HorizontalBodyForce>(4.0, 0.8));
+  std::size_t checked = 0;
+  for (int block = 0; block < 20; ++block) {
+    sim.step(150);
+    sed::Grains s = sim.grains();
+    const auto listed_pairs = listed(sim.neighbours());
+    const double Lx = o.domain.length_x, Wy = o.domain.width_y;
+    for (int i = 0; i < (int)s.size(); ++i)
+      for (int j = i + 1; j < (int)s.size(); ++j)
+        for (int sx = -2; sx <= 2; ++sx)
+          for (int sy = -3; sy <= 3; ++sy) {
+            const double dx = s.x[j] + sx * Lx - s.x[i], dy = s.y[j] + sy * Wy - s.y[i], dz = s.z[j] - s.z[i];
+            const double rs = 0.5 * (s.diameter[i] + s.diameter[j]);
+            if (dx * dx + dy * dy + dz * dz >= rs * rs) continue;
+            ++checked;
+            // Positions are unwrapped between rebuilds: compare shifts relative to the list's frame.
+            CHECK(listed_pairs.count(Key{i, j, sx, sy}) == 1);
+          }
+  }
+  CHECK(checked > 100);
+  CHECK(sim.neighbours().builds() > 2);
 }

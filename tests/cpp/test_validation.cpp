@@ -123,3 +123,11 @@ TEST_CASE("an unstable run stops with a diagnosis", "[validation][instability]")
   }
   for (double v : sim.grains().x) CHECK(std::isfinite(v));
 }
+
+TEST_CASE("overlapping grains in the initial state are refused", "[validation]") {
+  auto o = sedtest::free_space(10);
+  sed::Grains g;
+  g.add(5, 5, 5, 1.0);
+  g.add(5.3, 5, 5, 1.0);
+  expect_error([&] { sed::Simulation sim(o, g); }, {"initial configuration", "grains 0 and 1", "overlap by 0.7"});
+}
