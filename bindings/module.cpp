@@ -18,10 +18,14 @@ using namespace sed;
 
 namespace {
 
-// A numpy array viewing a std::vector owned by `owner` (kept alive by the array).
+// A numpy array viewing a std::vector owned by `owner` (kept alive by the array). Grains exposed to
+// Python never change size (no add/resize from Python, Bed.grains read-only), so the buffer
+// outlives the view. Properties that must stay consistent with each other are read-only views.
 template <class T, class A>
-py::array_t<T> view(std::vector<T, A>& v, py::handle owner) {
-  return py::array_t<T>({v.size()}, {sizeof(T)}, v.data(), owner);
+py::array_t<T> view(std::vector<T, A>& v, py::handle owner, bool writeable = true) {
+  py::array_t<T> a({v.size()}, {sizeof(T)}, v.data(), owner);
+  if (!writeable) a.attr("setflags")(py::arg("write") = false);
+  return a;
 }
 
 template <class T>
@@ -51,7 +55,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  py::class_<UnitSystem>(m, "UnitSystem", "SI <-> reduced units (d, g, m = pi/6 rho_p d^3)")
+  py::class_<UnitSystem>(m, "UnitSystem", "SI <-> reduced units (d, g, m = pi/6 rho_p d^3); fields fixed at construction")
       .def(py::init([](double d, double rho_p, double rho_f, double nu, double g) {
              UnitSystem u;
              u.diameter_m = d;
@@ -65,11 +69,11 @@ PYBIND11_MODULE(_core, m) {
            py::arg("diameter_m") = 1e-3, py::arg("grain_density") = 2650.0, py::arg("fluid_density") = 1000.0,
            py::arg("kinematic_viscosity") = 1e-6, py::arg("gravity") = 9.81,
            "d [m], rho_p and rho_f [kg/m^3], nu [m^2/s], g [m/s^2]")
-      .def_readwrite("diameter_m", &UnitSystem::diameter_m)
-      .def_readwrite("grain_density", &UnitSystem::grain_density)
-      .def_readwrite("fluid_density", &UnitSystem::fluid_density)
-      .def_readwrite("kinematic_viscosity", &UnitSystem::kinematic_viscosity)
-      .def_readwrite("gravity", &UnitSystem::gravity)
+      .def_readonly("diameter_m", &UnitSystem::diameter_m)
+      .def_readonly("grain_density", &UnitSystem::grain_density)
+      .def_readonly("fluid_density", &UnitSystem::fluid_density)
+      .def_readonly("kinematic_viscosity", &UnitSystem::kinematic_viscosity)
+      .def_readonly("gravity", &UnitSystem::gravity)
       .def("validate", &UnitSystem::validate)
       .def("length", &UnitSystem::length)
       .def("time", &UnitSystem::time)
@@ -153,23 +157,35 @@ PYBIND11_MODULE(_core, m) {
       .def("grain_count", &BedOptions::grain_count);
 
   py::class_<Grains>(m, "Grains", "Structure-of-arrays grain state; array attributes are zero-copy views")
-      .def(py::init<>())
       .def("__len__", &Grains::size)
-      .def("add", &Grains::add, py::arg("x"), py::arg("y"), py::arg("z"), py::arg("diameter"), py::arg("fixed") = false)
       .def("validate", &Grains::validate)
       .def("kinetic_energy", &Grains::kinetic_energy)
       .def("mobile_count", &Grains::mobile_count)
 #define SED_VIEW(name) .def_property_readonly(#name, [](py::object self) { return view(self.cast<Grains&>().name, self); })
       SED_VIEW(x) SED_VIEW(y) SED_VIEW(z) SED_VIEW(vx) SED_VIEW(vy) SED_VIEW(vz) SED_VIEW(wx) SED_VIEW(wy) SED_VIEW(wz)
-      SED_VIEW(fx) SED_VIEW(fy) SED_VIEW(fz) SED_VIEW(tx) SED_VIEW(ty) SED_VIEW(tz) SED_VIEW(diameter) SED_VIEW(mass)
-      SED_VIEW(inv_mass) SED_VIEW(inv_inertia) SED_VIEW(fixed)
+      SED_VIEW(fx) SED_VIEW(fy) SED_VIEW(fz) SED_VIEW(tx) SED_VIEW(ty) SED_VIEW(tz)
 #undef SED_VIEW
+#define SED_READONLY_VIEW(name) \
+  .def_property_readonly(#name, [](py::object self) { return view(self.cast<Grains&>().name, self, false); })
+      SED_READONLY_VIEW(diameter) SED_READONLY_VIEW(mass) SED_READONLY_VIEW(inv_mass) SED_READONLY_VIEW(inv_inertia)
+      SED_READONLY_VIEW(fixed)
+#undef SED_READONLY_VIEW
       .def_static("from_arrays", [](py::array_t<double> x, py::array_t<double> y, py::array_t<double> z,
                                     py::array_t<double> diameter, py::object fixed) {
         const auto vx = to_vector<double>(x, "x"), vy = to_vector<double>(y, "y"), vz = to_vector<double>(z, "z"),
                    vd = to_vector<double>(diameter, "diameter");
         std::vector<std::uint8_t> vf(vx.size(), 0);
-        if (!fixed.is_none()) vf = to_vector<std::uint8_t>(fixed.cast<py::array_t<std::uint8_t>>(), "fixed");
+        if (!fixed.is_none()) {
+          const auto vb = to_vector<double>(fixed.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>(),
+                                            "fixed");
+          vf.assign(vb.size(), 0);
+          for (std::size_t i = 0; i < vb.size(); ++i) {
+            if (vb[i] != 0.0 && vb[i] != 1.0)
+              throw ParameterError("fixed[" + std::to_string(i) + "] = " + detail::format_value(vb[i]) +
+                                   " is invalid: must be 0 or 1 (or a bool)");
+            vf[i] = vb[i] != 0.0;
+          }
+        }
         if (vy.size() != vx.size() || vz.size() != vx.size() || vd.size() != vx.size() || vf.size() != vx.size())
           throw ParameterError("Grains.from_arrays: x, y, z, diameter and fixed must have the same length");
         Grains g;
@@ -178,9 +194,9 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("x"), py::arg("y"), py::arg("z"), py::arg("diameter"), py::arg("fixed") = py::none());
 
   py::class_<Bed>(m, "Bed", "A settled bed and what its preparation measured")
-      .def(py::init<>())
-      .def_readwrite("domain", &Bed::domain)
-      .def_readwrite("grains", &Bed::grains)
+      .def_property_readonly("domain", [](const Bed& b) { return b.domain; })
+      .def_property_readonly("grains", [](py::object self) -> Grains& { return self.cast<Bed&>().grains; },
+                             py::return_value_policy::reference_internal)
       .def_readonly("seed", &Bed::seed)
       .def_readonly("settled", &Bed::settled)
       .def_readonly("settle_time", &Bed::settle_time)
@@ -208,7 +224,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("stable_time_step", &Simulation::stable_time_step)
       .def_property_readonly("grains", [](py::object self) -> Grains& { return self.cast<Simulation&>().grains(); },
                              py::return_value_policy::reference_internal)
-      .def_property_readonly("options", &Simulation::options)
+      .def_property_readonly("options", [](const Simulation& s) { return s.options(); })  // a copy
       .def_property_readonly("pair_count", [](const Simulation& s) { return s.neighbours().size(); })
       .def_property_readonly("active_contacts", [](const Simulation& s) { return s.neighbours().active_contacts(); })
       .def_property_readonly("neighbour_builds", [](const Simulation& s) { return s.neighbours().builds(); })

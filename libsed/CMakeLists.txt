@@ -1,4 +1,3 @@
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
@@ -21,7 +20,11 @@ target_include_directories(sed PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(sed PUBLIC cxx_std_17)
-target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE HDF5::HDF5)
+# HDF5 by its include directories and absolute library paths rather than HDF5::HDF5, so that a
+# project using the installed static library needs no FindHDF5 (which wants the C language).
+target_include_directories(sed SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(sed PRIVATE ${HDF5_C_DEFINITIONS})
+target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES})
 # -fno-math-errno and -fno-trapping-math let the contact loop vectorise (sqrt without errno,
 # selects between divisions); no -ffast-math: results
 # stay IEEE-exact and reproducible.

@@ -15,7 +15,7 @@ class IoError(OSError):
     pass
 class UnitSystem:
     """
-    SI <-> reduced units (d, g, m = pi/6 rho_p d^3)
+    SI <-> reduced units (d, g, m = pi/6 rho_p d^3); fields fixed at construction
     """
     def __init__(self, diameter_m: typing.SupportsFloat | typing.SupportsIndex = 0.001, grain_density: typing.SupportsFloat | typing.SupportsIndex = 2650.0, fluid_density: typing.SupportsFloat | typing.SupportsIndex = 1000.0, kinematic_viscosity: typing.SupportsFloat | typing.SupportsIndex = 1e-06, gravity: typing.SupportsFloat | typing.SupportsIndex = 9.81) -> None:
         """
@@ -54,32 +54,17 @@ class UnitSystem:
     @property
     def diameter_m(self) -> float:
         ...
-    @diameter_m.setter
-    def diameter_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def fluid_density(self) -> float:
-        ...
-    @fluid_density.setter
-    def fluid_density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def grain_density(self) -> float:
         ...
-    @grain_density.setter
-    def grain_density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def gravity(self) -> float:
         ...
-    @gravity.setter
-    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def kinematic_viscosity(self) -> float:
-        ...
-    @kinematic_viscosity.setter
-    def kinematic_viscosity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ContactOptions:
     law: str
@@ -332,11 +317,7 @@ class Grains:
     @staticmethod
     def from_arrays(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], diameter: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], fixed: typing.Any = None) -> Grains:
         ...
-    def __init__(self) -> None:
-        ...
     def __len__(self) -> int:
-        ...
-    def add(self, x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex, z: typing.SupportsFloat | typing.SupportsIndex, diameter: typing.SupportsFloat | typing.SupportsIndex, fixed: bool = False) -> int:
         ...
     def kinetic_energy(self) -> float:
         ...
@@ -408,12 +389,14 @@ class Bed:
     """
     A settled bed and what its preparation measured
     """
-    domain: DomainOptions
-    grains: Grains
-    def __init__(self) -> None:
-        ...
     @property
     def bottom_height(self) -> float:
+        ...
+    @property
+    def domain(self) -> DomainOptions:
+        ...
+    @property
+    def grains(self) -> Grains:
         ...
     @property
     def kinetic_energy_per_grain(self) -> float:

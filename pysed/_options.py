@@ -2,10 +2,27 @@
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any, Mapping, Optional
 
 from . import _core
 from ._core import ParameterError
+
+
+def as_float(name: str, value: Any) -> float:
+    """A real number, or a ParameterError naming the parameter (range checks happen in the core)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} has the wrong type: expected a number")
+    return float(value)
+
+
+def as_int(name: str, value: Any, lo: int, hi: int) -> int:
+    """An integer in [lo, hi], or a ParameterError naming the parameter."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ParameterError(f"{name} = {value!r} has the wrong type: expected an integer")
+    if not lo <= int(value) <= hi:
+        raise ParameterError(f"{name} = {value!r} is invalid: must be in [{lo}, {hi}]")
+    return int(value)
 
 
 def _fields(obj: Any) -> list[str]:
@@ -33,9 +50,10 @@ def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:
 
 
 def contact_options(values: Optional[Mapping[str, Any]] = None) -> _core.ContactOptions:
+    """``restitution=None`` (the default) means: damping from ``normal_damping``."""
+    if values is not None and isinstance(values, Mapping) and values.get("restitution", 0.0) is None:
+        values = {k: v for k, v in values.items() if k != "restitution"}
     opts = fill(_core.ContactOptions(), values, "contact")
-    if values is not None and "restitution" in values and values["restitution"] is None:
-        opts.restitution = math.nan
     opts.validate()
     return opts
 

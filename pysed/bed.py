@@ -5,7 +5,7 @@ import os
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import contact_options, domain_options, grain_size_options
+from ._options import as_float, as_int, contact_options, domain_options, grain_size_options
 
 
 def prepare_bed(*, domain: Optional[Mapping[str, Any]] = None,
@@ -32,17 +32,13 @@ def prepare_bed(*, domain: Optional[Mapping[str, Any]] = None,
     opts.domain = domain_options(domain)
     opts.grain_size = grain_size_options(grain_size)
     opts.contact = contact_options(contact)
-    if not isinstance(grains, int) or isinstance(grains, bool) or grains < 0:
-        raise _core.ParameterError(f"grains = {grains!r} is invalid: must be an integer >= 0")
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise _core.ParameterError(f"seed = {seed!r} is invalid: must be an integer >= 0")
-    opts.grains = grains
-    opts.thickness = float(thickness)
-    opts.seed = seed
-    opts.kinetic_energy_tolerance = float(kinetic_energy_tolerance)
-    opts.rattler_fraction = float(rattler_fraction)
-    opts.max_time = float(max_time)
-    opts.threads = int(threads)
+    opts.grains = as_int("grains", grains, 0, 2 ** 31 - 1)
+    opts.thickness = as_float("thickness", thickness)
+    opts.seed = as_int("seed", seed, 0, 2 ** 64 - 1)
+    opts.kinetic_energy_tolerance = as_float("kinetic_energy_tolerance", kinetic_energy_tolerance)
+    opts.rattler_fraction = as_float("rattler_fraction", rattler_fraction)
+    opts.max_time = as_float("max_time", max_time)
+    opts.threads = as_int("threads", threads, 1, 256)
     return _core.prepare_bed(opts)
 
 

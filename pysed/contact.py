@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import contact_options
+from ._options import as_float, contact_options
 
 
 def names() -> list[str]:
@@ -28,12 +28,13 @@ def options(**kwargs: Any) -> _core.ContactOptions:
 def contact_time(d_i: float = 1.0, d_j: float = 1.0, fixed_partner: bool = False,
                  **kwargs: Any) -> float:
     """Duration of a head-on binary contact [sqrt(d/g)] for the law given by ``kwargs``."""
-    return _core.binary_contact_time(contact_options(kwargs), d_i, d_j, fixed_partner)
+    return _core.binary_contact_time(contact_options(kwargs), as_float("d_i", d_i), as_float("d_j", d_j),
+                                     bool(fixed_partner))
 
 
 def stable_time_step(d_min: float = 0.8, **kwargs: Any) -> float:
     """Largest stable velocity-Verlet step [sqrt(d/g)] for the stiffest binary contact."""
-    return _core.stability_time_step(contact_options(kwargs), d_min)
+    return _core.stability_time_step(contact_options(kwargs), as_float("d_min", d_min))
 
 
 __all__ = ["names", "options", "contact_time", "stable_time_step"]

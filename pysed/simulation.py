@@ -5,7 +5,7 @@ import math
 from typing import Any, Mapping, Optional, Sequence, Union
 
 from . import _core
-from ._options import contact_options, domain_options
+from ._options import as_float, as_int, contact_options, domain_options
 
 
 class Simulation:
@@ -43,31 +43,36 @@ class Simulation:
             raise _core.ParameterError(
                 f"grains: expected a pysed.Bed or pysed.Grains, got {type(grains).__name__}")
         opts.contact = contact_options(contact)
-        opts.time_step = math.nan if time_step is None else float(time_step)
-        opts.time_step_fraction = float(time_step_fraction)
-        opts.skin = float(skin)
-        if len(gravity) != 3:
+        if time_step is None:
+            opts.time_step = math.nan  # the core's "default": time_step_fraction * t_c
+        else:
+            opts.time_step = as_float("time_step", time_step)
+            if not opts.time_step > 0 or math.isinf(opts.time_step):
+                raise _core.ParameterError(
+                    f"time_step = {time_step!r} is invalid: must be a finite number > 0 (sqrt(d/g)), "
+                    "or None for the default")
+        opts.time_step_fraction = as_float("time_step_fraction", time_step_fraction)
+        opts.skin = as_float("skin", skin)
+        if isinstance(gravity, (str, bytes)) or not hasattr(gravity, "__len__") or len(gravity) != 3:
             raise _core.ParameterError(f"gravity = {gravity!r} is invalid: must be 3 numbers (g)")
-        opts.gravity_x, opts.gravity_y, opts.gravity_z = (float(g) for g in gravity)
-        opts.density_ratio = float(density_ratio)
-        opts.threads = int(threads)
-        opts.max_overlap_fraction = float(max_overlap_fraction)
+        opts.gravity_x, opts.gravity_y, opts.gravity_z = (as_float("gravity", g) for g in gravity)
+        opts.density_ratio = as_float("density_ratio", density_ratio)
+        opts.threads = as_int("threads", threads, 1, 256)
+        opts.max_overlap_fraction = as_float("max_overlap_fraction", max_overlap_fraction)
         self._sim = _core.Simulation(opts, state)
 
     # --- running
     def step(self, n: int = 1) -> None:
         """Advances ``n`` time steps."""
-        if n < 0:
-            raise _core.ParameterError(f"n = {n} is invalid: must be >= 0")
-        self._sim.step(n)
+        self._sim.step(as_int("n", n, 0, 2 ** 62))
 
     def run_until(self, t: float) -> None:
         """Steps until the simulated time reaches ``t`` [sqrt(d/g)]."""
-        self._sim.run_until(float(t))
+        self._sim.run_until(as_float("t", t))
 
     def add_body_force(self, *, z_min: float, acceleration_x: float) -> None:
         """A horizontal force ``mass * acceleration_x`` [m g] on every mobile grain above ``z_min`` [d]."""
-        self._sim.add_horizontal_body_force(float(z_min), float(acceleration_x))
+        self._sim.add_horizontal_body_force(as_float("z_min", z_min), as_float("acceleration_x", acceleration_x))
 
     # --- state
     @property

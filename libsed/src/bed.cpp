@@ -50,6 +50,7 @@ std::size_t BedOptions::grain_count() const {
 
 std::vector<double> volume_fraction_profile(const Grains& g, const DomainOptions& dom, double dz, double z_max) {
   check_positive("dz", dz, "d");
+  check_range("z_max", z_max, 0.0, 1e9, false, true, "d");
   const std::size_t nb = static_cast<std::size_t>(std::ceil(z_max / dz));
   std::vector<double> phi(nb, 0.0);
   for (std::size_t i = 0; i < g.size(); ++i) {

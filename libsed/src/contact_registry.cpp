@@ -144,6 +144,7 @@ double binary_contact_time(const ContactOptions& o, double d_i, double d_j, bool
 
 double stability_time_step(const ContactOptions& o, double d_min) {
   o.validate();
+  check_positive("d_min", d_min, "d");
   const PairMass p = pair_mass(d_min, d_min, false);
   double k_n, k_t;
   if (o.law == "linear") {

@@ -107,7 +107,7 @@ void Simulation::step(std::size_t n) {
 }
 
 void Simulation::run_until(double t) {
-  check_finite("until", t, "sqrt(d/g)");
+  check_finite("t", t, "sqrt(d/g)");
   if (t <= time_) return;
   const auto n = static_cast<std::size_t>(std::ceil((t - time_) / dt_ - 1e-9));
   step(n);
@@ -162,8 +162,9 @@ void Simulation::report_non_finite() const {
     if (!std::isfinite(g.x[i] + g.y[i] + g.z[i] + g.vx[i] + g.vy[i] + g.vz[i] + g.wx[i] + g.wy[i] + g.wz[i])) {
       std::ostringstream m;
       m << "the run went unstable at step " << steps_ + 1 << " (t = " << time_ + dt_ << "): grain " << i
-        << " has a non-finite position, velocity or angular velocity; the time step " << dt_
-        << " sqrt(d/g) is too large for this state (the default is t_c/20 = " << contact_time_ / 20.0 << ")";
+        << " has a non-finite position, velocity or angular velocity: either a non-finite value was written into"
+        << " the state, or the time step " << dt_ << " sqrt(d/g) is too large for it (the default is t_c/20 = "
+        << contact_time_ / 20.0 << ")";
       throw InstabilityError(m.str());
     }
   throw InstabilityError("the run went unstable at step " + std::to_string(steps_ + 1) + ": non-finite state");

@@ -24,9 +24,11 @@ target_compile_definitions(sed_tests PRIVATE SED_TEST_TMPDIR="${CMAKE_CURRENT_BI
 include(Catch)
 catch_discover_tests(sed_tests)
 
-# The installed package works for another project: `make test` installs into build/install first.
-set(SED_INSTALL_PREFIX "${CMAKE_INSTALL_PREFIX}" CACHE PATH "where the find_package test looks for libsed")
+# The installed package works for another project: install, then build and run a consumer.
+set(SED_INSTALL_PREFIX "${CMAKE_BINARY_DIR}/consumer-prefix" CACHE PATH "where the find_package test installs libsed")
+add_test(NAME install_for_consumer COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${SED_INSTALL_PREFIX})
+set_tests_properties(install_for_consumer PROPERTIES FIXTURES_SETUP libsed_installed)
 add_test(NAME find_package_consumer
-  COMMAND ${CMAKE_COMMAND} -E env
-    bash -c "rm -rf consumer-build && ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B consumer-build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${SED_INSTALL_PREFIX} > consumer.log && ${CMAKE_COMMAND} --build consumer-build >> consumer.log && ./consumer-build/consumer"
+  COMMAND bash -c "rm -rf consumer-build && { ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B consumer-build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${SED_INSTALL_PREFIX} && ${CMAKE_COMMAND} --build consumer-build; } > consumer.log 2>&1 || { cat consumer.log; exit 1; }; ./consumer-build/consumer"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(find_package_consumer PROPERTIES FIXTURES_REQUIRED libsed_installed)

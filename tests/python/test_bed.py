@@ -55,6 +55,8 @@ def test_missing_file_is_a_clear_error(tmp_path):
     ({"thickness": 0.0}, r"bed.thickness = 0 is invalid"),
     ({"grains": 10 ** 6, "domain": {"length_x": 10.0, "height_z": 10.0}}, r"do not fit in the box"),
     ({"grain_size": {"distribution": "bimodal"}}, r"grain_size.distribution = 'bimodal' is unknown"),
+    ({"seed": 2 ** 70}, r"seed = \d+ is invalid: must be in \[0, "),
+    ({"thickness": "thick"}, r"thickness = 'thick' has the wrong type"),
 ])
 def test_bad_bed_options(kwargs, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):

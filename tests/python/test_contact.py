@@ -33,6 +33,16 @@ def test_bad_contact_values(kwargs, fragment):
         pysed.contact.options(**kwargs)
 
 
+def test_restitution_none_means_the_damping_coefficient():
+    assert pysed.contact.contact_time(restitution=None) == pysed.contact.contact_time()
+
+
+@pytest.mark.parametrize("d_min", [math.nan, -1.0, 0.0])
+def test_stable_time_step_checks_the_diameter(d_min):
+    with pytest.raises(pysed.ParameterError, match="d_min"):
+        pysed.contact.stable_time_step(d_min=d_min)
+
+
 def test_contact_time_is_the_analytic_one():
     k, gamma, m_eff = 5000.0, 4.7, 0.5
     w0, eta = math.sqrt(k / m_eff), gamma / (2 * m_eff)
@@ -40,9 +50,7 @@ def test_contact_time_is_the_analytic_one():
 
 
 def test_binary_collision_restitution_from_python():
-    g = pysed.Grains()
-    g.add(9.49, 5.0, 5.0, 1.0)
-    g.add(10.5, 5.0, 5.0, 1.0)
+    g = pysed.Grains.from_arrays(x=[9.49, 10.5], y=[5.0, 5.0], z=[5.0, 5.0], diameter=[1.0, 1.0])
     sim = pysed.Simulation(g, domain={"length_x": 20.0, "width_y": 10.0, "height_z": 10.0, "bottom": "flat"},
                            gravity=(0.0, 0.0, 0.0), time_step_fraction=1 / 500)
     sim.grains.vx[:] = [0.5, -0.5]

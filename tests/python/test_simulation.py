@@ -10,9 +10,7 @@ BOX = {"length_x": 10.0, "width_y": 10.0, "height_z": 50.0, "bottom": "flat"}
 
 
 def one_grain(z=20.0):
-    g = pysed.Grains()
-    g.add(5.0, 5.0, z, 1.0)
-    return g
+    return pysed.Grains.from_arrays(x=[5.0], y=[5.0], z=[z], diameter=[1.0])
 
 
 def test_grain_arrays_are_zero_copy_views():
@@ -47,6 +45,10 @@ def test_a_grain_comes_to_rest_on_the_floor_at_its_static_overlap():
     ({"skin": -1.0}, r"skin = -1 is invalid"),
     ({"threads": 0}, r"threads = 0 is invalid"),
     ({"gravity": (0, -1)}, r"gravity = \(0, -1\) is invalid: must be 3 numbers"),
+    ({"gravity": 5}, r"gravity = 5 is invalid: must be 3 numbers"),
+    ({"time_step": math.nan}, r"time_step = nan is invalid: must be a finite number > 0"),
+    ({"threads": 1.9}, r"threads = 1.9 has the wrong type: expected an integer"),
+    ({"skin": "x"}, r"skin = 'x' has the wrong type"),
     ({"density_ratio": 0.5}, r"density_ratio = 0.5 is invalid"),
     ({"domain": {"length": 3}}, r"domain: unknown option 'length'; valid options: bottom, height_z, length_x"),
     ({"domain": {**BOX, "top": "roof"}}, r"domain.top = 'roof' is unknown; valid choices: 'open', 'lid'"),
@@ -67,6 +69,32 @@ def test_nan_input_is_refused():
     g.vz[0] = math.nan
     with pytest.raises(pysed.ParameterError, match="grain 0 vz = nan is invalid: must be a finite number"):
         pysed.Simulation(g, domain=BOX)
+    with pytest.raises(pysed.ParameterError, match=r"grain diameter = nan is invalid"):
+        pysed.Grains.from_arrays(x=[1.0], y=[1.0], z=[1.0], diameter=[math.nan])
+    with pytest.raises(pysed.ParameterError, match=r"fixed\[0\] = 0.7 is invalid: must be 0 or 1"):
+        pysed.Grains.from_arrays(x=[1.0], y=[1.0], z=[1.0], diameter=[1.0], fixed=[0.7])
+
+
+def test_consistency_critical_properties_are_read_only():
+    sim = pysed.Simulation(one_grain(), domain=BOX)
+    for name in ("diameter", "mass", "inv_mass", "inv_inertia", "fixed"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(sim.grains, name)[0] = 2.0
+    opts = sim.options  # a copy: changing it cannot bypass validation
+    opts.threads = 0
+    assert sim.options.threads == 1
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda s: s.step(1.5), r"n = 1.5 has the wrong type: expected an integer"),
+    (lambda s: s.step("3"), r"n = '3' has the wrong type"),
+    (lambda s: s.run_until(math.nan), r"t = nan is invalid"),
+    (lambda s: s.add_body_force(z_min="top", acceleration_x=1.0), r"z_min = 'top' has the wrong type"),
+])
+def test_bad_call_arguments(call, fragment):
+    sim = pysed.Simulation(one_grain(), domain=BOX)
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        call(sim)
 
 
 def test_same_seed_same_bytes_any_thread_count(small_bed):

@@ -53,6 +53,7 @@ struct UnitSystem {
   }
   /// Shields number for a shear velocity u* [m/s].
   double shields_number(double shear_velocity) const {
+    check_non_negative("shear_velocity", shear_velocity, "m/s");
     return fluid_density * shear_velocity * shear_velocity /
            ((grain_density - fluid_density) * gravity * diameter_m);
   }
