@@ -113,44 +113,94 @@ void Simulation::run_until(double t) {
   step(n);
 }
 
-template <bool Drift>
-double Simulation::kick() {
-  Grains& g = grains_;
-  const std::size_t n = g.size();
-  const double h = 0.5 * dt_, dt = dt_, ax = ax_, ay = ay_, az = az_;
-  double *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
-  double *vx = g.vx.data(), *vy = g.vy.data(), *vz = g.vz.data();
-  double *wx = g.wx.data(), *wy = g.wy.data(), *wz = g.wz.data();
-  double *fx = g.fx.data(), *fy = g.fy.data(), *fz = g.fz.data();
-  double *tx = g.tx.data(), *ty = g.ty.data(), *tz = g.tz.data();
-  const double *im = g.inv_mass.data(), *ii = g.inv_inertia.data();
-  const bool have_reference = list_.reference_x().size() == n;
-  const double *x0 = list_.reference_x().data(), *y0 = list_.reference_y().data(), *z0 = list_.reference_z().data();
+namespace {
+
+struct KickArrays {
+  double *__restrict x, *__restrict y, *__restrict z, *__restrict vx, *__restrict vy, *__restrict vz;
+  double *__restrict wx, *__restrict wy, *__restrict wz, *__restrict fx, *__restrict fy, *__restrict fz;
+  double *__restrict tx, *__restrict ty, *__restrict tz;
+  const double *__restrict im, *__restrict ii, *__restrict x0, *__restrict y0, *__restrict z0;
+};
+
+// Grains [begin, end): half kick (twice with Owed: the previous step's closing half kick, the same
+// operations), then with Drift the drift, the loads cleared, the displacement since the last list
+// build and a finiteness probe. A plain counted loop the compiler vectorises.
+template <bool Drift, bool Owed>
+void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, double az, bool have_reference,
+                std::size_t begin, std::size_t end, double& moved2_out, int& bad_out) {
+  double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
+  double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
+  double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
+  const double *__restrict im = a.im, *__restrict ii = a.ii;
+  const double *__restrict x0 = a.x0, *__restrict y0 = a.y0, *__restrict z0 = a.z0;
   double moved2 = 0.0;
   int bad = 0;
-#pragma omp parallel for simd num_threads(options_.threads) schedule(static) reduction(max : moved2) reduction(+ : bad)
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : moved2) reduction(+ : bad)
+  for (std::size_t i = begin; i < end; ++i) {
     const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
-    vx[i] += h * (fx[i] * im[i] + mobile * ax);
-    vy[i] += h * (fy[i] * im[i] + mobile * ay);
-    vz[i] += h * (fz[i] * im[i] + mobile * az);
-    wx[i] += h * tx[i] * ii[i];
-    wy[i] += h * ty[i] * ii[i];
-    wz[i] += h * tz[i] * ii[i];
+    const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
+    const double ex = tx[i] * ii[i], ey = ty[i] * ii[i], ez = tz[i] * ii[i];
+    double ux = vx[i], uy = vy[i], uz = vz[i], qx = wx[i], qy = wy[i], qz = wz[i];
+    if constexpr (Owed) {
+      ux += h * gx;
+      uy += h * gy;
+      uz += h * gz;
+      qx += h * ex;
+      qy += h * ey;
+      qz += h * ez;
+    }
+    ux += h * gx;
+    uy += h * gy;
+    uz += h * gz;
+    qx += h * ex;
+    qy += h * ey;
+    qz += h * ez;
+    vx[i] = ux, vy[i] = uy, vz[i] = uz, wx[i] = qx, wy[i] = qy, wz[i] = qz;
     if constexpr (Drift) {
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      z[i] += dt * vz[i];
+      const double px = x[i] + dt * ux, py = y[i] + dt * uy, pz = z[i] + dt * uz;
+      x[i] = px, y[i] = py, z[i] = pz;
       fx[i] = fy[i] = fz[i] = 0.0;
       tx[i] = ty[i] = tz[i] = 0.0;
       if (have_reference) {
-        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+        const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
         const double d2 = dx * dx + dy * dy + dz * dz;
         moved2 = d2 > moved2 ? d2 : moved2;
       }
-      const double probe = x[i] + y[i] + z[i] + vx[i] + vy[i] + vz[i] + wx[i] + wy[i] + wz[i];
+      const double probe = px + py + pz + ux + uy + uz + qx + qy + qz;
       bad += (probe - probe != 0.0) ? 1 : 0;  // NaN or infinity
     }
+  }
+  moved2_out = moved2;
+  bad_out = bad;
+}
+
+}  // namespace
+
+template <bool Drift, bool Owed>
+double Simulation::kick() {
+  Grains& g = grains_;
+  const std::size_t n = g.size();
+  const bool have_reference = list_.reference_x().size() == n;
+  const KickArrays a{g.x.data(),  g.y.data(),  g.z.data(),  g.vx.data(), g.vy.data(), g.vz.data(), g.wx.data(),
+                     g.wy.data(), g.wz.data(), g.fx.data(), g.fy.data(), g.fz.data(), g.tx.data(), g.ty.data(),
+                     g.tz.data(), g.inv_mass.data(), g.inv_inertia.data(), list_.reference_x().data(),
+                     list_.reference_y().data(), list_.reference_z().data()};
+  double moved2 = 0.0;
+  int bad = 0;
+#pragma omp parallel num_threads(options_.threads) reduction(max : moved2) reduction(+ : bad)
+  {
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    double m = 0.0;
+    int b = 0;
+    kick_range<Drift, Owed>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, n * t / nt, n * (t + 1) / nt, m, b);
+    moved2 = std::max(moved2, m);
+    bad += b;
   }
   if (bad || !have_reference) return INFINITY;
   return moved2;
@@ -172,9 +222,11 @@ void Simulation::report_non_finite() const {
 
 template <class Law>
 void Simulation::advance(const Law& law, std::size_t nsteps) {
+  // Inside a call, a step's closing half kick is folded into the next step's opening pass: the same
+  // operations in the same order, so results do not depend on how steps are chunked (tested).
   for (std::size_t s = 0; s < nsteps; ++s) {
     const auto t0 = Clock::now();
-    const double moved2 = kick<true>();
+    const double moved2 = s > 0 ? kick<true, true>() : kick<true, false>();
     const auto t1 = Clock::now();
     if (!(moved2 <= 0.25 * list_.skin() * list_.skin())) {
       if (!(moved2 < INFINITY) && list_.reference_x().size() == grains_.size()) report_non_finite();
@@ -183,7 +235,7 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
     const auto t2 = Clock::now();
     compute_loads(law, dt_);
     const auto t3 = Clock::now();
-    kick<false>();
+    if (s + 1 == nsteps) kick<false, false>();
     const auto t4 = Clock::now();
     time_ += dt_;
     ++steps_;
@@ -195,7 +247,7 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
 template <class Law>
 void Simulation::compute_loads(const Law& law, double dt_history) {
   const auto t0 = Clock::now();
-  if (dt_history == 0.0) grains_.clear_loads();  // inside a step, kick<true>() has cleared them
+  if (dt_history == 0.0) grains_.clear_loads();  // inside a step, the opening kick has cleared them
   pair_forces(law, dt_history);
   wall_forces(law, dt_history);
   const auto t1 = Clock::now();

@@ -97,10 +97,11 @@ class Simulation {
   void pair_forces(const Law& law, double dt_history);
   template <class Law>
   void wall_forces(const Law& law, double dt_history);
-  /// Half kick v += dt/2 a, w += dt/2 alpha. With Drift (start of a step) also x += dt v and the
-  /// loads cleared, in the same pass; it then returns the largest squared displacement since the
-  /// last list build (+inf if a value is not finite or there is no list yet).
-  template <bool Drift>
+  /// Half kick v += dt/2 a, w += dt/2 alpha (twice with Owed: the previous step's closing half
+  /// kick first). With Drift (start of a step) also x += dt v and the loads cleared, in the same
+  /// pass; it then returns the largest squared displacement since the last list build (+inf if a
+  /// value is not finite or there is no list yet).
+  template <bool Drift, bool Owed>
   double kick();
   void rebuild();
   [[noreturn]] void report_non_finite() const;
