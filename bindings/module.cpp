@@ -6,6 +6,7 @@
 #include "libsed/bed.hpp"
 #include "libsed/contact/registry.hpp"
 #include "libsed/distribution.hpp"
+#include "libsed/drag/drag_term.hpp"
 #include "libsed/domain.hpp"
 #include "libsed/error.hpp"
 #include "libsed/io/bed_file.hpp"
@@ -239,6 +240,14 @@ PYBIND11_MODULE(_core, m) {
       .def("clear_force_terms", &Simulation::clear_force_terms);
 
   m.def("contact_names", &contact::names, "Names of the registered contact laws");
+  m.def("drag_names", &drag::names, "Names of the registered drag laws");
+  m.def("terminal_velocity", [](const std::string& law, double d, double s, double R) {
+    drag::DragOptions o;
+    o.law = law;
+    drag::FluidDrag term(o, s, R);
+    return drag::terminal_velocity(term.drag(), d, s);
+  }, py::arg("law"), py::arg("diameter"), py::arg("density_ratio"), py::arg("galileo_number"),
+     "Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the law's force balance");
   m.def("grain_size_distribution_names", &grain_size_distribution_names);
   m.def("top_boundary_names", &top_boundary_names);
   m.def("bottom_boundary_names", &bottom_boundary_names);

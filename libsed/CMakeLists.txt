@@ -13,6 +13,8 @@ add_library(sed STATIC
   src/simulation.cpp
   src/bed.cpp
   src/io/bed_file.cpp
+  src/drag.cpp
+  src/drag_term.cpp
 )
 add_library(sed::sed ALIAS sed)
 target_include_directories(sed PUBLIC

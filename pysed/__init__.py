@@ -17,7 +17,7 @@ from ._core import (
     UnitSystem,
     __version__,
 )
-from . import contact
+from . import contact, drag
 from .bed import load_bed, prepare_bed, save_bed
 from .simulation import Simulation
 
@@ -31,6 +31,7 @@ __all__ = [
     "UnitSystem",
     "__version__",
     "contact",
+    "drag",
     "load_bed",
     "prepare_bed",
     "save_bed",

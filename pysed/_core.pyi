@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ContactOptions', 'DomainOptions', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'contact_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ContactOptions', 'DomainOptions', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'contact_names', 'drag_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -495,6 +495,10 @@ def contact_names() -> list[str]:
     """
     Names of the registered contact laws
     """
+def drag_names() -> list[str]:
+    """
+    Names of the registered drag laws
+    """
 def grain_size_distribution_names() -> list[str]:
     ...
 def load_bed(path: str) -> Bed:
@@ -507,6 +511,10 @@ def save_bed(path: str, bed: Bed) -> None:
     ...
 def stability_time_step(options: ContactOptions, d_min: typing.SupportsFloat | typing.SupportsIndex) -> float:
     ...
+def terminal_velocity(law: str, diameter: typing.SupportsFloat | typing.SupportsIndex, density_ratio: typing.SupportsFloat | typing.SupportsIndex, galileo_number: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the law's force balance
+    """
 def top_boundary_names() -> list[str]:
     ...
 def volume_fraction_profile(grains: Grains, domain: DomainOptions, dz: typing.SupportsFloat | typing.SupportsIndex, z_max: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:

@@ -10,6 +10,7 @@ add_executable(sed_tests
   test_bed.cpp
   test_determinism.cpp
   test_validation.cpp
+  drag/test_drag.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)

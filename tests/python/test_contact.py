@@ -60,3 +60,13 @@ def test_binary_collision_restitution_from_python():
     expected = math.exp(-eta * math.pi / math.sqrt(w0 ** 2 - eta ** 2))
     assert e == pytest.approx(expected, rel=1e-3)
     assert expected == pytest.approx(0.8626, abs=1e-3)
+
+
+def test_drag_registry_and_stokes_settling():
+    assert set(pysed.drag.names()) == {"ferguson-church", "stokes", "schiller-naumann", "dallavalle"}
+    # Stokes: w_s = (s - 1) g d^2 / (18 nu s) in SI; in reduced units w_s = R sqrt(s - 1) / 18.
+    s, R = 2.65, 0.2
+    assert pysed.drag.terminal_velocity("stokes", density_ratio=s, galileo_number=R) == pytest.approx(
+        R * math.sqrt(s - 1) / 18, rel=1e-9)
+    with pytest.raises(pysed.ParameterError, match=r"drag.law = 'newton' is unknown; valid choices: 'dallavalle'"):
+        pysed.drag.terminal_velocity("newton", density_ratio=s, galileo_number=R)

@@ -1,0 +1,26 @@
+"""Drag laws: the registry of the C++ core.
+
+``names()`` lists the laws: "ferguson-church" (the paper's, C_inf = 0.5, R_c = 24), "stokes",
+"schiller-naumann", "dallavalle". The coupling to the fluid column comes with the fluid issue.
+"""
+from __future__ import annotations
+
+from . import _core
+from ._options import as_float
+
+
+def names() -> list[str]:
+    """Names of the registered drag laws."""
+    return list(_core.drag_names())
+
+
+def terminal_velocity(law: str = "ferguson-church", *, diameter: float = 1.0, density_ratio: float,
+                      galileo_number: float) -> float:
+    """Settling velocity [sqrt(g d)] of a grain of ``diameter`` [d] in fluid at rest (s = rho_p/rho_f,
+    R = (d/nu) sqrt((s-1) g d)), the root of the law's own force balance."""
+    return _core.terminal_velocity(str(law), as_float("diameter", diameter),
+                                   as_float("density_ratio", density_ratio),
+                                   as_float("galileo_number", galileo_number))
+
+
+__all__ = ["names", "terminal_velocity"]
