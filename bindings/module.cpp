@@ -9,6 +9,7 @@
 #include "libsed/drag/drag_term.hpp"
 #include "libsed/domain.hpp"
 #include "libsed/error.hpp"
+#include "libsed/fluid/steady_column.hpp"
 #include "libsed/io/bed_file.hpp"
 #include "libsed/simulation.hpp"
 #include "libsed/units.hpp"
@@ -44,6 +45,7 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<ParameterError> parameter_error(m, "ParameterError", PyExc_ValueError);
   static py::exception<InstabilityError> instability_error(m, "InstabilityError", PyExc_RuntimeError);
   static py::exception<IoError> io_error(m, "IoError", PyExc_OSError);
+  static py::exception<fluid::SolverError> solver_error(m, "SolverError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -53,6 +55,8 @@ PYBIND11_MODULE(_core, m) {
       py::set_error(instability_error, e.what());
     } catch (const IoError& e) {
       py::set_error(io_error, e.what());
+    } catch (const fluid::SolverError& e) {
+      py::set_error(solver_error, e.what());
     }
   });
 
@@ -241,6 +245,19 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("contact_names", &contact::names, "Names of the registered contact laws");
   m.def("drag_names", &drag::names, "Names of the registered drag laws");
+  m.def("closure_names", &fluid::closure_names, "Names of the registered mixing-length closures");
+  m.def("calibrate_r_c", &fluid::calibrate_r_c, py::arg("gamma"), py::arg("kappa") = 0.4, py::arg("intercept") = 5.2);
+  m.def("clear_water_profile", [](const std::vector<double>& z_plus, const std::string& closure, double kappa,
+                                  double gamma, double r_c, double rtol) {
+    fluid::ColumnOptions o;
+    o.closure.closure = closure;
+    o.closure.kappa = kappa;
+    o.closure.gamma = gamma;
+    o.closure.r_c = r_c;
+    o.rtol = rtol;
+    return fluid::solve_steady_column(o, [](double) { return 1.0; }, z_plus).u;
+  }, py::arg("z_plus"), py::arg("closure"), py::arg("kappa"), py::arg("gamma"), py::arg("r_c"), py::arg("rtol"),
+     "u+ at the heights z+ of a clear fluid over a smooth wall (wall units)");
   m.def("terminal_velocity", [](const std::string& law, double d, double s, double R) {
     drag::DragOptions o;
     o.law = law;

@@ -1,4 +1,5 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 configure_file(include/libsed/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/libsed/version.hpp @ONLY)
@@ -15,6 +16,8 @@ add_library(sed STATIC
   src/io/bed_file.cpp
   src/drag.cpp
   src/drag_term.cpp
+  src/fluid/closures.cpp
+  src/fluid/steady_column.cpp
 )
 add_library(sed::sed ALIAS sed)
 target_include_directories(sed PUBLIC
@@ -26,7 +29,8 @@ target_compile_features(sed PUBLIC cxx_std_17)
 # project using the installed static library needs no FindHDF5 (which wants the C language).
 target_include_directories(sed SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(sed PRIVATE ${HDF5_C_DEFINITIONS})
-target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+  SUNDIALS::sunlinsoldense PRIVATE ${HDF5_C_LIBRARIES})
 # -fno-math-errno and -fno-trapping-math let the contact loop vectorise (sqrt without errno,
 # selects between divisions); no -ffast-math: results
 # stay IEEE-exact and reproducible.

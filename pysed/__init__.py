@@ -14,10 +14,11 @@ from ._core import (
     InstabilityError,
     IoError,
     ParameterError,
+    SolverError,
     UnitSystem,
     __version__,
 )
-from . import contact, drag
+from . import closure, contact, drag
 from .bed import load_bed, prepare_bed, save_bed
 from .simulation import Simulation
 
@@ -28,8 +29,10 @@ __all__ = [
     "IoError",
     "ParameterError",
     "Simulation",
+    "SolverError",
     "UnitSystem",
     "__version__",
+    "closure",
     "contact",
     "drag",
     "load_bed",

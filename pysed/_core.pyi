@@ -3,15 +3,18 @@
 pysed._core: the libsed C++ core (use the pysed package, not this module)
 """
 from __future__ import annotations
+import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ContactOptions', 'DomainOptions', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'contact_names', 'drag_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ContactOptions', 'DomainOptions', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
     pass
 class IoError(OSError):
+    pass
+class SolverError(RuntimeError):
     pass
 class UnitSystem:
     """
@@ -491,6 +494,16 @@ def binary_contact_time(options: ContactOptions, d_i: typing.SupportsFloat | typ
     ...
 def bottom_boundary_names() -> list[str]:
     ...
+def calibrate_r_c(gamma: typing.SupportsFloat | typing.SupportsIndex, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.4, intercept: typing.SupportsFloat | typing.SupportsIndex = 5.2) -> float:
+    ...
+def clear_water_profile(z_plus: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], closure: str, kappa: typing.SupportsFloat | typing.SupportsIndex, gamma: typing.SupportsFloat | typing.SupportsIndex, r_c: typing.SupportsFloat | typing.SupportsIndex, rtol: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
+    """
+    u+ at the heights z+ of a clear fluid over a smooth wall (wall units)
+    """
+def closure_names() -> list[str]:
+    """
+    Names of the registered mixing-length closures
+    """
 def contact_names() -> list[str]:
     """
     Names of the registered contact laws

@@ -11,6 +11,7 @@ add_executable(sed_tests
   test_determinism.cpp
   test_validation.cpp
   drag/test_drag.cpp
+  fluid/test_closures.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)

@@ -1,0 +1,46 @@
+#pragma once
+// Mixing-length closures (registry): tau_f = rho_f (nu + l^2 |du/dz|) du/dz (paper's Eq. 10).
+//   "duran"      dl/dz = kappa [1 - exp(-((1/R_c)(u l / nu))^gamma)]  (paper's Eq. 11 and its
+//                generalisation; computed as -kappa expm1(-x^gamma) so it never underflows to 0).
+//                kappa = 0.4, gamma = 1/2, R_c = 7 (the paper's). For gamma != 1/2 without an
+//                explicit R_c, R_c is calibrated so that the clear-water log-law intercept is
+//                B = 5.2 (PHYSICS.md: 15.3 for gamma = 0.25, 7.14 for 0.5, 2.57 for 0.75).
+//   "van-driest" l = kappa z (1 - exp(-z+ / A+)), z+ = z u* / nu, A+ = 26 (Pope 2000, Eq. 7.145).
+//   "prandtl"    l = kappa z.
+//   "laminar"    l = 0.
+// z is the height above the wall (or the bed reference), in the units of the column solver.
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace sed::fluid {
+
+struct ClosureOptions {
+  std::string closure = "duran";  ///< a name from closure_names()
+  double kappa = 0.4;             ///< von Karman constant [-], allowed (0, 1]
+  double gamma = 0.5;             ///< duran exponent [-], allowed (0, 1)
+  /// duran critical Reynolds number [-]; NaN (default): 7 for gamma = 1/2 (the paper's), else the
+  /// calibrated value for B = 5.2. Allowed > 0.
+  double r_c = std::numeric_limits<double>::quiet_NaN();
+  double van_driest_a_plus = 26.0;  ///< A+ [-], allowed > 0
+  void validate() const;
+  bool has_length_equation() const { return closure == "duran"; }
+  /// R_c in use (resolves the default).
+  double effective_r_c() const;
+};
+
+std::vector<std::string> closure_names();
+
+/// The duran closure's R_c that gives the clear-water log-law intercept B (u+ - ln(z+)/kappa at
+/// z+ = 3000) for this gamma and kappa [-].
+double calibrate_r_c(double gamma, double kappa = 0.4, double intercept = 5.2);
+
+/// du/dz >= 0 from tau >= 0 and l: the positive root of l^2 s^2 + nu s - tau/rho = 0, written
+/// 2 t / (nu + sqrt(nu^2 + 4 l^2 t)) with t = tau/rho (no cancellation as l -> 0).
+inline double shear_rate(double tau_over_rho, double l, double nu) {
+  const double t = tau_over_rho > 0.0 ? tau_over_rho : 0.0;
+  return 2.0 * t / (nu + std::sqrt(nu * nu + 4.0 * l * l * t));
+}
+
+}  // namespace sed::fluid

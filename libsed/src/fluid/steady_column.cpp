@@ -1,0 +1,168 @@
+#include "libsed/fluid/steady_column.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "libsed/compat.hpp"
+#include "libsed/error.hpp"
+
+namespace sed::fluid {
+
+namespace {
+
+enum class Kind { duran, van_driest, prandtl, laminar };
+
+struct RhsData {
+  const ColumnOptions* o;
+  const std::function<double(double)>* tau;
+  Kind kind;
+  double ustar, r_c;
+  std::string error;  // set when the callback fails; the caller rethrows it after CVode returns
+};
+
+double mixing_length(const RhsData& d, double zeta, const double* y) {
+  const ClosureOptions& c = d.o->closure;
+  switch (d.kind) {
+    case Kind::duran: return std::exp(y[1]);  // the state is ln l (see solve_steady_column)
+    case Kind::van_driest: return c.kappa * zeta * -std::expm1(-zeta * d.ustar / (d.o->nu * c.van_driest_a_plus));
+    case Kind::prandtl: return c.kappa * zeta;
+    case Kind::laminar: return 0.0;
+  }
+  return 0.0;
+}
+
+// Never lets an exception cross into SUNDIALS: 0 = ok, -1 = unrecoverable (message kept).
+int rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user) {
+  auto* d = static_cast<RhsData*>(user);
+  try {
+    const double* Y = N_VGetArrayPointer(y);
+    double* D = N_VGetArrayPointer(ydot);
+    const double t = (*d->tau)(z) / d->o->rho;
+    if (!std::isfinite(t) || t < 0.0) {
+      std::ostringstream m;
+      m << "the fluid shear stress at z = " << z << " is " << t * d->o->rho << ": must be finite and >= 0";
+      d->error = m.str();
+      return -1;
+    }
+    const double zeta = z - d->o->z_wall;
+    D[0] = shear_rate(t, mixing_length(*d, zeta, Y), d->o->nu);
+    if (d->kind == Kind::duran) {
+      const ClosureOptions& c = d->o->closure;
+      const double l = std::exp(Y[1]);
+      const double x = Y[0] * l / (d->o->nu * d->r_c);
+      // Eq. 11 for ln l: d(ln l)/dz = kappa [1 - exp(-x^gamma)] / l, with -expm1 (no underflow to 0).
+      D[1] = -c.kappa * std::expm1(-std::pow(x > 0.0 ? x : 0.0, c.gamma)) / l;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    d->error = e.what();
+    return -1;
+  } catch (...) {
+    d->error = "unknown error in the column right-hand side";
+    return -1;
+  }
+}
+
+std::string sentence(int flag) {
+  switch (flag) {
+    case CV_TOO_MUCH_WORK: return "CVODE took more internal steps than max_steps allows before the next height";
+    case CV_TOO_MUCH_ACC: return "CVODE could not reach the requested accuracy (tolerances too tight)";
+    case CV_ERR_FAILURE: return "CVODE's error test failed repeatedly (the profile is too abrupt for the tolerances)";
+    case CV_CONV_FAILURE: return "CVODE's Newton iteration failed to converge repeatedly";
+    case CV_RHSFUNC_FAIL: return "the column's right-hand side failed";
+    default: break;
+  }
+  return std::string("CVODE failed: ") + CVodeGetReturnFlagName(flag);
+}
+
+struct CvodeDeleter {
+  void operator()(void* p) const { CVodeFree(&p); }
+};
+
+}  // namespace
+
+void ColumnOptions::validate() const {
+  closure.validate();
+  check_positive("column.rho", rho);
+  check_positive("column.nu", nu);
+  check_finite("column.z_wall", z_wall);
+  check_positive("column.z_start", z_start);
+  check_range("column.rtol", rtol, 1e-14, 1e-2, true, true);
+  check_range("column.atol", atol, 0.0, 1.0, false, true);
+  check_range("column.max_steps", static_cast<double>(max_steps), 10.0, 1e9, true, true);
+}
+
+ColumnProfile solve_steady_column(const ColumnOptions& o, const std::function<double(double)>& tau,
+                                  const std::vector<double>& z) {
+  o.validate();
+  const double z0 = o.z_wall + o.z_start;
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    check_range("z[" + std::to_string(k) + "]", z[k], k ? z[k - 1] : z0, INFINITY, false, false,
+                "heights must increase and lie above z_wall + z_start");
+  }
+  RhsData d{&o, &tau, Kind::laminar, 0.0, 0.0, {}};
+  const std::string& name = o.closure.closure;
+  d.kind = name == "duran" ? Kind::duran : name == "van-driest" ? Kind::van_driest
+         : name == "prandtl" ? Kind::prandtl : Kind::laminar;
+  const double t_wall = tau(o.z_wall) / o.rho;
+  check_non_negative("tau(z_wall)", t_wall * o.rho);
+  d.ustar = std::sqrt(t_wall);
+  if (d.kind == Kind::duran) d.r_c = o.closure.effective_r_c();
+
+  sundials::Context ctx;
+  const int n = d.kind == Kind::duran ? 2 : 1;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, void (*)(N_Vector)> y(N_VNew_Serial(n, ctx), N_VDestroy);
+  double* Y = N_VGetArrayPointer(y.get());
+  // The asymptotic start (see the header).
+  const double t0 = tau(z0) / o.rho;
+  Y[0] = t0 * o.z_start / o.nu;
+  if (d.kind == Kind::duran) {
+    const double g = o.closure.gamma, p = (1.0 + g) / (1.0 - g);
+    const double a = std::pow(o.closure.kappa / (p * std::pow(d.r_c, g)), 1.0 / (1.0 - g));
+    const double us = d.ustar > 0.0 ? d.ustar : std::sqrt(t0);
+    const double zeta_plus = o.z_start * us / o.nu;
+    // The state is ln l: l spans tens of decades between the start and the log layer (l ~ zeta^7
+    // for gamma = 3/4), which an absolute tolerance on l itself would not resolve.
+    Y[1] = std::log(a) + p * std::log(zeta_plus) + std::log(o.nu / (us > 0.0 ? us : 1.0));
+  }
+  std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(CV_BDF, ctx));
+  if (!mem) throw SolverError("CVODE: could not create the integrator");
+  auto check = [&](int flag, const char* what) {
+    if (flag < 0) throw SolverError(std::string("CVODE: ") + what + " failed: " + CVodeGetReturnFlagName(flag));
+  };
+  sundials::silence(mem.get(), ctx);
+  check(CVodeInit(mem.get(), rhs, z0, y.get()), "initialisation");
+  check(CVodeSStolerances(mem.get(), o.rtol, o.atol), "setting tolerances");
+  check(CVodeSetUserData(mem.get(), &d), "setting user data");
+  check(CVodeSetMaxNumSteps(mem.get(), o.max_steps), "setting max_steps");
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, void (*)(SUNMatrix)> A(SUNDenseMatrix(n, n, ctx), SUNMatDestroy);
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, int (*)(SUNLinearSolver)> LS(
+      SUNLinSol_Dense(y.get(), A.get(), ctx), SUNLinSolFree);
+  check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "attaching the linear solver");
+
+  ColumnProfile out;
+  out.z = z;
+  sunrealtype t = z0;
+  for (double zk : z) {
+    const int flag = CVode(mem.get(), zk, y.get(), &t, CV_NORMAL);
+    if (flag < 0) {
+      std::ostringstream m;
+      m << "steady fluid column: " << sentence(flag) << " at z = " << t << " (integrating to z = " << zk << ")";
+      if (!d.error.empty()) m << ": " << d.error;
+      throw SolverError(m.str());
+    }
+    const double l = mixing_length(d, zk - o.z_wall, Y);
+    out.u.push_back(Y[0]);
+    out.l.push_back(l);
+    out.dudz.push_back(shear_rate(tau(zk) / o.rho, l, o.nu));
+  }
+  return out;
+}
+
+}  // namespace sed::fluid
