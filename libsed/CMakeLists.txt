@@ -16,6 +16,7 @@ add_library(sed STATIC
   src/io/bed_file.cpp
   src/drag.cpp
   src/drag_term.cpp
+  src/coupling.cpp
   src/fluid/closures.cpp
   src/fluid/steady_column.cpp
 )
