@@ -44,9 +44,9 @@ int rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user) {
     const double* Y = N_VGetArrayPointer(y);
     double* D = N_VGetArrayPointer(ydot);
     const double t = (*d->tau)(z) / d->o->rho;
-    if (!std::isfinite(t) || t < 0.0) {
+    if (!std::isfinite(t)) {
       std::ostringstream m;
-      m << "the fluid shear stress at z = " << z << " is " << t * d->o->rho << ": must be finite and >= 0";
+      m << "the fluid shear stress at z = " << z << " is " << t * d->o->rho << ": must be finite";
       d->error = m.str();
       return -1;
     }
@@ -111,8 +111,8 @@ ColumnProfile solve_steady_column(const ColumnOptions& o, const std::function<do
   d.kind = name == "duran" ? Kind::duran : name == "van-driest" ? Kind::van_driest
          : name == "prandtl" ? Kind::prandtl : Kind::laminar;
   const double t_wall = tau(o.z_wall) / o.rho;
-  check_non_negative("tau(z_wall)", t_wall * o.rho);
-  d.ustar = std::sqrt(t_wall);
+  check_finite("tau(z_wall)", t_wall * o.rho);
+  d.ustar = std::sqrt(std::fabs(t_wall));
   if (d.kind == Kind::duran) d.r_c = o.closure.effective_r_c();
 
   sundials::Context ctx;
@@ -122,10 +122,13 @@ ColumnProfile solve_steady_column(const ColumnOptions& o, const std::function<do
   // The asymptotic start (see the header).
   const double t0 = tau(z0) / o.rho;
   Y[0] = t0 * o.z_start / o.nu;
+  if (d.kind == Kind::duran && !(std::fabs(t0) > 0.0))
+    throw sed::ParameterError("steady fluid column: the shear stress at the start z = " + detail::format_value(z0) +
+                              " is 0, so the duran closure has no asymptotic start there; start higher");
   if (d.kind == Kind::duran) {
     const double g = o.closure.gamma, p = (1.0 + g) / (1.0 - g);
     const double a = std::pow(o.closure.kappa / (p * std::pow(d.r_c, g)), 1.0 / (1.0 - g));
-    const double us = d.ustar > 0.0 ? d.ustar : std::sqrt(t0);
+    const double us = std::sqrt(std::fabs(t0));
     const double zeta_plus = o.z_start * us / o.nu;
     // The state is ln l: l spans tens of decades between the start and the log layer (l ~ zeta^7
     // for gamma = 3/4), which an absolute tolerance on l itself would not resolve.

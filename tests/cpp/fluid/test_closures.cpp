@@ -99,8 +99,8 @@ TEST_CASE("column input errors and SUNDIALS failures are sentences", "[fluid][va
   CHECK_THROWS_WITH(solve_steady_column(o, [](double) { return 1.0; }, {1.0}),
                     Catch::Matchers::Contains("closure.gamma = 0"));
   o = wall_units("duran");
-  CHECK_THROWS_WITH(solve_steady_column(o, [](double z) { return z < 10 ? 1.0 : -1.0; }, {1.0, 20.0}),
-                    Catch::Matchers::Contains("shear stress at z") && Catch::Matchers::Contains("must be finite and >= 0"));
+  CHECK_THROWS_WITH(solve_steady_column(o, [](double z) { return z < 10 ? 1.0 : NAN; }, {1.0, 20.0}),
+                    Catch::Matchers::Contains("shear stress at z") && Catch::Matchers::Contains("must be finite"));
   o.max_steps = 10;
   CHECK_THROWS_WITH(solve_steady_column(o, [](double) { return 1.0; }, {3000.0}),
                     Catch::Matchers::Contains("more internal steps than max_steps"));

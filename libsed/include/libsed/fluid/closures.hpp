@@ -36,11 +36,11 @@ std::vector<std::string> closure_names();
 /// z+ = 3000) for this gamma and kappa [-].
 double calibrate_r_c(double gamma, double kappa = 0.4, double intercept = 5.2);
 
-/// du/dz >= 0 from tau >= 0 and l: the positive root of l^2 s^2 + nu s - tau/rho = 0, written
-/// 2 t / (nu + sqrt(nu^2 + 4 l^2 t)) with t = tau/rho (no cancellation as l -> 0).
+/// du/dz from t = tau/rho and l: the root of (nu + l^2 |s|) s = t with the sign of t, written
+/// 2 t / (nu + sqrt(nu^2 + 4 l^2 |t|)) (no cancellation as l -> 0).
 inline double shear_rate(double tau_over_rho, double l, double nu) {
-  const double t = tau_over_rho > 0.0 ? tau_over_rho : 0.0;
-  return 2.0 * t / (nu + std::sqrt(nu * nu + 4.0 * l * l * t));
+  const double t = tau_over_rho;
+  return 2.0 * t / (nu + std::sqrt(nu * nu + 4.0 * l * l * std::fabs(t)));
 }
 
 }  // namespace sed::fluid

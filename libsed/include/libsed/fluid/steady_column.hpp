@@ -41,7 +41,7 @@ struct ColumnProfile {
   std::vector<double> z, u, l, dudz;
 };
 
-/// Solves the column for a shear-stress profile tau(z) (>= 0), returning u, l, du/dz at heights z
+/// Solves the column for a shear-stress profile tau(z) (finite, nonzero at the start), returning u, l, du/dz at heights z
 /// (increasing, all above z_wall + z_start).
 ColumnProfile solve_steady_column(const ColumnOptions& options, const std::function<double(double)>& tau,
                                   const std::vector<double>& z);
