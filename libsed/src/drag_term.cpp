@@ -45,17 +45,19 @@ void FluidDrag::set_profile(VelocityProfile profile) {
 }
 
 void FluidDrag::add(Grains& g, double /*time*/) {
+  // The conductance k(|u_f - v|) is evaluated here on the current (half-step) velocity; the force
+  // k (u_f - v) itself is applied semi-implicitly by the integrator (Grains::drag_k).
   const std::size_t n = g.size();
+  for (auto* v : {&g.drag_k, &g.drag_ux, &g.drag_uy, &g.drag_uz})
+    if (v->size() != n) v->assign(n, 0.0);
   std::visit(
       [&](const auto& law) {
         for (std::size_t i = 0; i < n; ++i) {
-          if (g.fixed[i]) continue;
-          const double wx = profile_.at(g.z[i]) - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
+          const double uf = profile_.at(g.z[i]);
+          const double wx = uf - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
           const double speed = std::sqrt(wx * wx + wy * wy + wz * wz);
-          const double k = DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i], speed);
-          g.fx[i] += k * wx;
-          g.fy[i] += k * wy;
-          g.fz[i] += k * wz;
+          g.drag_k[i] = DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i], speed);
+          g.drag_ux[i] = uf;
         }
       },
       drag_.model);

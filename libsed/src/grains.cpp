@@ -55,6 +55,8 @@ void Grains::permute(const std::vector<std::size_t>& order) {
                   &inv_inertia})
     apply(*v);
   apply(fixed);
+  for (auto* v : {&drag_k, &drag_ux, &drag_uy, &drag_uz})
+    if (v->size() == order.size()) apply(*v);
 }
 
 void Grains::sort_spatially(double column) {

@@ -120,12 +120,13 @@ struct KickArrays {
   double *__restrict wx, *__restrict wy, *__restrict wz, *__restrict fx, *__restrict fy, *__restrict fz;
   double *__restrict tx, *__restrict ty, *__restrict tz;
   const double *__restrict im, *__restrict ii, *__restrict x0, *__restrict y0, *__restrict z0;
+  const double *__restrict dk, *__restrict dux, *__restrict duy, *__restrict duz;  // implicit drag
 };
 
 // Grains [begin, end): half kick (twice with Owed: the previous step's closing half kick, the same
 // operations), then with Drift the drift, the loads cleared, the displacement since the last list
 // build and a finiteness probe. A plain counted loop the compiler vectorises.
-template <bool Drift, bool Owed>
+template <bool Drift, bool Owed, bool Drag>
 void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, double az, bool have_reference,
                 std::size_t begin, std::size_t end, double& moved2_out, int& bad_out) {
   double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
@@ -135,6 +136,7 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
   const double *__restrict im = a.im, *__restrict ii = a.ii;
   const double *__restrict x0 = a.x0, *__restrict y0 = a.y0, *__restrict z0 = a.z0;
+  const double *__restrict dk = a.dk, *__restrict dux = a.dux, *__restrict duy = a.duy, *__restrict duz = a.duz;
   double moved2 = 0.0;
   int bad = 0;
 #pragma omp simd reduction(max : moved2) reduction(+ : bad)
@@ -143,17 +145,32 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
     const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
     const double ex = tx[i] * ii[i], ey = ty[i] * ii[i], ez = tz[i] * ii[i];
     double ux = vx[i], uy = vy[i], uz = vz[i], qx = wx[i], qy = wy[i], qz = wz[i];
-    if constexpr (Owed) {
+    if constexpr (Drag) {
+      // Semi-implicit drag: v <- (v + h (a + c u_f)) / (1 + h c), c = k / m (0 for fixed grains).
+      const double c = h * dk[i] * im[i], inv = 1.0 / (1.0 + c);
+      if constexpr (Owed) {
+        ux = (ux + h * gx + c * dux[i]) * inv;
+        uy = (uy + h * gy + c * duy[i]) * inv;
+        uz = (uz + h * gz + c * duz[i]) * inv;
+      }
+      ux = (ux + h * gx + c * dux[i]) * inv;
+      uy = (uy + h * gy + c * duy[i]) * inv;
+      uz = (uz + h * gz + c * duz[i]) * inv;
+    } else {
+      if constexpr (Owed) {
+        ux += h * gx;
+        uy += h * gy;
+        uz += h * gz;
+      }
       ux += h * gx;
       uy += h * gy;
       uz += h * gz;
+    }
+    if constexpr (Owed) {
       qx += h * ex;
       qy += h * ey;
       qz += h * ez;
     }
-    ux += h * gx;
-    uy += h * gy;
-    uz += h * gz;
     qx += h * ex;
     qy += h * ey;
     qz += h * ez;
@@ -186,7 +203,9 @@ double Simulation::kick() {
   const KickArrays a{g.x.data(),  g.y.data(),  g.z.data(),  g.vx.data(), g.vy.data(), g.vz.data(), g.wx.data(),
                      g.wy.data(), g.wz.data(), g.fx.data(), g.fy.data(), g.fz.data(), g.tx.data(), g.ty.data(),
                      g.tz.data(), g.inv_mass.data(), g.inv_inertia.data(), list_.reference_x().data(),
-                     list_.reference_y().data(), list_.reference_z().data()};
+                     list_.reference_y().data(), list_.reference_z().data(), g.drag_k.data(), g.drag_ux.data(),
+                     g.drag_uy.data(), g.drag_uz.data()};
+  const bool drag = g.drag_k.size() == n;
   double moved2 = 0.0;
   int bad = 0;
 #pragma omp parallel num_threads(options_.threads) reduction(max : moved2) reduction(+ : bad)
@@ -198,7 +217,11 @@ double Simulation::kick() {
 #endif
     double m = 0.0;
     int b = 0;
-    kick_range<Drift, Owed>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, n * t / nt, n * (t + 1) / nt, m, b);
+    const std::size_t b0 = n * t / nt, b1 = n * (t + 1) / nt;
+    if (drag)
+      kick_range<Drift, Owed, true>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, b0, b1, m, b);
+    else
+      kick_range<Drift, Owed, false>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, b0, b1, m, b);
     moved2 = std::max(moved2, m);
     bad += b;
   }

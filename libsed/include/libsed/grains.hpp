@@ -24,6 +24,11 @@ struct Grains {
   Array<double> inv_mass;     ///< 1/mass, 0 for fixed grains [1/m]
   Array<double> inv_inertia;  ///< 1/I with I = mass d_p^2 / 10, 0 for fixed grains [1/(m d^2)]
   Array<std::uint8_t> fixed;  ///< 1: grain never moves (rough bottom)
+  // Semi-implicit drag, filled by a drag force term each step (empty: no implicit drag): the
+  // integrator applies k (u_f - v) implicitly, v <- (v + h (a + k u_f / m)) / (1 + h k / m), stable
+  // for any drag relaxation time m / k, exact at the terminal velocity.
+  Array<double> drag_k;                    ///< drag conductance k [m g / sqrt(g d)]
+  Array<double> drag_ux, drag_uy, drag_uz; ///< fluid velocity at the grain [sqrt(g d)]
 
   std::size_t size() const { return x.size(); }
   std::size_t mobile_count() const {

@@ -89,3 +89,24 @@ TEST_CASE("a single grain settles at the root of its drag law's force balance", 
       CHECK(simulated_settling(law, d, s, R) == Approx(expected).epsilon(1e-3));
     }
 }
+
+TEST_CASE("stiff drag (R = 0.01, s = 1.5) stays stable at the default DEM step", "[drag][settling]") {
+  // The drag relaxation time m / k is about one default step here: an explicit drag would blow up;
+  // the semi-implicit one settles at the root of the force balance.
+  const double s = 1.5, R = 0.01, d = 1.0;
+  auto o = sedtest::free_space(10.0);
+  o.density_ratio = s;
+  o.gravity_z = -1.0;
+  sed::Grains g;
+  g.add(5.0, 5.0, 1e3, d);
+  sed::Simulation sim(o, g);
+  DragOptions drag;
+  auto term = std::make_shared<FluidDrag>(drag, s, R);
+  sim.add_force_term(term);
+  const double tau = d * d * d / term->drag().conductance(d, 0.0);
+  INFO("relaxation time / step = " << tau / sim.time_step());
+  CHECK(tau / sim.time_step() < 2.0);
+  sim.run_until(0.2);
+  CHECK(std::isfinite(sim.grains().vz[0]));
+  CHECK(-sim.grains().vz[0] == Approx(settling_root(cd_ferguson_church, d, s, R)).epsilon(1e-3));
+}

@@ -2,8 +2,8 @@
 // The fluid drag on the grains as a ForceTerm, for a given fluid velocity profile u(z) (x
 // direction), linearly interpolated on a uniform grid (constant beyond its ends). The coupled
 // fluid column will feed this profile; a uniform profile (one value) models a quiescent or
-// uniformly moving fluid. Explicit: stable while the drag relaxation time m / k stays well above
-// the time step (the semi-implicit treatment of stiff drag comes with the fluid coupling).
+// uniformly moving fluid. The drag is integrated semi-implicitly (Grains::drag_k): stable at the
+// default DEM step whatever the drag relaxation time m / k (small R, s near 1).
 #include <vector>
 
 #include "libsed/drag/drag.hpp"
