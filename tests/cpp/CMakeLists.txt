@@ -12,6 +12,7 @@ add_executable(sed_tests
   test_validation.cpp
   drag/test_drag.cpp
   fluid/test_closures.cpp
+  fluid/test_coupled_column.cpp
   test_coupling.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)

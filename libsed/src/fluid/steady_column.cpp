@@ -169,3 +169,174 @@ ColumnProfile solve_steady_column(const ColumnOptions& o, const std::function<do
 }
 
 }  // namespace sed::fluid
+
+namespace sed::fluid {
+
+namespace {
+
+struct CoupledData {
+  const ColumnOptions* o;
+  const LinearisedDrag* drag;
+  Kind kind;
+  double r_c;
+  std::string error;
+};
+
+// State: u, tau, [ln l].
+int coupled_rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user) {
+  auto* d = static_cast<CoupledData*>(user);
+  try {
+    const double* Y = N_VGetArrayPointer(y);
+    double* D = N_VGetArrayPointer(ydot);
+    const ColumnOptions& o = *d->o;
+    const double zeta = z - o.z_wall;
+    const double t = Y[1] / o.rho;
+    double l = 0.0;
+    switch (d->kind) {
+      case Kind::duran: l = std::exp(Y[2]); break;
+      case Kind::van_driest:
+        l = o.closure.kappa * zeta * -std::expm1(-zeta * std::sqrt(std::fabs(t)) / (o.nu * o.closure.van_driest_a_plus));
+        break;
+      case Kind::prandtl: l = o.closure.kappa * zeta; break;
+      case Kind::laminar: break;
+    }
+    const double K = d->drag->conductance(z), up = d->drag->grain_velocity(z);
+    if (!std::isfinite(K) || K < 0.0 || !std::isfinite(up)) {
+      d->error = "the drag conductance or grain velocity at z = " + detail::format_value(z) + " is not finite";
+      return -1;
+    }
+    D[0] = shear_rate(t, l, o.nu);
+    D[1] = K * (Y[0] - up);
+    if (d->kind == Kind::duran) {
+      const double x = Y[0] * l / (o.nu * d->r_c);
+      D[2] = -o.closure.kappa * std::expm1(-std::pow(x > 0.0 ? x : 0.0, o.closure.gamma)) / l;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    d->error = e.what();
+    return -1;
+  } catch (...) {
+    d->error = "unknown error in the coupled column right-hand side";
+    return -1;
+  }
+}
+
+// Integrates from the start with stress tau0 to the heights `stops` (increasing, last = z_top).
+// Returns false (with the state at failure) if CVODE fails; records states at the stops.
+bool shoot(CoupledData& d, double tau0, const std::vector<double>& stops, std::vector<std::vector<double>>& states,
+           std::string& failure) {
+  const ColumnOptions& o = *d.o;
+  const double z0 = o.z_wall + o.z_start;
+  const int n = d.kind == Kind::duran ? 3 : 2;
+  sundials::Context ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, void (*)(N_Vector)> y(N_VNew_Serial(n, ctx), N_VDestroy);
+  double* Y = N_VGetArrayPointer(y.get());
+  Y[0] = tau0 / o.rho * o.z_start / o.nu;
+  Y[1] = tau0;
+  if (d.kind == Kind::duran) {
+    const double g = o.closure.gamma, p = (1.0 + g) / (1.0 - g);
+    const double a = std::pow(o.closure.kappa / (p * std::pow(d.r_c, g)), 1.0 / (1.0 - g));
+    const double us = std::sqrt(tau0 / o.rho);
+    Y[2] = std::log(a) + p * std::log(o.z_start * us / o.nu) + std::log(o.nu / us);
+  }
+  std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(CV_BDF, ctx));
+  sundials::silence(mem.get(), ctx);
+  // Relative accuracy everywhere: the state spans many decades under a bed.
+  if (CVodeInit(mem.get(), coupled_rhs, z0, y.get()) < 0 || CVodeSStolerances(mem.get(), o.rtol, 1e-300) < 0 ||
+      CVodeSetUserData(mem.get(), &d) < 0 || CVodeSetMaxNumSteps(mem.get(), o.max_steps) < 0)
+    throw SolverError("CVODE: could not set up the coupled column");
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, void (*)(SUNMatrix)> A(SUNDenseMatrix(n, n, ctx), SUNMatDestroy);
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, int (*)(SUNLinearSolver)> LS(
+      SUNLinSol_Dense(y.get(), A.get(), ctx), SUNLinSolFree);
+  if (CVodeSetLinearSolver(mem.get(), LS.get(), A.get()) < 0) throw SolverError("CVODE: no linear solver");
+  states.clear();
+  sunrealtype t = z0;
+  for (double zk : stops) {
+    const int flag = CVode(mem.get(), zk, y.get(), &t, CV_NORMAL);
+    if (flag < 0) {
+      std::ostringstream m;
+      m << sentence(flag) << " at z = " << t;
+      if (!d.error.empty()) m << ": " << d.error;
+      failure = m.str();
+      return false;
+    }
+    states.emplace_back(Y, Y + n);
+  }
+  return true;
+}
+
+}  // namespace
+
+CoupledColumnProfile solve_coupled_column(const ColumnOptions& o, const LinearisedDrag& drag, double rho_ustar2,
+                                          double z_top, const std::vector<double>& z) {
+  o.validate();
+  check_positive("rho_f u*^2", rho_ustar2, "m g/d^2");
+  const double z0 = o.z_wall + o.z_start;
+  check_range("z_top", z_top, z0, INFINITY, false, false, "d");
+  for (std::size_t k = 0; k < z.size(); ++k)
+    check_range("z[" + std::to_string(k) + "]", z[k], k ? z[k - 1] : z0, z_top, false, true,
+                "heights must increase and lie in (z_wall + z_start, z_top]");
+  if (!drag.conductance || !drag.grain_velocity) throw ParameterError("drag: conductance and grain_velocity needed");
+  CoupledData d{&o, &drag, Kind::laminar, 0.0, {}};
+  const std::string& name = o.closure.closure;
+  d.kind = name == "duran" ? Kind::duran : name == "van-driest" ? Kind::van_driest
+         : name == "prandtl" ? Kind::prandtl : Kind::laminar;
+  if (d.kind == Kind::duran) d.r_c = o.closure.effective_r_c();
+
+  std::vector<double> stops = z;
+  if (stops.empty() || stops.back() < z_top) stops.push_back(z_top);
+  std::vector<std::vector<double>> states;
+  std::string failure;
+  // Bisection on ln(tau0). tau(z_top) grows with tau0; deep under a bed the stress is smaller
+  // than at the top by a factor that can reach e^-100 and more, so the bracket is found by steps
+  // of e^-10 downward from rho u*^2.
+  auto top_stress = [&](double ln_tau0) {
+    if (!shoot(d, std::exp(ln_tau0), stops, states, failure))
+      throw SolverError("coupled fluid column: " + failure + " (start stress " +
+                        detail::format_value(std::exp(ln_tau0)) + ")");
+    return states.back()[1];
+  };
+  double hi = std::log(rho_ustar2);
+  const double top_hi = top_stress(hi);
+  if (top_hi < rho_ustar2 * (1.0 - 1e-12))
+    throw SolverError("coupled fluid column: even a start stress of rho u*^2 leaves tau(z_top) = " +
+                      detail::format_value(top_hi) + " below rho u*^2 = " + detail::format_value(rho_ustar2) +
+                      ": the grains drive the fluid faster than the imposed stress");
+  double lo = hi;
+  if (top_hi > rho_ustar2 * (1.0 + 1e-12)) {
+    int k = 0;
+    do {
+      hi = lo;
+      lo -= 10.0;
+      if (++k > 70) throw SolverError("coupled fluid column: no start stress above e^-700 rho u*^2 fits");
+    } while (top_stress(lo) >= rho_ustar2);
+    for (int it = 0; it < 200 && hi - lo > 1e-14 * std::fabs(hi) + 1e-14; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (top_stress(mid) < rho_ustar2 ? lo : hi) = mid;
+    }
+  }
+  top_stress(lo);  // leaves the states of the solution
+  CoupledColumnProfile out;
+  out.tau_start = std::exp(lo);
+  out.z = z;
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    const auto& s = states[k];
+    double l = 0.0;
+    const double zeta = z[k] - o.z_wall, t = s[1] / o.rho;
+    switch (d.kind) {
+      case Kind::duran: l = std::exp(s[2]); break;
+      case Kind::van_driest:
+        l = o.closure.kappa * zeta * -std::expm1(-zeta * std::sqrt(std::fabs(t)) / (o.nu * o.closure.van_driest_a_plus));
+        break;
+      case Kind::prandtl: l = o.closure.kappa * zeta; break;
+      case Kind::laminar: break;
+    }
+    out.u.push_back(s[0]);
+    out.tau.push_back(s[1]);
+    out.l.push_back(l);
+    out.dudz.push_back(shear_rate(t, l, o.nu));
+  }
+  return out;
+}
+
+}  // namespace sed::fluid

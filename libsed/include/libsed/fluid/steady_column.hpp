@@ -47,3 +47,28 @@ ColumnProfile solve_steady_column(const ColumnOptions& options, const std::funct
                                   const std::vector<double>& z);
 
 }  // namespace sed::fluid
+
+namespace sed::fluid {
+
+/// The grains' drag on the fluid, linearised in u per height: F_x(z) = K(z) (u(z) - u_p(z)), with
+/// K the drag conductance per unit volume [m g / (d^3 sqrt(g d))] and u_p the conductance-weighted
+/// grain velocity [sqrt(g d)] (both from the coupling window).
+struct LinearisedDrag {
+  std::function<double(double)> conductance;     ///< K(z) >= 0
+  std::function<double(double)> grain_velocity;  ///< u_p(z)
+};
+
+/// The steady column with the grains' drag treated implicitly (no relaxation factor needed):
+///   du/dz = shear_rate(tau/rho, l, nu),  dtau/dz = K (u - u_p),  [dl/dz = duran closure],
+/// u = 0 at z_wall (the bottom of the box, deep under the bed), tau(z_top) = rho u*^2. The
+/// unknown stress at the start is found by bisection on its logarithm (tau(z_top) grows
+/// monotonically with it); the start itself is the asymptotic solution described above.
+/// Returns u, l, du/dz and, in `tau`, the fluid shear stress at the heights z.
+struct CoupledColumnProfile : ColumnProfile {
+  std::vector<double> tau;
+  double tau_start = 0.0;
+};
+CoupledColumnProfile solve_coupled_column(const ColumnOptions& options, const LinearisedDrag& drag,
+                                          double rho_ustar2, double z_top, const std::vector<double>& z);
+
+}  // namespace sed::fluid
