@@ -19,6 +19,7 @@ add_library(sed STATIC
   src/coupling.cpp
   src/fluid/closures.cpp
   src/fluid/steady_column.cpp
+  src/fluid/coupled_fluid.cpp
 )
 add_library(sed::sed ALIAS sed)
 target_include_directories(sed PUBLIC

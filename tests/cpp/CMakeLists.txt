@@ -13,6 +13,7 @@ add_executable(sed_tests
   drag/test_drag.cpp
   fluid/test_closures.cpp
   fluid/test_coupled_column.cpp
+  fluid/test_coupled_fluid.cpp
   test_coupling.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)

@@ -1,0 +1,66 @@
+#pragma once
+// Two-way coupling of the grains with the steady fluid column (the paper's model), as a ForceTerm.
+// Each step: every grain feels the drag of the fluid at its height (integrated semi-implicitly,
+// Grains::drag_k) and the Archimedes shear force V_p dtau_f/dz (x); the coupling window
+// accumulates, per layer, the grains' drag conductance k_p and k_p u_p spread by exact
+// sphere-slab volumes. Every `update_interval` steps the column is solved again with the grains'
+// drag linearised and implicit, F_x = K (u - u_p) (solve_coupled_column), so no relaxation factor
+// is needed. Buoyancy is the density ratio in SimulationOptions.
+#include <cstddef>
+#include <vector>
+
+#include "libsed/drag/drag.hpp"
+#include "libsed/drag/drag_term.hpp"
+#include "libsed/fluid/steady_column.hpp"
+#include "libsed/forces.hpp"
+
+namespace sed::fluid {
+
+struct FluidOptions {
+  double density_ratio = 2.0;   ///< s = rho_p / rho_f, allowed > 1
+  double galileo_number = 10.0; ///< R = (d/nu) sqrt((s - 1) g d), allowed > 0
+  double shields = 0.3;         ///< Theta = rho_f u*^2 / ((rho_p - rho_f) g d), allowed > 0
+  drag::DragOptions drag;
+  ClosureOptions closure;
+  double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
+  double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2
+  std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
+  double rtol = 1e-7;           ///< CVODE relative tolerance
+  bool archimedes_shear = true; ///< the V_p dtau_f/dz force on the grains
+  void validate() const;
+  double rho_f() const;   ///< 6 / (pi s) [m / d^3]
+  double nu() const;      ///< sqrt(s - 1) / R [sqrt(g d^3)]
+  double ustar() const;   ///< sqrt(Theta (s - 1)) [sqrt(g d)]
+};
+
+class CoupledFluid final : public ForceTerm {
+ public:
+  CoupledFluid(const FluidOptions& options, double area);
+  std::string name() const override { return "coupled-fluid"; }
+  void add(Grains& grains, double time) override;
+
+  /// Solves the column now from the current window (called automatically).
+  void update();
+  std::size_t updates() const { return updates_; }
+  // The last solution, at the layer edges z_k = k dz (k = 0 .. layers).
+  const std::vector<double>& z() const { return z_edges_; }
+  const std::vector<double>& u() const { return u_; }
+  const std::vector<double>& fluid_stress() const { return tau_; }
+  const std::vector<double>& mixing_length() const { return l_; }
+  /// Per layer: volume fraction, drag conductance K and grain velocity of the last window.
+  const std::vector<double>& phi() const { return phi_; }
+  const std::vector<double>& conductance() const { return K_; }
+  const std::vector<double>& grain_velocity() const { return up_; }
+  const FluidOptions& options() const { return options_; }
+
+ private:
+  FluidOptions options_;
+  double area_;
+  std::size_t layers_;
+  drag::DragForce drag_;
+  std::vector<double> z_edges_, u_, tau_, l_, phi_, K_, up_, dtau_dz_;
+  std::vector<double> sum_volume_, sum_k_, sum_kv_;
+  std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
+};
+
+}  // namespace sed::fluid

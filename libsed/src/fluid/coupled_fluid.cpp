@@ -1,0 +1,133 @@
+#include "libsed/fluid/coupled_fluid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "libsed/error.hpp"
+#include "libsed/geometry.hpp"
+#include "libsed/units.hpp"
+
+namespace sed::fluid {
+
+void FluidOptions::validate() const {
+  check_range("fluid.density_ratio", density_ratio, 1.0, INFINITY, false, false, "rho_p / rho_f");
+  check_positive("fluid.galileo_number", galileo_number);
+  check_positive("fluid.shields", shields);
+  drag.validate();
+  if (drag.hindrance_exponent > 0.0)
+    throw ParameterError("drag.hindrance_exponent = " + detail::format_value(drag.hindrance_exponent) +
+                         " is not supported by the coupled fluid yet: use 0");
+  closure.validate();
+  check_range("fluid.dz", dz, 0.0, 5.0, false, true, "d");
+  check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
+  check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
+  check_range("fluid.rtol", rtol, 1e-12, 1e-2, true, true);
+}
+double FluidOptions::rho_f() const { return 6.0 / (pi * density_ratio); }
+double FluidOptions::nu() const { return std::sqrt(density_ratio - 1.0) / galileo_number; }
+double FluidOptions::ustar() const { return std::sqrt(shields * (density_ratio - 1.0)); }
+
+CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(options), area_(area) {
+  options_.validate();
+  check_positive("fluid area", area, "d^2");
+  layers_ = static_cast<std::size_t>(std::ceil(options_.height / options_.dz));
+  drag_.model = drag::make(options_.drag);
+  drag_.rho_f = options_.rho_f();
+  drag_.nu = options_.nu();
+  z_edges_.resize(layers_ + 1);
+  for (std::size_t k = 0; k <= layers_; ++k) z_edges_[k] = k * options_.dz;
+  u_.assign(layers_ + 1, 0.0);
+  tau_.assign(layers_ + 1, options_.rho_f() * options_.ustar() * options_.ustar());
+  l_.assign(layers_ + 1, 0.0);
+  phi_.assign(layers_, 0.0);
+  K_.assign(layers_, 0.0);
+  up_.assign(layers_, 0.0);
+  dtau_dz_.assign(layers_, 0.0);
+  sum_volume_.assign(layers_, 0.0);
+  sum_k_.assign(layers_, 0.0);
+  sum_kv_.assign(layers_, 0.0);
+}
+
+void CoupledFluid::add(Grains& g, double /*time*/) {
+  const std::size_t n = g.size();
+  const double dz = options_.dz, top = z_edges_.back();
+  for (auto* v : {&g.drag_k, &g.drag_ux, &g.drag_uy, &g.drag_uz})
+    if (v->size() != n) v->assign(n, 0.0);
+  drag::VelocityProfile profile;
+  profile.z0 = 0.0;
+  profile.dz = dz;
+  profile.u = u_;
+  std::visit(
+      [&](const auto& law) {
+        for (std::size_t i = 0; i < n; ++i) {
+          const double r = 0.5 * g.diameter[i], zc = g.z[i];
+          if (zc + r > top || zc - r < 0.0)
+            throw ParameterError("fluid: grain " + std::to_string(i) + " at z = " + detail::format_value(zc) +
+                                 " is outside the fluid grid [0, " + detail::format_value(top) +
+                                 "] d: raise fluid.height");
+          const double uf = profile.at(zc);
+          const double wx = uf - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
+          const double k = drag::DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i],
+                                                        std::sqrt(wx * wx + wy * wy + wz * wz));
+          g.drag_k[i] = k;
+          g.drag_ux[i] = uf;
+          const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
+          const std::size_t lo = static_cast<std::size_t>((zc - r) / dz);
+          const std::size_t hi = std::min(layers_ - 1, static_cast<std::size_t>((zc + r) / dz));
+          double archimedes = 0.0;
+          for (std::size_t q = lo; q <= hi; ++q) {
+            const double v = sphere_slab_volume(r, zc, q * dz, (q + 1) * dz);
+            sum_volume_[q] += v;
+            sum_k_[q] += k * (v / volume);
+            sum_kv_[q] += k * (v / volume) * g.vx[i];
+            archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
+          }
+          if (options_.archimedes_shear && !g.fixed[i]) g.fx[i] += archimedes;
+        }
+      },
+      drag_.model);
+  ++samples_;
+  ++calls_;
+  if (updates_ == 0 || samples_ >= options_.update_interval) update();
+}
+
+void CoupledFluid::update() {
+  if (samples_ == 0) return;
+  const double dz = options_.dz;
+  for (std::size_t q = 0; q < layers_; ++q) {
+    phi_[q] = sum_volume_[q] / (samples_ * area_ * dz);
+    const double porosity = std::max(1.0 - phi_[q], 1e-3);
+    K_[q] = sum_k_[q] / (samples_ * area_ * dz * porosity);
+    up_[q] = sum_k_[q] > 0.0 ? sum_kv_[q] / sum_k_[q] : 0.0;
+  }
+  ColumnOptions o;
+  o.closure = options_.closure;
+  o.rho = options_.rho_f();
+  o.nu = options_.nu();
+  o.z_wall = 0.0;
+  o.z_start = 1e-3 * dz;
+  o.rtol = options_.rtol;
+  LinearisedDrag lin;
+  auto layer = [&](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
+  lin.conductance = [&](double z) { return K_[layer(z)]; };
+  lin.grain_velocity = [&](double z) { return up_[layer(z)]; };
+  const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
+  std::vector<double> heights(z_edges_.begin() + 1, z_edges_.end());
+  const auto sol = solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), heights);
+  u_[0] = 0.0;
+  tau_[0] = sol.tau_start;
+  l_[0] = 0.0;
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    u_[k + 1] = sol.u[k];
+    tau_[k + 1] = sol.tau[k];
+    l_[k + 1] = sol.l[k];
+  }
+  for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;
+  std::fill(sum_volume_.begin(), sum_volume_.end(), 0.0);
+  std::fill(sum_k_.begin(), sum_k_.end(), 0.0);
+  std::fill(sum_kv_.begin(), sum_kv_.end(), 0.0);
+  samples_ = 0;
+  ++updates_;
+}
+
+}  // namespace sed::fluid

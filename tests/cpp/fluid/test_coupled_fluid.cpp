@@ -1,0 +1,64 @@
+// The fluid coupled to grains: a turbulent flow over a fixed rough bed has the log law, with the
+// momentum the bed absorbs equal to rho_f u*^2.
+#include <cmath>
+#include <memory>
+
+#include "../catch_compat.hpp"
+#include "libsed/bed.hpp"
+#include "libsed/fluid/coupled_fluid.hpp"
+#include "libsed/simulation.hpp"
+
+using namespace sed;
+
+TEST_CASE("duran over a fixed rough bed: log law with kappa = 0.4 above the bed", "[fluid][coupled]") {
+  BedOptions b;
+  b.domain.length_x = 20;
+  b.domain.height_z = 60;
+  b.thickness = 5;
+  b.seed = 2;
+  const Bed bed = prepare_bed(b);
+  Grains fixed_bed;
+  for (std::size_t i = 0; i < bed.grains.size(); ++i)
+    fixed_bed.add(bed.grains.x[i], bed.grains.y[i], bed.grains.z[i], bed.grains.diameter[i], true);
+
+  fluid::FluidOptions f;  // paper-water: s = 2, R = 10
+  f.shields = 0.3;
+  f.height = 300.0;
+  f.update_interval = 1;
+  SimulationOptions o;
+  o.domain = bed.domain;
+  o.domain.height_z = 300.0;
+  o.density_ratio = f.density_ratio;
+  Simulation sim(o, fixed_bed);
+  auto fluid = std::make_shared<fluid::CoupledFluid>(f, bed.domain.area());
+  sim.add_force_term(fluid);
+  sim.step(15);  // the fixed point of K(u) over successive updates
+  const auto& z = fluid->z();
+  const auto& u = fluid->u();
+  auto u_at = [&](double zz) {
+    const std::size_t k = static_cast<std::size_t>(zz / f.dz);
+    return u[k] + (zz / f.dz - k) * (u[k + 1] - u[k]);
+  };
+  const double zs = bed.surface_height, ustar = f.ustar();
+  // Log law u = (u*/kappa_eff) ln((z - z0)/z_r): fit the virtual origin z0 on three heights, then
+  // the slope (the standard fit with a displacement height over a rough bed).
+  const double za = zs + 20.0, zb = zs + 60.0, zc = zs + 180.0;
+  const double ua = u_at(za), ub = u_at(zb), uc = u_at(zc);
+  auto mismatch = [&](double z0) {
+    return (uc - ub) / (ub - ua) - std::log((zc - z0) / (zb - z0)) / std::log((zb - z0) / (za - z0));
+  };
+  double lo = zs - 10.0, hi = zs + 10.0;
+  REQUIRE(mismatch(lo) * mismatch(hi) < 0);
+  for (int k = 0; k < 100; ++k) (mismatch(lo) * mismatch(0.5 * (lo + hi)) <= 0 ? hi : lo) = 0.5 * (lo + hi);
+  const double z0 = 0.5 * (lo + hi);
+  const double slope = (uc - ua) / std::log((zc - z0) / (za - z0));
+  INFO("surface " << zs << " virtual origin " << z0 << " updates " << fluid->updates() << " u(top) " << u.back());
+  CHECK(slope == Approx(ustar / 0.4).epsilon(0.02));
+  CHECK(z0 > bed.bottom_height);
+  CHECK(z0 < zs + 3.0);
+  // Deep in the bed the fluid is at rest and the bed has absorbed the whole stress.
+  CHECK(std::fabs(u_at(1.0)) < 1e-3 * u.back());
+  CHECK(fluid->fluid_stress().front() < 1e-3 * f.rho_f() * ustar * ustar);
+  CHECK(fluid->fluid_stress().back() == Approx(f.rho_f() * ustar * ustar).epsilon(1e-4));
+  (void)z;
+}
