@@ -14,6 +14,8 @@ add_executable(sed_tests
   fluid/test_closures.cpp
   fluid/test_coupled_column.cpp
   fluid/test_coupled_fluid.cpp
+  fluid/test_transient_column.cpp
+  fluid/test_end_to_end.cpp
   test_coupling.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)

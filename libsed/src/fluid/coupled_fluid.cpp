@@ -22,6 +22,8 @@ void FluidOptions::validate() const {
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
   check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
   check_range("fluid.rtol", rtol, 1e-12, 1e-2, true, true);
+  if (column != "transient" && column != "steady")
+    throw unknown_name_error("fluid.column", column, {"steady", "transient"});
 }
 double FluidOptions::rho_f() const { return 6.0 / (pi * density_ratio); }
 double FluidOptions::nu() const { return std::sqrt(density_ratio - 1.0) / galileo_number; }
@@ -46,9 +48,22 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
   sum_volume_.assign(layers_, 0.0);
   sum_k_.assign(layers_, 0.0);
   sum_kv_.assign(layers_, 0.0);
+  if (options_.column == "transient") {
+    TransientColumnOptions t;
+    t.closure = options_.closure;
+    t.rho = options_.rho_f();
+    t.nu = options_.nu();
+    t.dz = options_.dz;
+    t.cells = layers_;
+    t.rho_ustar2 = t.rho * options_.ustar() * options_.ustar();
+    t.rtol = options_.rtol;
+    t.atol = 1e-10 * options_.ustar();
+    transient_ = std::make_unique<TransientColumn>(t);
+  }
 }
 
-void CoupledFluid::add(Grains& g, double /*time*/) {
+void CoupledFluid::add(Grains& g, double time) {
+  time_ = time;
   const std::size_t n = g.size();
   const double dz = options_.dz, top = z_edges_.back();
   for (auto* v : {&g.drag_k, &g.drag_ux, &g.drag_uy, &g.drag_uz})
@@ -96,9 +111,43 @@ void CoupledFluid::update() {
   const double dz = options_.dz;
   for (std::size_t q = 0; q < layers_; ++q) {
     phi_[q] = sum_volume_[q] / (samples_ * area_ * dz);
-    const double porosity = std::max(1.0 - phi_[q], 1e-3);
+    // Overlapping fixed bottom grains can exceed phi = 1 locally; porosity is floored at 0.1.
+    const double porosity = std::max(1.0 - phi_[q], 0.1);
     K_[q] = sum_k_[q] / (samples_ * area_ * dz * porosity);
     up_[q] = sum_k_[q] > 0.0 ? sum_kv_[q] / sum_k_[q] : 0.0;
+  }
+  if (transient_) {
+    transient_->set_grains(phi_, K_, up_);
+    if (updates_ == 0) {
+      // Start from the steady column of the initial bed rather than from a fluid at rest (whose
+      // spin-up over a tall column takes hundreds of sqrt(d/g)).
+      std::vector<double> centres(layers_);
+      for (std::size_t q = 0; q < layers_; ++q) centres[q] = (q + 0.5) * dz;
+      ColumnOptions o;
+      o.closure = options_.closure;
+      o.rho = options_.rho_f();
+      o.nu = options_.nu();
+      o.z_start = 1e-3 * dz;
+      o.rtol = options_.rtol;
+      LinearisedDrag lin;
+      auto layer = [&](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
+      lin.conductance = [&](double z) { return K_[layer(z)]; };
+      lin.grain_velocity = [](double) { return 0.0; };  // the initial bed is at rest
+      const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
+      transient_->set_velocity(solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), centres).u);
+    }
+    if (time_ > last_update_time_) transient_->advance(time_ - last_update_time_);
+    last_update_time_ = time_;
+    u_ = transient_->face_velocity();
+    tau_ = transient_->face_stress();
+    l_ = transient_->face_mixing_length();
+    for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;
+    std::fill(sum_volume_.begin(), sum_volume_.end(), 0.0);
+    std::fill(sum_k_.begin(), sum_k_.end(), 0.0);
+    std::fill(sum_kv_.begin(), sum_kv_.end(), 0.0);
+    samples_ = 0;
+    ++updates_;
+    return;
   }
   ColumnOptions o;
   o.closure = options_.closure;

@@ -290,11 +290,12 @@ CoupledColumnProfile solve_coupled_column(const ColumnOptions& o, const Linearis
   // Bisection on ln(tau0). tau(z_top) grows with tau0; deep under a bed the stress is smaller
   // than at the top by a factor that can reach e^-100 and more, so the bracket is found by steps
   // of e^-10 downward from rho u*^2.
+  // A shot that fails on the way has blown up along the growing mode: its start stress is too
+  // large (the bisection treats it as an overshoot).
+  bool last_ok = false;
   auto top_stress = [&](double ln_tau0) {
-    if (!shoot(d, std::exp(ln_tau0), stops, states, failure))
-      throw SolverError("coupled fluid column: " + failure + " (start stress " +
-                        detail::format_value(std::exp(ln_tau0)) + ")");
-    return states.back()[1];
+    last_ok = shoot(d, std::exp(ln_tau0), stops, states, failure);
+    return last_ok ? states.back()[1] : INFINITY;
   };
   double hi = std::log(rho_ustar2);
   const double top_hi = top_stress(hi);
@@ -316,6 +317,7 @@ CoupledColumnProfile solve_coupled_column(const ColumnOptions& o, const Linearis
     }
   }
   top_stress(lo);  // leaves the states of the solution
+  if (!last_ok) throw SolverError("coupled fluid column: " + failure);
   CoupledColumnProfile out;
   out.tau_start = std::exp(lo);
   out.z = z;

@@ -25,6 +25,7 @@ TEST_CASE("duran over a fixed rough bed: log law with kappa = 0.4 above the bed"
   f.shields = 0.3;
   f.height = 300.0;
   f.update_interval = 1;
+  f.column = "steady";
   SimulationOptions o;
   o.domain = bed.domain;
   o.domain.height_z = 300.0;

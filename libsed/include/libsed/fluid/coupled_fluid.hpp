@@ -12,6 +12,7 @@
 #include "libsed/drag/drag.hpp"
 #include "libsed/drag/drag_term.hpp"
 #include "libsed/fluid/steady_column.hpp"
+#include "libsed/fluid/transient_column.hpp"
 #include "libsed/forces.hpp"
 
 namespace sed::fluid {
@@ -27,6 +28,9 @@ struct FluidOptions {
   std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
   double rtol = 1e-7;           ///< CVODE relative tolerance
   bool archimedes_shear = true; ///< the V_p dtau_f/dz force on the grains
+  /// "transient" (default): rho_f (1 - phi) du/dt = dtau/dz - F_x advanced between updates, robust
+  /// from a fluid at rest; "steady": the paper's steady column solved at each update.
+  std::string column = "transient";
   void validate() const;
   double rho_f() const;   ///< 6 / (pi s) [m / d^3]
   double nu() const;      ///< sqrt(s - 1) / R [sqrt(g d^3)]
@@ -61,6 +65,8 @@ class CoupledFluid final : public ForceTerm {
   std::vector<double> z_edges_, u_, tau_, l_, phi_, K_, up_, dtau_dz_;
   std::vector<double> sum_volume_, sum_k_, sum_kv_;
   std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
+  std::unique_ptr<TransientColumn> transient_;
+  double last_update_time_ = 0.0, time_ = 0.0;
 };
 
 }  // namespace sed::fluid

@@ -1,0 +1,67 @@
+#pragma once
+// The transient fluid column (method of lines, SUNDIALS CVODE, banded Jacobian):
+//   rho_f (1 - phi) du/dt = dtau_f/dz - K (u - u_p),   tau_f = rho_f (nu + l^2 |du/dz|) du/dz,
+// on cells of height dz from z = 0 (no slip) to the top, where tau_f = rho_f u*^2. The grains'
+// drag is linearised in u (K, u_p from the coupling window) and implicit, so the coupling needs
+// no cap or relaxation factor. The mixing length at the faces follows the closure; for "duran"
+// it is marched upward in m = l^(1 - gamma), for which Eq. 11 reads
+//   dm/dz = (1 - gamma) kappa (u / (nu R_c))^gamma f(x),  f(x) = (1 - exp(-x^gamma)) / x^gamma,
+// x = u l / (nu R_c): m grows from 0 at the wall (l = 0 is a fixed point of the l form, not of
+// the m form), and the near-wall power law l ~ z^((1+gamma)/(1-gamma)) comes out by itself.
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "libsed/fluid/closures.hpp"
+
+namespace sed::fluid {
+
+struct TransientColumnOptions {
+  ClosureOptions closure;
+  double rho = 1.0;
+  double nu = 1.0;
+  double dz = 0.25;           ///< cell height
+  std::size_t cells = 400;
+  double rho_ustar2 = 1.0;    ///< imposed stress at the top
+  double rtol = 1e-6;
+  double atol = 1e-10;        ///< on u
+  long max_steps = 100000;
+  void validate() const;
+};
+
+class TransientColumn {
+ public:
+  explicit TransientColumn(const TransientColumnOptions& options);
+  ~TransientColumn();
+  TransientColumn(const TransientColumn&) = delete;
+  TransientColumn& operator=(const TransientColumn&) = delete;
+
+  /// The grains per cell: volume fraction, drag conductance K, conductance-weighted velocity.
+  void set_grains(const std::vector<double>& phi, const std::vector<double>& K, const std::vector<double>& up);
+  /// Sets the velocity at the cell centres (e.g. a steady solution to start from).
+  void set_velocity(const std::vector<double>& u);
+  /// Advances the fluid by dt (throws SolverError with a sentence if CVODE fails).
+  void advance(double dt);
+  double time() const { return time_; }
+
+  /// u at the cell centres, and at the faces (0 at z = 0) u, tau_f, l.
+  const std::vector<double>& u() const { return u_; }
+  std::vector<double> face_velocity() const;
+  std::vector<double> face_stress() const;
+  std::vector<double> face_mixing_length() const;
+  const TransientColumnOptions& options() const { return o_; }
+
+  struct Impl;
+  // for the right-hand side
+  const std::vector<double>& phi_for_rhs() const { return phi_; }
+  const std::vector<double>& K_for_rhs() const { return K_; }
+  const std::vector<double>& up_for_rhs() const { return up_; }
+
+ private:
+  TransientColumnOptions o_;
+  std::vector<double> u_, phi_, K_, up_;
+  double time_ = 0.0;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sed::fluid

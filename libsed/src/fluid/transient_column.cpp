@@ -1,0 +1,224 @@
+#include "libsed/fluid/transient_column.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "libsed/compat.hpp"
+#include "libsed/error.hpp"
+#include "libsed/fluid/steady_column.hpp"
+
+namespace sed::fluid {
+
+void TransientColumnOptions::validate() const {
+  closure.validate();
+  check_positive("column.rho", rho);
+  check_positive("column.nu", nu);
+  check_positive("column.dz", dz);
+  check_range("column.cells", static_cast<double>(cells), 2.0, 1e7, true, true);
+  check_positive("column.rho_ustar2", rho_ustar2);
+  check_range("column.rtol", rtol, 1e-14, 1e-2, true, true);
+  check_range("column.atol", atol, 0.0, 1.0, false, true);
+  check_range("column.max_steps", static_cast<double>(max_steps), 10.0, 1e9, true, true);
+}
+
+namespace {
+
+// Mixing length at the faces j = 0..N (z_j = j dz) for the cell velocities u (no-slip at j = 0).
+void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, std::size_t n, std::vector<double>& l) {
+  l.assign(n + 1, 0.0);
+  const ClosureOptions& c = o.closure;
+  const std::string& name = c.closure;
+  if (name == "laminar") return;
+  if (name == "prandtl") {
+    for (std::size_t j = 0; j <= n; ++j) l[j] = c.kappa * j * o.dz;
+    return;
+  }
+  if (name == "van-driest") {
+    const double ustar = std::sqrt(o.rho_ustar2 / o.rho);
+    for (std::size_t j = 0; j <= n; ++j) {
+      const double z = j * o.dz;
+      l[j] = c.kappa * z * -std::expm1(-z * ustar / (o.nu * c.van_driest_a_plus));
+    }
+    return;
+  }
+  // duran: march m = l^(1 - gamma) upward with the velocity at the cell centres.
+  const double g = c.gamma, e = 1.0 / (1.0 - g);
+  double m = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double uk = std::fabs(u[k]);
+    const double lk = std::pow(m, e);
+    const double x = uk * lk / (o.nu * r_c);
+    const double xg = std::pow(x, g);
+    const double f = xg > 1e-12 ? -std::expm1(-xg) / xg : 1.0 - 0.5 * xg;
+    m += o.dz * (1.0 - g) * c.kappa * std::pow(uk / (o.nu * r_c), g) * f;
+    l[k + 1] = std::pow(m, e);
+  }
+}
+
+}  // namespace
+
+struct TransientColumn::Impl {
+  sundials::Context ctx;
+  N_Vector y = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  TransientColumn* owner = nullptr;
+  double r_c = 0.0;
+  std::vector<double> l;
+  std::string error;
+  ~Impl() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (y) N_VDestroy(y);
+  }
+};
+
+namespace {
+
+int transient_rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
+  auto* impl = static_cast<TransientColumn::Impl*>(user);
+  try {
+    const TransientColumn& c = *impl->owner;
+    const TransientColumnOptions& o = c.options();
+    const std::size_t n = o.cells;
+    const double* u = N_VGetArrayPointer(y);
+    double* du = N_VGetArrayPointer(ydot);
+    face_lengths(o, impl->r_c, u, n, impl->l);
+    const auto& phi = impl->owner->phi_for_rhs();
+    const auto& K = impl->owner->K_for_rhs();
+    const auto& up = impl->owner->up_for_rhs();
+    double tau_below = 0.0;
+    for (std::size_t j = 0; j <= n; ++j) {
+      double tau;
+      if (j == n) {
+        tau = o.rho_ustar2;
+      } else {
+        const double grad = j == 0 ? u[0] / (0.5 * o.dz) : (u[j] - u[j - 1]) / o.dz;
+        const double lj = impl->l[j];
+        tau = o.rho * (o.nu + lj * lj * std::fabs(grad)) * grad;
+      }
+      if (j > 0) {
+        const std::size_t k = j - 1;
+        const double porosity = std::max(1.0 - phi[k], 0.1);
+        du[k] = ((tau - tau_below) / o.dz - K[k] * (u[k] - up[k])) / (o.rho * porosity);
+      }
+      tau_below = tau;
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite(du[k])) {
+        impl->error = "non-finite fluid acceleration in cell " + std::to_string(k);
+        return -1;
+      }
+    return 0;
+  } catch (const std::exception& e) {
+    impl->error = e.what();
+    return -1;
+  } catch (...) {
+    impl->error = "unknown error in the transient column right-hand side";
+    return -1;
+  }
+}
+
+}  // namespace
+
+TransientColumn::TransientColumn(const TransientColumnOptions& options) : o_(options), impl_(std::make_unique<Impl>()) {
+  o_.validate();
+  const std::size_t n = o_.cells;
+  u_.assign(n, 0.0);
+  phi_.assign(n, 0.0);
+  K_.assign(n, 0.0);
+  up_.assign(n, 0.0);
+  impl_->owner = this;
+  impl_->r_c = o_.closure.closure == "duran" ? o_.closure.effective_r_c() : 0.0;
+  impl_->y = N_VNew_Serial(static_cast<sunindextype>(n), impl_->ctx);
+  std::fill(N_VGetArrayPointer(impl_->y), N_VGetArrayPointer(impl_->y) + n, 0.0);
+  impl_->mem = CVodeCreate(CV_BDF, impl_->ctx);
+  if (!impl_->mem) throw SolverError("CVODE: could not create the transient column integrator");
+  sundials::silence(impl_->mem, impl_->ctx);
+  // The mixing length couples a face to all the cells below it; the band (1 above, 1 below) is
+  // the local part, which Newton's iteration needs to converge.
+  impl_->A = SUNBandMatrix(static_cast<sunindextype>(n), 1, 1, impl_->ctx);
+  impl_->LS = SUNLinSol_Band(impl_->y, impl_->A, impl_->ctx);
+  if (CVodeInit(impl_->mem, transient_rhs, 0.0, impl_->y) < 0 || CVodeSStolerances(impl_->mem, o_.rtol, o_.atol) < 0 ||
+      CVodeSetUserData(impl_->mem, impl_.get()) < 0 || CVodeSetMaxNumSteps(impl_->mem, o_.max_steps) < 0 ||
+      CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A) < 0)
+    throw SolverError("CVODE: could not set up the transient column");
+}
+
+TransientColumn::~TransientColumn() = default;
+
+void TransientColumn::set_grains(const std::vector<double>& phi, const std::vector<double>& K,
+                                 const std::vector<double>& up) {
+  const std::size_t n = o_.cells;
+  if (phi.size() != n || K.size() != n || up.size() != n)
+    throw ParameterError("transient column: phi, K and u_p need one value per cell (" + std::to_string(n) + ")");
+  for (std::size_t k = 0; k < n; ++k) {
+    check_range("phi[" + std::to_string(k) + "]", phi[k], 0.0, 1.0, true, true);
+    check_non_negative("K[" + std::to_string(k) + "]", K[k]);
+    check_finite("u_p[" + std::to_string(k) + "]", up[k]);
+  }
+  phi_ = phi;
+  K_ = K;
+  up_ = up;
+  // The right-hand side changed discontinuously: restart the BDF history from the current state.
+  CVodeReInit(impl_->mem, time_, impl_->y);
+}
+
+void TransientColumn::set_velocity(const std::vector<double>& u) {
+  if (u.size() != o_.cells) throw ParameterError("transient column: u needs one value per cell");
+  for (std::size_t k = 0; k < u.size(); ++k) check_finite("u[" + std::to_string(k) + "]", u[k]);
+  u_ = u;
+  std::copy(u.begin(), u.end(), N_VGetArrayPointer(impl_->y));
+  CVodeReInit(impl_->mem, time_, impl_->y);
+}
+
+void TransientColumn::advance(double dt) {
+  check_positive("dt", dt);
+  sunrealtype t = time_;
+  const int flag = CVode(impl_->mem, time_ + dt, impl_->y, &t, CV_NORMAL);
+  if (flag < 0) {
+    std::ostringstream m;
+    m << "transient fluid column: CVODE failed (" << CVodeGetReturnFlagName(flag) << ") at t = " << t;
+    if (!impl_->error.empty()) m << ": " << impl_->error;
+    throw SolverError(m.str());
+  }
+  time_ = t;
+  const double* y = N_VGetArrayPointer(impl_->y);
+  std::copy(y, y + o_.cells, u_.begin());
+}
+
+std::vector<double> TransientColumn::face_velocity() const {
+  std::vector<double> v(o_.cells + 1, 0.0);
+  for (std::size_t j = 1; j < o_.cells; ++j) v[j] = 0.5 * (u_[j - 1] + u_[j]);
+  // top face: extrapolate with the imposed stress
+  const auto l = face_mixing_length();
+  v[o_.cells] = u_[o_.cells - 1] + 0.5 * o_.dz * shear_rate(o_.rho_ustar2 / o_.rho, l[o_.cells], o_.nu);
+  return v;
+}
+
+std::vector<double> TransientColumn::face_mixing_length() const {
+  std::vector<double> l;
+  face_lengths(o_, impl_->r_c, u_.data(), o_.cells, l);
+  return l;
+}
+
+std::vector<double> TransientColumn::face_stress() const {
+  const auto l = face_mixing_length();
+  std::vector<double> tau(o_.cells + 1);
+  for (std::size_t j = 0; j < o_.cells; ++j) {
+    const double grad = j == 0 ? u_[0] / (0.5 * o_.dz) : (u_[j] - u_[j - 1]) / o_.dz;
+    tau[j] = o_.rho * (o_.nu + l[j] * l[j] * std::fabs(grad)) * grad;
+  }
+  tau[o_.cells] = o_.rho_ustar2;
+  return tau;
+}
+
+}  // namespace sed::fluid
