@@ -16,6 +16,7 @@ add_executable(sed_tests
   fluid/test_coupled_fluid.cpp
   fluid/test_transient_column.cpp
   fluid/test_end_to_end.cpp
+  fluid/test_fluid_validation.cpp
   test_coupling.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
