@@ -106,6 +106,26 @@ void CoupledFluid::add(Grains& g, double time) {
   if (updates_ == 0 || samples_ >= options_.update_interval) update();
 }
 
+CoupledColumnProfile CoupledFluid::solve_steady(bool grains_at_rest, const std::vector<double>& heights) const {
+  const double dz = options_.dz;
+  ColumnOptions o;
+  o.closure = options_.closure;
+  o.rho = options_.rho_f();
+  o.nu = options_.nu();
+  o.z_wall = 0.0;
+  o.z_start = 1e-3 * dz;
+  o.rtol = options_.rtol;
+  auto layer = [this, dz](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
+  LinearisedDrag lin;
+  lin.conductance = [this, layer](double z) { return K_[layer(z)]; };
+  if (grains_at_rest)
+    lin.grain_velocity = [](double) { return 0.0; };
+  else
+    lin.grain_velocity = [this, layer](double z) { return up_[layer(z)]; };
+  const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
+  return solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), heights);
+}
+
 void CoupledFluid::update() {
   if (samples_ == 0) return;
   const double dz = options_.dz;
@@ -119,57 +139,28 @@ void CoupledFluid::update() {
   if (transient_) {
     transient_->set_grains(phi_, K_, up_);
     if (updates_ == 0) {
-      // Start from the steady column of the initial bed rather than from a fluid at rest (whose
-      // spin-up over a tall column takes hundreds of sqrt(d/g)).
+      // Start from the steady column of the initial bed (at rest) rather than from a fluid at
+      // rest, whose spin-up over a tall column takes hundreds of sqrt(d/g).
       std::vector<double> centres(layers_);
       for (std::size_t q = 0; q < layers_; ++q) centres[q] = (q + 0.5) * dz;
-      ColumnOptions o;
-      o.closure = options_.closure;
-      o.rho = options_.rho_f();
-      o.nu = options_.nu();
-      o.z_start = 1e-3 * dz;
-      o.rtol = options_.rtol;
-      LinearisedDrag lin;
-      auto layer = [&](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
-      lin.conductance = [&](double z) { return K_[layer(z)]; };
-      lin.grain_velocity = [](double) { return 0.0; };  // the initial bed is at rest
-      const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
-      transient_->set_velocity(solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), centres).u);
+      transient_->set_velocity(solve_steady(true, centres).u);
     }
     if (time_ > last_update_time_) transient_->advance(time_ - last_update_time_);
     last_update_time_ = time_;
     u_ = transient_->face_velocity();
     tau_ = transient_->face_stress();
     l_ = transient_->face_mixing_length();
-    for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;
-    std::fill(sum_volume_.begin(), sum_volume_.end(), 0.0);
-    std::fill(sum_k_.begin(), sum_k_.end(), 0.0);
-    std::fill(sum_kv_.begin(), sum_kv_.end(), 0.0);
-    samples_ = 0;
-    ++updates_;
-    return;
-  }
-  ColumnOptions o;
-  o.closure = options_.closure;
-  o.rho = options_.rho_f();
-  o.nu = options_.nu();
-  o.z_wall = 0.0;
-  o.z_start = 1e-3 * dz;
-  o.rtol = options_.rtol;
-  LinearisedDrag lin;
-  auto layer = [&](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
-  lin.conductance = [&](double z) { return K_[layer(z)]; };
-  lin.grain_velocity = [&](double z) { return up_[layer(z)]; };
-  const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
-  std::vector<double> heights(z_edges_.begin() + 1, z_edges_.end());
-  const auto sol = solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), heights);
-  u_[0] = 0.0;
-  tau_[0] = sol.tau_start;
-  l_[0] = 0.0;
-  for (std::size_t k = 0; k < heights.size(); ++k) {
-    u_[k + 1] = sol.u[k];
-    tau_[k + 1] = sol.tau[k];
-    l_[k + 1] = sol.l[k];
+  } else {
+    const std::vector<double> heights(z_edges_.begin() + 1, z_edges_.end());
+    const auto sol = solve_steady(false, heights);
+    u_[0] = 0.0;
+    tau_[0] = sol.tau_start;
+    l_[0] = 0.0;
+    for (std::size_t k = 0; k < heights.size(); ++k) {
+      u_[k + 1] = sol.u[k];
+      tau_[k + 1] = sol.tau[k];
+      l_[k + 1] = sol.l[k];
+    }
   }
   for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;
   std::fill(sum_volume_.begin(), sum_volume_.end(), 0.0);

@@ -30,9 +30,7 @@ double mixing_length(const RhsData& d, double zeta, const double* y) {
   const ClosureOptions& c = d.o->closure;
   switch (d.kind) {
     case Kind::duran: return std::exp(y[1]);  // the state is ln l (see solve_steady_column)
-    case Kind::van_driest: return c.kappa * zeta * -std::expm1(-zeta * d.ustar / (d.o->nu * c.van_driest_a_plus));
-    case Kind::prandtl: return c.kappa * zeta;
-    case Kind::laminar: return 0.0;
+    default: return algebraic_mixing_length(c, zeta, d.ustar, d.o->nu);
   }
   return 0.0;
 }
@@ -191,15 +189,8 @@ int coupled_rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user) {
     const ColumnOptions& o = *d->o;
     const double zeta = z - o.z_wall;
     const double t = Y[1] / o.rho;
-    double l = 0.0;
-    switch (d->kind) {
-      case Kind::duran: l = std::exp(Y[2]); break;
-      case Kind::van_driest:
-        l = o.closure.kappa * zeta * -std::expm1(-zeta * std::sqrt(std::fabs(t)) / (o.nu * o.closure.van_driest_a_plus));
-        break;
-      case Kind::prandtl: l = o.closure.kappa * zeta; break;
-      case Kind::laminar: break;
-    }
+    const double l = d->kind == Kind::duran ? std::exp(Y[2])
+                                             : algebraic_mixing_length(o.closure, zeta, std::sqrt(std::fabs(t)), o.nu);
     const double K = d->drag->conductance(z), up = d->drag->grain_velocity(z);
     if (!std::isfinite(K) || K < 0.0 || !std::isfinite(up)) {
       d->error = "the drag conductance or grain velocity at z = " + detail::format_value(z) + " is not finite";
@@ -323,16 +314,9 @@ CoupledColumnProfile solve_coupled_column(const ColumnOptions& o, const Linearis
   out.z = z;
   for (std::size_t k = 0; k < z.size(); ++k) {
     const auto& s = states[k];
-    double l = 0.0;
     const double zeta = z[k] - o.z_wall, t = s[1] / o.rho;
-    switch (d.kind) {
-      case Kind::duran: l = std::exp(s[2]); break;
-      case Kind::van_driest:
-        l = o.closure.kappa * zeta * -std::expm1(-zeta * std::sqrt(std::fabs(t)) / (o.nu * o.closure.van_driest_a_plus));
-        break;
-      case Kind::prandtl: l = o.closure.kappa * zeta; break;
-      case Kind::laminar: break;
-    }
+    const double l = d.kind == Kind::duran ? std::exp(s[2])
+                                           : algebraic_mixing_length(o.closure, zeta, std::sqrt(std::fabs(t)), o.nu);
     out.u.push_back(s[0]);
     out.tau.push_back(s[1]);
     out.l.push_back(l);

@@ -34,17 +34,9 @@ void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, 
   l.assign(n + 1, 0.0);
   const ClosureOptions& c = o.closure;
   const std::string& name = c.closure;
-  if (name == "laminar") return;
-  if (name == "prandtl") {
-    for (std::size_t j = 0; j <= n; ++j) l[j] = c.kappa * j * o.dz;
-    return;
-  }
-  if (name == "van-driest") {
+  if (name != "duran") {
     const double ustar = std::sqrt(o.rho_ustar2 / o.rho);
-    for (std::size_t j = 0; j <= n; ++j) {
-      const double z = j * o.dz;
-      l[j] = c.kappa * z * -std::expm1(-z * ustar / (o.nu * c.van_driest_a_plus));
-    }
+    for (std::size_t j = 0; j <= n; ++j) l[j] = algebraic_mixing_length(c, j * o.dz, ustar, o.nu);
     return;
   }
   // duran: march m = l^(1 - gamma) upward with the velocity at the cell centres.

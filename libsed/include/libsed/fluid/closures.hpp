@@ -43,4 +43,12 @@ inline double shear_rate(double tau_over_rho, double l, double nu) {
   return 2.0 * t / (nu + std::sqrt(nu * nu + 4.0 * l * l * std::fabs(t)));
 }
 
+/// The algebraic closures' mixing length at height zeta above the wall (0 for "laminar"; "duran"
+/// has its own equation and is not handled here), with the shear velocity u* for van Driest.
+inline double algebraic_mixing_length(const ClosureOptions& c, double zeta, double ustar, double nu) {
+  if (c.closure == "prandtl") return c.kappa * zeta;
+  if (c.closure == "van-driest") return c.kappa * zeta * -std::expm1(-zeta * ustar / (nu * c.van_driest_a_plus));
+  return 0.0;
+}
+
 }  // namespace sed::fluid

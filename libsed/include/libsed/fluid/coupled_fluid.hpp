@@ -58,6 +58,7 @@ class CoupledFluid final : public ForceTerm {
   const FluidOptions& options() const { return options_; }
 
  private:
+  CoupledColumnProfile solve_steady(bool grains_at_rest, const std::vector<double>& heights) const;
   FluidOptions options_;
   double area_;
   std::size_t layers_;
