@@ -9,6 +9,7 @@
 #include "libsed/drag/drag_term.hpp"
 #include "libsed/domain.hpp"
 #include "libsed/error.hpp"
+#include "libsed/fluid/coupled_fluid.hpp"
 #include "libsed/fluid/steady_column.hpp"
 #include "libsed/io/bed_file.hpp"
 #include "libsed/simulation.hpp"
@@ -211,6 +212,47 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("surface_height", &Bed::surface_height)
       .def_readonly("bottom_height", &Bed::bottom_height);
 
+  py::class_<drag::DragOptions>(m, "DragOptions")
+      .def(py::init<>())
+      .def_readwrite("law", &drag::DragOptions::law)
+      .def_readwrite("c_inf", &drag::DragOptions::c_inf)
+      .def_readwrite("r_c", &drag::DragOptions::r_c)
+      .def_readwrite("hindrance_exponent", &drag::DragOptions::hindrance_exponent);
+  py::class_<fluid::ClosureOptions>(m, "ClosureOptions")
+      .def(py::init<>())
+      .def_readwrite("closure", &fluid::ClosureOptions::closure)
+      .def_readwrite("kappa", &fluid::ClosureOptions::kappa)
+      .def_readwrite("gamma", &fluid::ClosureOptions::gamma)
+      .def_readwrite("r_c", &fluid::ClosureOptions::r_c)
+      .def_readwrite("van_driest_a_plus", &fluid::ClosureOptions::van_driest_a_plus);
+  py::class_<fluid::FluidOptions>(m, "FluidOptions")
+      .def(py::init<>())
+      .def_readwrite("density_ratio", &fluid::FluidOptions::density_ratio)
+      .def_readwrite("galileo_number", &fluid::FluidOptions::galileo_number)
+      .def_readwrite("shields", &fluid::FluidOptions::shields)
+      .def_readwrite("drag", &fluid::FluidOptions::drag)
+      .def_readwrite("closure", &fluid::FluidOptions::closure)
+      .def_readwrite("dz", &fluid::FluidOptions::dz)
+      .def_readwrite("height", &fluid::FluidOptions::height)
+      .def_readwrite("update_interval", &fluid::FluidOptions::update_interval)
+      .def_readwrite("rtol", &fluid::FluidOptions::rtol)
+      .def_readwrite("archimedes_shear", &fluid::FluidOptions::archimedes_shear)
+      .def_readwrite("column", &fluid::FluidOptions::column)
+      .def("validate", &fluid::FluidOptions::validate)
+      .def("rho_f", &fluid::FluidOptions::rho_f)
+      .def("nu", &fluid::FluidOptions::nu)
+      .def("ustar", &fluid::FluidOptions::ustar);
+  py::class_<ForceTerm, std::shared_ptr<ForceTerm>>(m, "ForceTerm").def("name", &ForceTerm::name);
+  py::class_<fluid::CoupledFluid, ForceTerm, std::shared_ptr<fluid::CoupledFluid>>(m, "CoupledFluid")
+      .def_property_readonly("updates", &fluid::CoupledFluid::updates)
+      .def_property_readonly("z", &fluid::CoupledFluid::z)
+      .def_property_readonly("u", &fluid::CoupledFluid::u)
+      .def_property_readonly("fluid_stress", &fluid::CoupledFluid::fluid_stress)
+      .def_property_readonly("mixing_length", &fluid::CoupledFluid::mixing_length)
+      .def_property_readonly("phi", &fluid::CoupledFluid::phi);
+  m.def("fluid_preset", &fluid::preset, py::arg("name"), py::arg("shields"));
+  m.def("fluid_preset_names", &fluid::preset_names);
+
   py::class_<PhaseTimes>(m, "PhaseTimes")
       .def_readonly("neighbours", &PhaseTimes::neighbours)
       .def_readonly("contacts", &PhaseTimes::contacts)
@@ -238,6 +280,11 @@ PYBIND11_MODULE(_core, m) {
       .def("potential_energy", &Simulation::potential_energy)
       .def_property_readonly("phase_times", &Simulation::phase_times)
       .def("reset_phase_times", &Simulation::reset_phase_times)
+      .def("add_fluid", [](Simulation& s, const fluid::FluidOptions& f) {
+        auto term = std::make_shared<fluid::CoupledFluid>(f, s.options().domain.area());
+        s.add_force_term(term);
+        return term;
+      }, py::arg("options"))
       .def("add_horizontal_body_force", [](Simulation& s, double z_min, double acceleration_x) {
         s.add_force_term(std::make_shared<HorizontalBodyForce>(z_min, acceleration_x));
       }, py::arg("z_min"), py::arg("acceleration_x"))

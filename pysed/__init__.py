@@ -18,7 +18,7 @@ from ._core import (
     UnitSystem,
     __version__,
 )
-from . import closure, contact, drag
+from . import closure, contact, drag, fluid
 from .bed import load_bed, prepare_bed, save_bed
 from .simulation import Simulation
 
@@ -35,6 +35,7 @@ __all__ = [
     "closure",
     "contact",
     "drag",
+    "fluid",
     "load_bed",
     "prepare_bed",
     "save_bed",

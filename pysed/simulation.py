@@ -70,6 +70,18 @@ class Simulation:
         """Steps until the simulated time reaches ``t`` [sqrt(d/g)]."""
         self._sim.run_until(as_float("t", t))
 
+    def add_fluid(self, options: Optional[_core.FluidOptions] = None, **kwargs: Any) -> _core.CoupledFluid:
+        """Couples the grains to the fluid column (see :func:`pysed.fluid.options`; keywords are
+        passed to it). The fluid's density ratio should match this simulation's ``density_ratio``
+        (buoyancy): a mismatch is an error. Returns the fluid (profiles ``z``, ``u``, ...)."""
+        from .fluid import options as fluid_options
+        opts = options if options is not None else fluid_options(**kwargs)
+        if opts.density_ratio != self.options.density_ratio:
+            raise _core.ParameterError(
+                f"density_ratio = {self.options.density_ratio!r} of the simulation differs from the fluid's "
+                f"{opts.density_ratio!r}: pass density_ratio={opts.density_ratio!r} to Simulation")
+        return self._sim.add_fluid(opts)
+
     def add_body_force(self, *, z_min: float, acceleration_x: float) -> None:
         """A horizontal force ``mass * acceleration_x`` [m g] on every mobile grain above ``z_min`` [d]."""
         self._sim.add_horizontal_body_force(as_float("z_min", z_min), as_float("acceleration_x", acceleration_x))

@@ -25,6 +25,19 @@ void FluidOptions::validate() const {
   if (column != "transient" && column != "steady")
     throw unknown_name_error("fluid.column", column, {"steady", "transient"});
 }
+std::vector<std::string> preset_names() { return {"paper-air", "paper-viscous", "paper-water"}; }
+
+FluidOptions preset(const std::string& name, double shields) {
+  FluidOptions f;
+  if (name == "paper-water") f.density_ratio = 2.0, f.galileo_number = 10.0;
+  else if (name == "paper-air") f.density_ratio = 2000.0, f.galileo_number = 10.0;
+  else if (name == "paper-viscous") f.density_ratio = 2.0, f.galileo_number = 0.1;
+  else throw unknown_name_error("preset", name, preset_names());
+  f.shields = shields;
+  f.validate();
+  return f;
+}
+
 double FluidOptions::rho_f() const { return 6.0 / (pi * density_ratio); }
 double FluidOptions::nu() const { return std::sqrt(density_ratio - 1.0) / galileo_number; }
 double FluidOptions::ustar() const { return std::sqrt(shields * (density_ratio - 1.0)); }

@@ -37,6 +37,11 @@ struct FluidOptions {
   double ustar() const;   ///< sqrt(Theta (s - 1)) [sqrt(g d)]
 };
 
+/// The paper's scenes (registry): "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10),
+/// "paper-viscous" (s = 2, R = 0.1), at the given Shields number.
+FluidOptions preset(const std::string& name, double shields);
+std::vector<std::string> preset_names();
+
 class CoupledFluid final : public ForceTerm {
  public:
   CoupledFluid(const FluidOptions& options, double area);

@@ -1,0 +1,42 @@
+"""The fluid column coupled to the grains (in progress: the C++ side is complete for water-like
+scenes; the scene API comes with issue 4).
+
+``options(preset="paper-water", shields=0.3, **fields)`` builds validated fluid options:
+presets "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10), "paper-viscous"
+(s = 2, R = 0.1); fields: density_ratio, galileo_number, shields, dz [d], height [d],
+update_interval [steps], rtol, archimedes_shear, column ("transient" | "steady"), and the nested
+``drag={...}`` (law, c_inf, r_c) and ``closure={...}`` (closure, kappa, gamma, r_c).
+Use it with :meth:`pysed.Simulation.add_fluid`.
+"""
+from __future__ import annotations
+
+from typing import Any, Mapping, Optional
+
+from . import _core
+from ._options import as_float, fill
+
+
+def preset_names() -> list[str]:
+    return list(_core.fluid_preset_names())
+
+
+def options(preset: Optional[str] = "paper-water", *, shields: float = 0.3,
+            drag: Optional[Mapping[str, Any]] = None, closure: Optional[Mapping[str, Any]] = None,
+            **fields: Any) -> _core.FluidOptions:
+    opts = _core.fluid_preset(str(preset), as_float("shields", shields)) if preset else _core.FluidOptions()
+    if not preset:
+        opts.shields = as_float("shields", shields)
+    fill(opts, fields, "fluid")
+    if drag:
+        d = opts.drag
+        fill(d, drag, "drag")
+        opts.drag = d
+    if closure:
+        c = opts.closure
+        fill(c, closure, "closure")
+        opts.closure = c
+    opts.validate()
+    return opts
+
+
+__all__ = ["preset_names", "options"]
