@@ -145,35 +145,22 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
     const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
     const double ex = tx[i] * ii[i], ey = ty[i] * ii[i], ez = tz[i] * ii[i];
     double ux = vx[i], uy = vy[i], uz = vz[i], qx = wx[i], qy = wy[i], qz = wz[i];
-    if constexpr (Drag) {
-      // Semi-implicit drag: v <- (v + h (a + c u_f)) / (1 + h c), c = k / m (0 for fixed grains).
-      const double c = h * dk[i] * im[i], inv = 1.0 / (1.0 + c);
-      if constexpr (Owed) {
+    // Semi-implicit drag: v <- (v + h (a + c u_f)) / (1 + h c), c = k / m (0 for fixed grains).
+    const double c = Drag ? h * dk[i] * im[i] : 0.0, inv = Drag ? 1.0 / (1.0 + c) : 1.0;
+    for (int kick = 0; kick < (Owed ? 2 : 1); ++kick) {  // Owed: the previous step's closing half kick first
+      if constexpr (Drag) {
         ux = (ux + h * gx + c * dux[i]) * inv;
         uy = (uy + h * gy + c * duy[i]) * inv;
         uz = (uz + h * gz + c * duz[i]) * inv;
-      }
-      ux = (ux + h * gx + c * dux[i]) * inv;
-      uy = (uy + h * gy + c * duy[i]) * inv;
-      uz = (uz + h * gz + c * duz[i]) * inv;
-    } else {
-      if constexpr (Owed) {
+      } else {
         ux += h * gx;
         uy += h * gy;
         uz += h * gz;
       }
-      ux += h * gx;
-      uy += h * gy;
-      uz += h * gz;
-    }
-    if constexpr (Owed) {
       qx += h * ex;
       qy += h * ey;
       qz += h * ez;
     }
-    qx += h * ex;
-    qy += h * ey;
-    qz += h * ez;
     vx[i] = ux, vy[i] = uy, vz[i] = uz, wx[i] = qx, wy[i] = qy, wz[i] = qz;
     if constexpr (Drift) {
       const double px = x[i] + dt * ux, py = y[i] + dt * uy, pz = z[i] + dt * uz;
