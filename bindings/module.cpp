@@ -252,6 +252,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("phi", &fluid::CoupledFluid::phi);
   m.def("fluid_preset", &fluid::preset, py::arg("name"), py::arg("shields"));
   m.def("fluid_preset_names", &fluid::preset_names);
+  m.def("fluid_from_si", &fluid::from_si, py::arg("units"), py::arg("shear_velocity"),
+        "Fluid options whose s, R and Shields number come from SI units and u* [m/s]");
 
   py::class_<PhaseTimes>(m, "PhaseTimes")
       .def_readonly("neighbours", &PhaseTimes::neighbours)

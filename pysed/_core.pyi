@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -642,6 +642,10 @@ def contact_names() -> list[str]:
 def drag_names() -> list[str]:
     """
     Names of the registered drag laws
+    """
+def fluid_from_si(units: UnitSystem, shear_velocity: typing.SupportsFloat | typing.SupportsIndex) -> FluidOptions:
+    """
+    Fluid options whose s, R and Shields number come from SI units and u* [m/s]
     """
 def fluid_preset(name: str, shields: typing.SupportsFloat | typing.SupportsIndex) -> FluidOptions:
     ...

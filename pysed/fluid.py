@@ -16,6 +16,15 @@ from . import _core
 from ._options import as_float, fill
 
 
+def from_si(units: _core.UnitSystem, *, shear_velocity: float, **fields: Any) -> _core.FluidOptions:
+    """Fluid options from SI: s = rho_p/rho_f, R and the Shields number of ``shear_velocity`` [m/s]
+    come from ``units`` (a :class:`pysed.UnitSystem`); other fields as in :func:`options`."""
+    opts = _core.fluid_from_si(units, as_float("shear_velocity", shear_velocity))
+    fill(opts, fields, "fluid")
+    opts.validate()
+    return opts
+
+
 def preset_names() -> list[str]:
     return list(_core.fluid_preset_names())
 
@@ -39,4 +48,4 @@ def options(preset: Optional[str] = "paper-water", *, shields: float = 0.3,
     return opts
 
 
-__all__ = ["preset_names", "options"]
+__all__ = ["from_si", "preset_names", "options"]

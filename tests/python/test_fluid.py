@@ -37,3 +37,13 @@ def test_fluid_density_ratio_must_match(small_bed):
     sim = pysed.Simulation(small_bed)  # no buoyancy
     with pytest.raises(pysed.ParameterError, match="density_ratio"):
         sim.add_fluid(preset="paper-water")
+
+
+def test_fluid_from_si():
+    u = pysed.UnitSystem(diameter_m=2e-4, grain_density=2650.0, fluid_density=1.2, kinematic_viscosity=1.5e-5)
+    f = pysed.fluid.from_si(u, shear_velocity=0.3, height=300.0)
+    assert f.density_ratio == pytest.approx(2650 / 1.2)
+    assert f.shields == pytest.approx(1.2 * 0.09 / ((2650 - 1.2) * 9.81 * 2e-4))
+    assert f.height == 300.0
+    with pytest.raises(pysed.ParameterError, match="shear_velocity = -1 is invalid"):
+        pysed.fluid.from_si(u, shear_velocity=-1.0)

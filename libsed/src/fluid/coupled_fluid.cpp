@@ -38,6 +38,20 @@ FluidOptions preset(const std::string& name, double shields) {
   return f;
 }
 
+FluidOptions from_si(const UnitSystem& units, double shear_velocity) {
+  units.validate();
+  check_positive("shear_velocity", shear_velocity, "m/s");
+  FluidOptions f;
+  f.density_ratio = units.density_ratio();
+  if (!(f.density_ratio > 1.0))
+    throw ParameterError("units: grain_density must exceed fluid_density (s = " + detail::format_value(f.density_ratio) +
+                         ", must be > 1)");
+  f.galileo_number = units.galileo_number();
+  f.shields = units.shields_number(shear_velocity);
+  f.validate();
+  return f;
+}
+
 double FluidOptions::rho_f() const { return 6.0 / (pi * density_ratio); }
 double FluidOptions::nu() const { return std::sqrt(density_ratio - 1.0) / galileo_number; }
 double FluidOptions::ustar() const { return std::sqrt(shields * (density_ratio - 1.0)); }

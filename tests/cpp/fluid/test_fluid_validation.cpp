@@ -1,4 +1,5 @@
 // Fluid parameters are validated with messages naming the parameter.
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -62,4 +63,21 @@ TEST_CASE("a fluid grid that does not cover the grains is refused", "[fluid][val
   } catch (const sed::ParameterError& e) {
     CHECK(std::string(e.what()).find("outside the fluid grid [0, 5] d: raise fluid.height") != std::string::npos);
   }
+}
+
+TEST_CASE("fluid control numbers from SI", "[fluid][units]") {
+  // Quartz sand d = 0.5 mm in water: s = 2.65, R = (d/nu) sqrt((s-1) g d), Theta of u* = 2 cm/s.
+  sed::UnitSystem u;
+  u.diameter_m = 5e-4;
+  u.grain_density = 2650;
+  u.fluid_density = 1000;
+  u.kinematic_viscosity = 1e-6;
+  const auto f = sed::fluid::from_si(u, 0.02);
+  CHECK(f.density_ratio == Approx(2.65));
+  CHECK(f.galileo_number == Approx(5e-4 / 1e-6 * std::sqrt(1.65 * 9.81 * 5e-4)));
+  CHECK(f.shields == Approx(1000 * 0.02 * 0.02 / (1650 * 9.81 * 5e-4)));
+  // The reduced shear velocity is u* / sqrt(g d).
+  CHECK(f.ustar() == Approx(0.02 / std::sqrt(9.81 * 5e-4)));
+  u.fluid_density = 3000;
+  CHECK_THROWS_AS(sed::fluid::from_si(u, 0.02), sed::ParameterError);
 }

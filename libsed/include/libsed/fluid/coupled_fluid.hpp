@@ -14,6 +14,7 @@
 #include "libsed/fluid/steady_column.hpp"
 #include "libsed/fluid/transient_column.hpp"
 #include "libsed/forces.hpp"
+#include "libsed/units.hpp"
 
 namespace sed::fluid {
 
@@ -40,6 +41,9 @@ struct FluidOptions {
 /// The paper's scenes (registry): "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10),
 /// "paper-viscous" (s = 2, R = 0.1), at the given Shields number.
 FluidOptions preset(const std::string& name, double shields);
+/// The control numbers from SI: s = rho_p / rho_f, R = (d/nu) sqrt((s - 1) g d) and the Shields
+/// number of the shear velocity u* [m/s].
+FluidOptions from_si(const UnitSystem& units, double shear_velocity);
 std::vector<std::string> preset_names();
 
 class CoupledFluid final : public ForceTerm {
