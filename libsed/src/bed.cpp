@@ -55,9 +55,7 @@ std::vector<double> volume_fraction_profile(const Grains& g, const DomainOptions
   std::vector<double> phi(nb, 0.0);
   for (std::size_t i = 0; i < g.size(); ++i) {
     const double r = 0.5 * g.diameter[i], zc = g.z[i];
-    const long lo = std::max(0L, static_cast<long>(std::floor((zc - r) / dz)));
-    const long hi = std::min(static_cast<long>(nb) - 1, static_cast<long>(std::floor((zc + r) / dz)));
-    for (long b = lo; b <= hi; ++b) phi[b] += sphere_slab_volume(r, zc, b * dz, (b + 1) * dz);
+    for_each_layer_share(r, zc, 0.0, dz, nb, [&](std::size_t b, double v) { phi[b] += v; });
   }
   for (auto& v : phi) v /= dom.area() * dz;
   return phi;

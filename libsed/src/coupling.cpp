@@ -39,13 +39,10 @@ void GrainFluidCoupling::sample(const Grains& g, const Array<double>& drag_x) {
                            detail::format_value(z0) + ", " + detail::format_value(top) +
                            "] d: extend the grid to cover every grain");
     const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
-    const std::size_t lo = static_cast<std::size_t>(std::floor((zc - r - z0) / dz));
-    const std::size_t hi = std::min(grid_.layers - 1, static_cast<std::size_t>(std::floor((zc + r - z0) / dz)));
-    for (std::size_t k = lo; k <= hi; ++k) {
-      const double v = sphere_slab_volume(r, zc, z0 + k * dz, z0 + (k + 1) * dz);
+    for_each_layer_share(r, zc, z0, dz, grid_.layers, [&](std::size_t k, double v) {
       volume_sum_[k] += v;
       force_sum_[k] += drag_x[i] * (v / volume);
-    }
+    });
   }
   ++samples_;
 }

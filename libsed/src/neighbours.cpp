@@ -36,23 +36,6 @@ struct CanonicalHistory {
 
 }  // namespace
 
-double NeighbourList::max_displacement_squared(const Grains& g) const {
-  if (x0_.size() != g.size()) return INFINITY;
-  double m = 0.0;
-  const std::size_t n = g.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = g.x[i] - x0_[i], dy = g.y[i] - y0_[i], dz = g.z[i] - z0_[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    m = d2 > m ? d2 : m;
-    if (!(d2 == d2)) return INFINITY;  // NaN
-  }
-  return m;
-}
-
-bool NeighbourList::needs_rebuild(const Grains& g) const {
-  return max_displacement_squared(g) > 0.25 * skin_ * skin_;
-}
-
 std::size_t NeighbourList::active_contacts() const {
   std::size_t n = 0;
   for (std::size_t p = 0; p < size(); ++p)

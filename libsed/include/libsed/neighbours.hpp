@@ -34,9 +34,8 @@ class NeighbourList {
   /// Wraps positions into the box (x in [0, L_x), y in [0, W_y)), rebuilds the pairs, carries the
   /// history over. max_strips caps the number of ownership strips (even).
   void build(Grains& grains, const DomainOptions& domain, int max_strips = 16);
-  /// True when some mobile grain moved more than skin/2 since the last build.
-  bool needs_rebuild(const Grains& grains) const;
-  double max_displacement_squared(const Grains& grains) const;
+  // The rebuild criterion (a grain moved more than skin/2 since the last build) is evaluated by
+  // Simulation inside its drift pass, against reference_x/y/z below.
 
   double skin() const { return skin_; }
   std::size_t size() const { return pair_i.size(); }

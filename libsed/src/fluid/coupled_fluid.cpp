@@ -114,16 +114,13 @@ void CoupledFluid::add(Grains& g, double time) {
           g.drag_k[i] = k;
           g.drag_ux[i] = uf;
           const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
-          const std::size_t lo = static_cast<std::size_t>((zc - r) / dz);
-          const std::size_t hi = std::min(layers_ - 1, static_cast<std::size_t>((zc + r) / dz));
           double archimedes = 0.0;
-          for (std::size_t q = lo; q <= hi; ++q) {
-            const double v = sphere_slab_volume(r, zc, q * dz, (q + 1) * dz);
+          for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
             sum_volume_[q] += v;
             sum_k_[q] += k * (v / volume);
             sum_kv_[q] += k * (v / volume) * g.vx[i];
             archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
-          }
+          });
           if (options_.archimedes_shear && !g.fixed[i]) g.fx[i] += archimedes;
         }
       },
