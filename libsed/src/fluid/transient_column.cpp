@@ -39,16 +39,30 @@ void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, 
     for (std::size_t j = 0; j <= n; ++j) l[j] = algebraic_mixing_length(c, j * o.dz, ustar, o.nu);
     return;
   }
-  // duran: march m = l^(1 - gamma) upward with the velocity at the cell centres.
-  const double g = c.gamma, e = 1.0 / (1.0 - g);
+  // duran: march m = l^(1 - gamma) upward from face to face. Near the wall u ~ z, so the factor
+  // u^gamma of dm/dz is not smooth in z (its derivatives blow up at the wall) and a plain
+  // midpoint rule drops to order 1 + gamma. The factor is therefore integrated exactly over the
+  // cell on the linear reconstruction of u between the face values, and the smooth rest, f(x),
+  // is taken at the midpoint (from a half step): second order in dz throughout.
+  const double g = c.gamma, e = 1.0 / (1.0 - g), scale = (1.0 - g) * c.kappa / std::pow(o.nu * r_c, g);
+  auto f_of = [&](double m, double uk) {
+    const double xg = std::pow(uk * std::pow(m, e) / (o.nu * r_c), g);
+    return xg > 1e-12 ? -std::expm1(-xg) / xg : 1.0 - 0.5 * xg;
+  };
+  // mean of v^gamma over v linear from a to b (a, b >= 0)
+  auto mean_power = [g](double a, double b) {
+    const double d = b - a;
+    if (std::fabs(d) <= 1e-6 * std::max(a, b)) return std::pow(0.5 * (a + b), g);
+    return (std::pow(b, 1.0 + g) - std::pow(a, 1.0 + g)) / ((1.0 + g) * d);
+  };
   double m = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const double uk = std::fabs(u[k]);
-    const double lk = std::pow(m, e);
-    const double x = uk * lk / (o.nu * r_c);
-    const double xg = std::pow(x, g);
-    const double f = xg > 1e-12 ? -std::expm1(-xg) / xg : 1.0 - 0.5 * xg;
-    m += o.dz * (1.0 - g) * c.kappa * std::pow(uk / (o.nu * r_c), g) * f;
+    const double below = k == 0 ? 0.0 : std::fabs(0.5 * (u[k - 1] + u[k]));
+    const double above = k + 1 < n ? std::fabs(0.5 * (u[k] + u[k + 1]))
+                                   : std::fabs(k == 0 ? 2.0 * u[k] : 1.5 * u[k] - 0.5 * u[k - 1]);
+    const double m_half = m + 0.5 * o.dz * scale * mean_power(below, 0.5 * (below + above)) * f_of(m, uk);
+    m += o.dz * scale * mean_power(below, above) * f_of(m_half, uk);
     l[k + 1] = std::pow(m, e);
   }
 }

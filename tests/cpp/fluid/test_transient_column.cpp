@@ -51,22 +51,35 @@ TEST_CASE("transient column over a porous layer relaxes to the Brinkman solution
 }
 
 TEST_CASE("the transient column's steady state is the steady solver's profile", "[fluid][transient]") {
-  TransientColumnOptions t;
-  t.closure.closure = "duran";
-  t.dz = 0.1;     // wall units
-  t.cells = 1500;  // z+ up to 150
-  t.rtol = 1e-7;
-  t.atol = 1e-10;
-  TransientColumn c(t);
-  c.advance(2e4);
+  // From a fluid at rest, the transient column (duran) relaxes to a state where the stress is
+  // rho u*^2 at every face. Its discretisation error is second order in dz (the ratio of the
+  // errors at dz and dz/2 is 4), and the Richardson limit of the two equals the steady solver's
+  // profile to 1e-6.
   ColumnOptions s;
   s.closure.closure = "duran";
-  std::vector<double> z;
-  for (double zp : {5.05, 30.05, 100.05}) z.push_back(zp);
+  s.rtol = 1e-11;
+  const std::vector<double> z = {5.0, 30.0, 100.0};
   const auto steady = solve_steady_column(s, [](double) { return 1.0; }, z);
+  std::vector<std::vector<double>> u;
+  for (double dz : {0.2, 0.1}) {
+    TransientColumnOptions t;
+    t.closure.closure = "duran";
+    t.dz = dz;  // wall units
+    t.cells = static_cast<std::size_t>(std::lround(150.0 / dz));
+    t.rtol = 1e-10;
+    t.atol = 1e-12;
+    TransientColumn c(t);
+    c.advance(8e4);
+    for (double tau : c.face_stress()) REQUIRE(tau == Approx(1.0).epsilon(1e-8));  // steady
+    const auto faces = c.face_velocity();
+    u.emplace_back();
+    for (double zq : z) u.back().push_back(faces[static_cast<std::size_t>(std::lround(zq / dz))]);
+  }
   for (std::size_t q = 0; q < z.size(); ++q) {
-    const std::size_t k = static_cast<std::size_t>(z[q] / t.dz);
     INFO("z+ = " << z[q]);
-    CHECK(c.u()[k] == Approx(steady.u[q]).epsilon(5e-3));
+    const double coarse = u[0][q] - steady.u[q], fine = u[1][q] - steady.u[q];
+    CHECK(coarse / fine == Approx(4.0).epsilon(0.05));
+    const double limit = (4.0 * u[1][q] - u[0][q]) / 3.0;
+    CHECK(limit == Approx(steady.u[q]).epsilon(1e-6));
   }
 }

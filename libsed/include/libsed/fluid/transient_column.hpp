@@ -8,6 +8,9 @@
 //   dm/dz = (1 - gamma) kappa (u / (nu R_c))^gamma f(x),  f(x) = (1 - exp(-x^gamma)) / x^gamma,
 // x = u l / (nu R_c): m grows from 0 at the wall (l = 0 is a fixed point of the l form, not of
 // the m form), and the near-wall power law l ~ z^((1+gamma)/(1-gamma)) comes out by itself.
+// The march is second order in dz (the u^gamma factor, not smooth at the wall, is integrated
+// exactly on the linear reconstruction of u), so the transient's steady state converges to the
+// steady solver's profile as dz^2 (tested with a Richardson limit to 1e-6).
 #include <cstddef>
 #include <memory>
 #include <vector>
