@@ -1,5 +1,7 @@
 // pybind11 bindings: libsed types, zero-copy numpy views, errors. No physics here.
 #include <pybind11/numpy.h>
+#include <optional>
+
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -12,6 +14,7 @@
 #include "libsed/fluid/coupled_fluid.hpp"
 #include "libsed/fluid/steady_column.hpp"
 #include "libsed/io/bed_file.hpp"
+#include "libsed/scene.hpp"
 #include "libsed/simulation.hpp"
 #include "libsed/units.hpp"
 #include "libsed/version.hpp"
@@ -238,6 +241,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("rtol", &fluid::FluidOptions::rtol)
       .def_readwrite("archimedes_shear", &fluid::FluidOptions::archimedes_shear)
       .def_readwrite("column", &fluid::FluidOptions::column)
+      .def_readwrite("atol", &fluid::FluidOptions::atol)
+      .def_readwrite("linear_solver", &fluid::FluidOptions::linear_solver)
+      .def_readwrite("steady_tolerance", &fluid::FluidOptions::steady_tolerance)
       .def("validate", &fluid::FluidOptions::validate)
       .def("rho_f", &fluid::FluidOptions::rho_f)
       .def("nu", &fluid::FluidOptions::nu)
@@ -291,6 +297,29 @@ PYBIND11_MODULE(_core, m) {
         s.add_force_term(std::make_shared<HorizontalBodyForce>(z_min, acceleration_x));
       }, py::arg("z_min"), py::arg("acceleration_x"))
       .def("clear_force_terms", &Simulation::clear_force_terms);
+
+  py::class_<Scene>(m, "Scene", "Everything a run is built from: the bed, the DEM options, the fluid")
+      .def(py::init<>())
+      .def_readwrite("preset", &Scene::preset)
+      .def_readwrite("size", &Scene::size)
+      .def_readwrite("bed", &Scene::bed)
+      .def_readwrite("simulation", &Scene::simulation)
+      .def_readwrite("with_fluid", &Scene::with_fluid)
+      .def_readwrite("fluid", &Scene::fluid)
+      .def_readwrite("launch_speed", &Scene::launch_speed)
+      .def("validate", &Scene::validate);
+  m.def("scene_preset", &scene_preset, py::arg("name"), py::arg("shields"), py::arg("size") = "small");
+  m.def("scene_preset_names", &scene_preset_names);
+  m.def("scene_size_names", &scene_size_names);
+  m.def("build_run", [](const Scene& scene, std::optional<Bed> bed) {
+    SceneRun run;
+    {
+      py::gil_scoped_release release;
+      run = bed ? build_run(scene, *bed) : build_run(scene);
+    }
+    return py::make_tuple(std::move(run.bed), std::move(run.simulation), run.fluid);
+  }, py::arg("scene"), py::arg("bed") = py::none(),
+     "Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None)");
 
   m.def("contact_names", &contact::names, "Names of the registered contact laws");
   m.def("drag_names", &drag::names, "Names of the registered drag laws");

@@ -1,5 +1,5 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense sunmatrixband sunlinsolband)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense sunmatrixband sunlinsolband sunlinsolspgmr)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 configure_file(include/libsed/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/libsed/version.hpp @ONLY)
@@ -21,6 +21,7 @@ add_library(sed STATIC
   src/fluid/steady_column.cpp
   src/fluid/coupled_fluid.cpp
   src/fluid/transient_column.cpp
+  src/scene.cpp
 )
 add_library(sed::sed ALIAS sed)
 target_include_directories(sed PUBLIC
@@ -33,7 +34,7 @@ target_compile_features(sed PUBLIC cxx_std_17)
 target_include_directories(sed SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(sed PRIVATE ${HDF5_C_DEFINITIONS})
 target_link_libraries(sed PUBLIC OpenMP::OpenMP_CXX SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
-  SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband PRIVATE ${HDF5_C_LIBRARIES})
+  SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband SUNDIALS::sunlinsolspgmr PRIVATE ${HDF5_C_LIBRARIES})
 # -fno-math-errno and -fno-trapping-math let the contact loop vectorise (sqrt without errno,
 # selects between divisions); no -ffast-math: results
 # stay IEEE-exact and reproducible.

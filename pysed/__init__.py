@@ -1,7 +1,8 @@
 """pysed: grain-resolved simulation of sediment transport by a fluid.
 
 Grains are spheres moved by a discrete element method (the C++ core libsed, exposed as the
-private extension ``pysed._core``); the fluid column comes with the next release. Everything is in
+private extension ``pysed._core``), coupled to a Reynolds-averaged fluid column
+(:mod:`pysed.fluid`); the paper's scenes are in :mod:`pysed.scenes`. Everything is in
 the reduced units of Duran, Andreotti & Claudin (2014): lengths in mean grain diameters d, times
 in sqrt(d/g), masses in m = (pi/6) rho_p d^3 (see :class:`UnitSystem` for SI conversion).
 """
@@ -14,11 +15,12 @@ from ._core import (
     InstabilityError,
     IoError,
     ParameterError,
+    Scene,
     SolverError,
     UnitSystem,
     __version__,
 )
-from . import closure, contact, drag, fluid
+from . import closure, contact, drag, fluid, scenes
 from .bed import load_bed, prepare_bed, save_bed
 from .simulation import Simulation
 
@@ -28,6 +30,7 @@ __all__ = [
     "InstabilityError",
     "IoError",
     "ParameterError",
+    "Scene",
     "Simulation",
     "SolverError",
     "UnitSystem",
@@ -39,4 +42,5 @@ __all__ = [
     "load_bed",
     "prepare_bed",
     "save_bed",
+    "scenes",
 ]

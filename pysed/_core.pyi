@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -477,6 +477,7 @@ class FluidOptions:
     closure: ClosureOptions
     column: str
     drag: DragOptions
+    linear_solver: str
     def __init__(self) -> None:
         ...
     def nu(self) -> float:
@@ -486,6 +487,12 @@ class FluidOptions:
     def ustar(self) -> float:
         ...
     def validate(self) -> None:
+        ...
+    @property
+    def atol(self) -> float:
+        ...
+    @atol.setter
+    def atol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def density_ratio(self) -> float:
@@ -522,6 +529,12 @@ class FluidOptions:
         ...
     @shields.setter
     def shields(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def steady_tolerance(self) -> float:
+        ...
+    @steady_tolerance.setter
+    def steady_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def update_interval(self) -> int:
@@ -621,10 +634,34 @@ class Simulation:
     @property
     def time_step(self) -> float:
         ...
+class Scene:
+    """
+    Everything a run is built from: the bed, the DEM options, the fluid
+    """
+    bed: BedOptions
+    fluid: FluidOptions
+    preset: str
+    simulation: SimulationOptions
+    size: str
+    with_fluid: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def launch_speed(self) -> float:
+        ...
+    @launch_speed.setter
+    def launch_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 def binary_contact_time(options: ContactOptions, d_i: typing.SupportsFloat | typing.SupportsIndex, d_j: typing.SupportsFloat | typing.SupportsIndex, fixed_partner: bool = False) -> float:
     ...
 def bottom_boundary_names() -> list[str]:
     ...
+def build_run(scene: Scene, bed: Bed | None = None) -> tuple[Bed, Simulation, CoupledFluid]:
+    """
+    Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None)
+    """
 def calibrate_r_c(gamma: typing.SupportsFloat | typing.SupportsIndex, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.4, intercept: typing.SupportsFloat | typing.SupportsIndex = 5.2) -> float:
     ...
 def clear_water_profile(z_plus: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], closure: str, kappa: typing.SupportsFloat | typing.SupportsIndex, gamma: typing.SupportsFloat | typing.SupportsIndex, r_c: typing.SupportsFloat | typing.SupportsIndex, rtol: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
@@ -660,6 +697,12 @@ def measure_bed(bed: Bed) -> None:
 def prepare_bed(options: BedOptions) -> Bed:
     ...
 def save_bed(path: str, bed: Bed) -> None:
+    ...
+def scene_preset(name: str, shields: typing.SupportsFloat | typing.SupportsIndex, size: str = 'small') -> Scene:
+    ...
+def scene_preset_names() -> list[str]:
+    ...
+def scene_size_names() -> list[str]:
     ...
 def stability_time_step(options: ContactOptions, d_min: typing.SupportsFloat | typing.SupportsIndex) -> float:
     ...

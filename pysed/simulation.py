@@ -11,9 +11,15 @@ from ._options import as_float, as_int, contact_options, domain_options
 class Simulation:
     """Grains moved by the DEM core (velocity Verlet with rotation).
 
+    ``Simulation(scene)`` builds a whole run from a :class:`pysed.Scene` (see :mod:`pysed.scenes`):
+    it prepares the scene's bed (or uses ``bed=`` if given), applies its DEM options and couples its
+    fluid (:attr:`fluid`); ``threads`` may override the scene's; the other keywords below are for
+    grains given directly.
+
     Parameters
     ----------
-    grains: a :class:`pysed.Bed` (its grains and domain are used) or :class:`pysed.Grains`.
+    grains: a :class:`pysed.Scene`, a :class:`pysed.Bed` (its grains and domain are used) or
+        :class:`pysed.Grains`.
     domain: box options (required when ``grains`` is not a Bed), see :func:`pysed.prepare_bed`.
     contact: contact-law options, see :mod:`pysed.contact`.
     time_step: [sqrt(d/g)]; default ``time_step_fraction`` (1/20) of the binary contact time.
@@ -23,13 +29,33 @@ class Simulation:
     threads: OpenMP threads; results do not depend on it.
     """
 
-    def __init__(self, grains: Union[_core.Bed, _core.Grains], *,
+    def __init__(self, grains: Union[_core.Scene, _core.Bed, _core.Grains], *,
+                 bed: Optional[_core.Bed] = None,
                  domain: Optional[Mapping[str, Any]] = None,
                  contact: Optional[Mapping[str, Any]] = None,
                  time_step: Optional[float] = None, time_step_fraction: float = 1.0 / 20.0,
                  skin: float = 0.2, gravity: Sequence[float] = (0.0, 0.0, -1.0),
                  density_ratio: float = math.inf, threads: int = 1,
                  max_overlap_fraction: float = 0.25) -> None:
+        self.bed: Optional[_core.Bed] = None
+        self.fluid: Optional[_core.CoupledFluid] = None
+        self.scene: Optional[_core.Scene] = None
+        if isinstance(grains, _core.Scene):
+            scene = grains
+            if threads != 1:
+                o = scene.simulation
+                o.threads = as_int("threads", threads, 1, 256)
+                scene.simulation = o
+                b = scene.bed
+                b.threads = o.threads
+                scene.bed = b
+            if bed is not None and not isinstance(bed, _core.Bed):
+                raise _core.ParameterError(f"bed: expected a pysed.Bed, got {type(bed).__name__}")
+            self.scene = scene
+            self.bed, self._sim, self.fluid = _core.build_run(scene, bed)
+            return
+        if bed is not None:
+            raise _core.ParameterError("bed: only used with a Scene (pass the Bed as the first argument)")
         opts = _core.SimulationOptions()
         if isinstance(grains, _core.Bed):
             opts.domain = grains.domain if domain is None else domain_options(domain)
@@ -41,7 +67,7 @@ class Simulation:
             state = grains
         else:
             raise _core.ParameterError(
-                f"grains: expected a pysed.Bed or pysed.Grains, got {type(grains).__name__}")
+                f"grains: expected a pysed.Scene, pysed.Bed or pysed.Grains, got {type(grains).__name__}")
         opts.contact = contact_options(contact)
         if time_step is None:
             opts.time_step = math.nan  # the core's "default": time_step_fraction * t_c

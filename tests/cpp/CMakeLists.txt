@@ -18,6 +18,7 @@ add_executable(sed_tests
   fluid/test_end_to_end.cpp
   fluid/test_fluid_validation.cpp
   test_coupling.cpp
+  test_scene.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)

@@ -60,7 +60,7 @@ def test_bad_simulation_keywords(kwargs, fragment):
 
 
 def test_grains_must_be_a_bed_or_grains():
-    with pytest.raises(pysed.ParameterError, match="expected a pysed.Bed or pysed.Grains"):
+    with pytest.raises(pysed.ParameterError, match="expected a pysed.Scene, pysed.Bed or pysed.Grains"):
         pysed.Simulation([1, 2, 3], domain=BOX)
 
 

@@ -22,6 +22,10 @@ void FluidOptions::validate() const {
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
   check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
   check_range("fluid.rtol", rtol, 1e-12, 1e-2, true, true);
+  check_range("fluid.steady_tolerance", steady_tolerance, 1e-14, 1e-2, true, true, "u*");
+  check_range("fluid.atol", atol, 1e-14, 1e-2, true, true, "u*");
+  if (linear_solver != "band" && linear_solver != "gmres")
+    throw unknown_name_error("fluid.linear_solver", linear_solver, {"band", "gmres"});
   if (column != "transient" && column != "steady")
     throw unknown_name_error("fluid.column", column, {"steady", "transient"});
 }
@@ -75,7 +79,7 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
   sum_volume_.assign(layers_, 0.0);
   sum_k_.assign(layers_, 0.0);
   sum_kv_.assign(layers_, 0.0);
-  if (options_.column == "transient") {
+  {
     TransientColumnOptions t;
     t.closure = options_.closure;
     t.rho = options_.rho_f();
@@ -84,8 +88,9 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
     t.cells = layers_;
     t.rho_ustar2 = t.rho * options_.ustar() * options_.ustar();
     t.rtol = options_.rtol;
-    t.atol = 1e-10 * options_.ustar();
-    transient_ = std::make_unique<TransientColumn>(t);
+    t.atol = options_.atol * options_.ustar();
+    t.linear_solver = options_.linear_solver;
+    column_ = std::make_unique<TransientColumn>(t);
   }
 }
 
@@ -130,26 +135,6 @@ void CoupledFluid::add(Grains& g, double time) {
   if (updates_ == 0 || samples_ >= options_.update_interval) update();
 }
 
-CoupledColumnProfile CoupledFluid::solve_steady(bool grains_at_rest, const std::vector<double>& heights) const {
-  const double dz = options_.dz;
-  ColumnOptions o;
-  o.closure = options_.closure;
-  o.rho = options_.rho_f();
-  o.nu = options_.nu();
-  o.z_wall = 0.0;
-  o.z_start = 1e-3 * dz;
-  o.rtol = options_.rtol;
-  auto layer = [this, dz](double z) { return std::min(layers_ - 1, static_cast<std::size_t>(std::max(0.0, z / dz))); };
-  LinearisedDrag lin;
-  lin.conductance = [this, layer](double z) { return K_[layer(z)]; };
-  if (grains_at_rest)
-    lin.grain_velocity = [](double) { return 0.0; };
-  else
-    lin.grain_velocity = [this, layer](double z) { return up_[layer(z)]; };
-  const double rho_ustar2 = o.rho * options_.ustar() * options_.ustar();
-  return solve_coupled_column(o, lin, rho_ustar2, z_edges_.back(), heights);
-}
-
 void CoupledFluid::update() {
   if (samples_ == 0) return;
   const double dz = options_.dz;
@@ -160,32 +145,19 @@ void CoupledFluid::update() {
     K_[q] = sum_k_[q] / (samples_ * area_ * dz * porosity);
     up_[q] = sum_k_[q] > 0.0 ? sum_kv_[q] / sum_k_[q] : 0.0;
   }
-  if (transient_) {
-    transient_->set_grains(phi_, K_, up_);
-    if (updates_ == 0) {
-      // Start from the steady column of the initial bed (at rest) rather than from a fluid at
-      // rest, whose spin-up over a tall column takes hundreds of sqrt(d/g).
-      std::vector<double> centres(layers_);
-      for (std::size_t q = 0; q < layers_; ++q) centres[q] = (q + 0.5) * dz;
-      transient_->set_velocity(solve_steady(true, centres).u);
-    }
-    if (time_ > last_update_time_) transient_->advance(time_ - last_update_time_);
-    last_update_time_ = time_;
-    u_ = transient_->face_velocity();
-    tau_ = transient_->face_stress();
-    l_ = transient_->face_mixing_length();
-  } else {
-    const std::vector<double> heights(z_edges_.begin() + 1, z_edges_.end());
-    const auto sol = solve_steady(false, heights);
-    u_[0] = 0.0;
-    tau_[0] = sol.tau_start;
-    l_[0] = 0.0;
-    for (std::size_t k = 0; k < heights.size(); ++k) {
-      u_[k + 1] = sol.u[k];
-      tau_[k + 1] = sol.tau[k];
-      l_[k + 1] = sol.l[k];
-    }
+  column_->set_grains(phi_, K_, up_);
+  if (updates_ == 0 || options_.column == "steady") {
+    // The steady column of these grains on the grid, warm-started from the last solution. A
+    // transient column starts from it too, rather than from a fluid at rest, whose spin-up over
+    // a tall column takes hundreds of sqrt(d/g).
+    column_->solve_steady(options_.steady_tolerance);
+  } else if (time_ > last_update_time_) {
+    column_->advance(time_ - last_update_time_);
   }
+  last_update_time_ = time_;
+  u_ = column_->face_velocity();
+  tau_ = column_->face_stress();
+  l_ = column_->face_mixing_length();
   for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;
   std::fill(sum_volume_.begin(), sum_volume_.end(), 0.0);
   std::fill(sum_k_.begin(), sum_k_.end(), 0.0);

@@ -2,7 +2,9 @@
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
+#include <cvode/cvode_bandpre.h>
 #include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
@@ -25,6 +27,8 @@ void TransientColumnOptions::validate() const {
   check_range("column.rtol", rtol, 1e-14, 1e-2, true, true);
   check_range("column.atol", atol, 0.0, 1.0, false, true);
   check_range("column.max_steps", static_cast<double>(max_steps), 10.0, 1e9, true, true);
+  if (linear_solver != "gmres" && linear_solver != "band")
+    throw unknown_name_error("column.linear_solver", linear_solver, {"band", "gmres"});
 }
 
 namespace {
@@ -45,26 +49,34 @@ void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, 
   // cell on the linear reconstruction of u between the face values, and the smooth rest, f(x),
   // is taken at the midpoint (from a half step): second order in dz throughout.
   const double g = c.gamma, e = 1.0 / (1.0 - g), scale = (1.0 - g) * c.kappa / std::pow(o.nu * r_c, g);
-  auto f_of = [&](double m, double uk) {
-    const double xg = std::pow(uk * std::pow(m, e) / (o.nu * r_c), g);
-    return xg > 1e-12 ? -std::expm1(-xg) / xg : 1.0 - 0.5 * xg;
+  const double inv_nu_rc = 1.0 / (o.nu * r_c);
+  // gamma = 1/2 (the paper's) is the common case: square roots instead of pow, same values.
+  auto march = [&](auto power_g, auto power_e) {
+    auto f_of = [&](double m, double uk) {
+      const double xg = power_g(uk * power_e(m) * inv_nu_rc);
+      return xg > 1e-12 ? -std::expm1(-xg) / xg : 1.0 - 0.5 * xg;
+    };
+    // mean of v^gamma over v linear from a to b (a, b >= 0)
+    auto mean_power = [&](double a, double b) {
+      const double d = b - a;
+      if (std::fabs(d) <= 1e-6 * std::max(a, b)) return power_g(0.5 * (a + b));
+      return (b * power_g(b) - a * power_g(a)) / ((1.0 + g) * d);
+    };
+    double m = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double uk = std::fabs(u[k]);
+      const double below = k == 0 ? 0.0 : std::fabs(0.5 * (u[k - 1] + u[k]));
+      const double above = k + 1 < n ? std::fabs(0.5 * (u[k] + u[k + 1]))
+                                     : std::fabs(k == 0 ? 2.0 * u[k] : 1.5 * u[k] - 0.5 * u[k - 1]);
+      const double m_half = m + 0.5 * o.dz * scale * mean_power(below, 0.5 * (below + above)) * f_of(m, uk);
+      m += o.dz * scale * mean_power(below, above) * f_of(m_half, uk);
+      l[k + 1] = power_e(m);
+    }
   };
-  // mean of v^gamma over v linear from a to b (a, b >= 0)
-  auto mean_power = [g](double a, double b) {
-    const double d = b - a;
-    if (std::fabs(d) <= 1e-6 * std::max(a, b)) return std::pow(0.5 * (a + b), g);
-    return (std::pow(b, 1.0 + g) - std::pow(a, 1.0 + g)) / ((1.0 + g) * d);
-  };
-  double m = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double uk = std::fabs(u[k]);
-    const double below = k == 0 ? 0.0 : std::fabs(0.5 * (u[k - 1] + u[k]));
-    const double above = k + 1 < n ? std::fabs(0.5 * (u[k] + u[k + 1]))
-                                   : std::fabs(k == 0 ? 2.0 * u[k] : 1.5 * u[k] - 0.5 * u[k - 1]);
-    const double m_half = m + 0.5 * o.dz * scale * mean_power(below, 0.5 * (below + above)) * f_of(m, uk);
-    m += o.dz * scale * mean_power(below, above) * f_of(m_half, uk);
-    l[k + 1] = std::pow(m, e);
-  }
+  if (g == 0.5)
+    march([](double v) { return std::sqrt(v); }, [](double m) { return m * m; });
+  else
+    march([g](double v) { return std::pow(v, g); }, [e](double m) { return std::pow(m, e); });
 }
 
 }  // namespace
@@ -150,12 +162,18 @@ TransientColumn::TransientColumn(const TransientColumnOptions& options) : o_(opt
   if (!impl_->mem) throw SolverError("CVODE: could not create the transient column integrator");
   sundials::silence(impl_->mem, impl_->ctx);
   // The mixing length couples a face to all the cells below it; the band (1 above, 1 below) is
-  // the local part, which Newton's iteration needs to converge.
-  impl_->A = SUNBandMatrix(static_cast<sunindextype>(n), 1, 1, impl_->ctx);
-  impl_->LS = SUNLinSol_Band(impl_->y, impl_->A, impl_->ctx);
+  // the local part: the Jacobian itself ("band") or GMRES's preconditioner ("gmres").
+  const bool gmres = o_.linear_solver == "gmres";
+  if (gmres) {
+    impl_->LS = SUNLinSol_SPGMR(impl_->y, SUN_PREC_LEFT, 0, impl_->ctx);
+  } else {
+    impl_->A = SUNBandMatrix(static_cast<sunindextype>(n), 1, 1, impl_->ctx);
+    impl_->LS = SUNLinSol_Band(impl_->y, impl_->A, impl_->ctx);
+  }
   if (CVodeInit(impl_->mem, transient_rhs, 0.0, impl_->y) < 0 || CVodeSStolerances(impl_->mem, o_.rtol, o_.atol) < 0 ||
       CVodeSetUserData(impl_->mem, impl_.get()) < 0 || CVodeSetMaxNumSteps(impl_->mem, o_.max_steps) < 0 ||
-      CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A) < 0)
+      CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A) < 0 ||
+      (gmres && CVBandPrecInit(impl_->mem, static_cast<sunindextype>(n), 1, 1) < 0))
     throw SolverError("CVODE: could not set up the transient column");
 }
 
@@ -175,7 +193,11 @@ void TransientColumn::set_grains(const std::vector<double>& phi, const std::vect
   K_ = K;
   up_ = up;
   // The right-hand side changed discontinuously: restart the BDF history from the current state.
+  // Start again with the step size the solver last used (its own first-step guess is far smaller).
+  sunrealtype h_last = 0.0;
+  CVodeGetLastStep(impl_->mem, &h_last);
   CVodeReInit(impl_->mem, time_, impl_->y);
+  if (h_last > 0.0) CVodeSetInitStep(impl_->mem, h_last);
 }
 
 void TransientColumn::set_velocity(const std::vector<double>& u) {
@@ -199,6 +221,78 @@ void TransientColumn::advance(double dt) {
   time_ = t;
   const double* y = N_VGetArrayPointer(impl_->y);
   std::copy(y, y + o_.cells, u_.begin());
+}
+
+double TransientColumn::residual() const {
+  N_Vector rate = N_VClone(impl_->y);
+  const int flag = transient_rhs(time_, impl_->y, rate, impl_.get());
+  double r = 0.0;
+  const double* du = N_VGetArrayPointer(rate);
+  for (std::size_t k = 0; k < o_.cells; ++k) r = std::max(r, std::fabs(du[k]));
+  N_VDestroy(rate);
+  if (flag != 0) throw SolverError("transient fluid column: " + impl_->error);
+  return r;
+}
+
+int TransientColumn::solve_steady(double tolerance, int max_iterations) {
+  check_positive("tolerance", tolerance);
+  const std::size_t n = o_.cells;
+  const double dz = o_.dz, ustar = std::sqrt(o_.rho_ustar2 / o_.rho);
+  std::vector<double> u = u_, l, tau(n + 1), slope(n + 1), lower(n), diag(n), upper(n), rhs(n);
+  double change = INFINITY;
+  for (int it = 1; it <= max_iterations; ++it) {
+    face_lengths(o_, impl_->r_c, u.data(), n, l);
+    // Face stresses and their derivatives in the face gradient (tau_n is imposed).
+    for (std::size_t j = 0; j < n; ++j) {
+      const double g = j == 0 ? u[0] / (0.5 * dz) : (u[j] - u[j - 1]) / dz;
+      tau[j] = o_.rho * (o_.nu + l[j] * l[j] * std::fabs(g)) * g;
+      slope[j] = o_.rho * (o_.nu + 2.0 * l[j] * l[j] * std::fabs(g));
+    }
+    tau[n] = o_.rho_ustar2;
+    slope[n] = 0.0;
+    // Residual R_k = (tau_{k+1} - tau_k)/dz - K_k (u_k - up_k) and its tridiagonal Jacobian.
+    for (std::size_t k = 0; k < n; ++k) {
+      rhs[k] = -((tau[k + 1] - tau[k]) / dz - K_[k] * (u[k] - up_[k]));
+      const double below = k == 0 ? 2.0 * slope[0] : slope[k];
+      diag[k] = -(slope[k + 1] + below) / (dz * dz) - K_[k];
+      upper[k] = k + 1 < n ? slope[k + 1] / (dz * dz) : 0.0;
+      lower[k] = k > 0 ? slope[k] / (dz * dz) : 0.0;
+    }
+    // Thomas algorithm (the matrix is diagonally dominant: -diag >= |lower| + |upper|).
+    for (std::size_t k = 1; k < n; ++k) {
+      const double w = lower[k] / diag[k - 1];
+      diag[k] -= w * upper[k - 1];
+      rhs[k] -= w * rhs[k - 1];
+    }
+    rhs[n - 1] /= diag[n - 1];
+    for (std::size_t k = n - 1; k-- > 0;) rhs[k] = (rhs[k] - upper[k] * rhs[k + 1]) / diag[k];
+    change = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!std::isfinite(rhs[k]))
+        throw SolverError("steady fluid column: the Newton update is not finite in cell " + std::to_string(k));
+      u[k] += rhs[k];
+      change = std::max(change, std::fabs(rhs[k]));
+    }
+    if (change <= tolerance * ustar) {
+      set_velocity(u);
+      return it;
+    }
+  }
+  std::ostringstream m;
+  m << "steady fluid column: not converged after " << max_iterations << " iterations (the velocity still changed by "
+    << change / ustar << " u*, tolerance " << tolerance << ")";
+  throw SolverError(m.str());
+}
+
+ColumnSolverStats TransientColumn::stats() const {
+  ColumnSolverStats st;
+  long v = 0;
+  CVodeGetNumSteps(impl_->mem, &v), st.steps = v;
+  CVodeGetNumRhsEvals(impl_->mem, &v), st.rhs_evaluations = v;
+  CVodeGetNumNonlinSolvIters(impl_->mem, &v), st.nonlinear_iterations = v;
+  CVodeGetNumLinIters(impl_->mem, &v), st.linear_iterations = v;
+  CVodeGetNumErrTestFails(impl_->mem, &v), st.error_test_failures = v;
+  return st;
 }
 
 std::vector<double> TransientColumn::face_velocity() const {

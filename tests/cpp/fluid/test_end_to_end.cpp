@@ -1,49 +1,56 @@
-// End to end on small beds: the paper's water-like scene (s = 2, R = 10) transports at Shields
-// 0.3 and reaches a statistically steady flux; at Shields 0.06 (below the threshold, 0.12) the
-// flux dies out.
+// End to end on the paper's scenes (scene_preset, small size): the water-like scene (s = 2,
+// R = 10) transports at Shields 0.3 and reaches a statistically steady flux; at Shields 0.06
+// (below the threshold, 0.12) the flux dies out; the air-like scene (s = 2000) forms a transport
+// layer many times thicker than the water one.
+//
+// Air and the box: the wind carries only n ~ (Theta - Theta_d) grains per unit bed area
+// (paper's Sec. 5); in the small box (200 d) that is a handful of grains at Shields 0.01, and a
+// handful dies out by chance (no grain is lifted from rest). The quick test runs Shields 0.05
+// (some 25 grains aloft in 200 d); Shields 0.01 runs in the paper's 1000 d box, tagged [slow]
+// (hidden: `sed_tests "[slow]"`, part of `make validate`).
 #include <cmath>
-#include <memory>
 #include <vector>
 
 #include "../catch_compat.hpp"
-#include "libsed/bed.hpp"
-#include "libsed/fluid/coupled_fluid.hpp"
-#include "libsed/simulation.hpp"
+#include "libsed/scene.hpp"
 
 namespace {
 
 // Saturated flux per unit width (paper's Eq. 12), rescaled: Q = q / sqrt((s - 1) g d^3).
-double flux(const sed::Grains& g, double area, double phi_b, double s) {
+double flux(const sed::SceneRun& run) {
+  const sed::Grains& g = run.simulation->grains();
   double q = 0;
   for (std::size_t i = 0; i < g.size(); ++i)
     if (!g.fixed[i]) q += M_PI / 6 * std::pow(g.diameter[i], 3) * g.vx[i];
-  return q / (area * phi_b) / std::sqrt(s - 1);
+  return q / (run.bed.domain.area() * run.bed.volume_fraction) / std::sqrt(run.fluid->options().density_ratio - 1.0);
 }
 
-std::vector<double> water_flux_series(double shields, double duration) {
-  sed::BedOptions b;
-  b.domain.length_x = 40;
-  b.domain.height_z = 100;
-  b.thickness = 6;
-  b.seed = 1;
-  const auto bed = sed::prepare_bed(b);
-  sed::fluid::FluidOptions f;  // paper-water
-  f.density_ratio = 2.0;
-  f.galileo_number = 10.0;
-  f.shields = shields;
-  f.height = 60.0;
-  sed::SimulationOptions o;
-  o.domain = bed.domain;
-  o.domain.height_z = f.height;
-  o.density_ratio = f.density_ratio;
-  sed::Simulation sim(o, bed.grains);
-  sim.add_force_term(std::make_shared<sed::fluid::CoupledFluid>(f, bed.domain.area()));
-  std::vector<double> q;
-  for (double t = 2.0; t <= duration + 1e-9; t += 2.0) {
-    sim.run_until(t);
-    q.push_back(flux(sim.grains(), bed.domain.area(), bed.volume_fraction, f.density_ratio));
+// Flux-weighted mean height above the bed surface [d]: the thickness of the transport layer.
+double transport_height(const sed::SceneRun& run) {
+  const sed::Grains& g = run.simulation->grains();
+  double q = 0, qz = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (!g.fixed[i]) {
+      const double v = std::pow(g.diameter[i], 3) * g.vx[i];
+      q += v;
+      qz += v * (g.z[i] - run.bed.surface_height);
+    }
+  return q > 0 ? qz / q : 0.0;
+}
+
+struct Series {
+  std::vector<double> flux, height;
+};
+
+Series run_scene(const sed::Scene& scene, double duration, double every) {
+  auto run = sed::build_run(scene);
+  Series s;
+  for (double t = every; t <= duration + 1e-9; t += every) {
+    run.simulation->run_until(t);
+    s.flux.push_back(flux(run));
+    s.height.push_back(transport_height(run));
   }
-  return q;
+  return s;
 }
 
 double mean(const std::vector<double>& v, std::size_t from, std::size_t to) {
@@ -52,10 +59,17 @@ double mean(const std::vector<double>& v, std::size_t from, std::size_t to) {
   return s / (to - from);
 }
 
+sed::Scene small(const std::string& preset, double shields) {
+  auto scene = sed::scene_preset(preset, shields, "small");
+  scene.simulation.threads = 2;
+  scene.bed.threads = 2;
+  return scene;
+}
+
 }  // namespace
 
 TEST_CASE("paper-water at Shields 0.3 reaches a statistically steady flux", "[fluid][end-to-end]") {
-  const auto q = water_flux_series(0.3, 48.0);  // 24 samples
+  const auto q = run_scene(small("paper-water", 0.3), 48.0, 2.0).flux;  // 24 samples
   const double early = mean(q, 12, 18), late = mean(q, 18, 24);
   INFO("Q(t): early " << early << " late " << late);
   CHECK(late > 0.1);
@@ -63,7 +77,35 @@ TEST_CASE("paper-water at Shields 0.3 reaches a statistically steady flux", "[fl
 }
 
 TEST_CASE("paper-water at Shields 0.06 stops transporting", "[fluid][end-to-end]") {
-  const auto q = water_flux_series(0.06, 24.0);
+  const auto q = run_scene(small("paper-water", 0.06), 24.0, 2.0).flux;
   INFO("Q at the end " << q.back());
   CHECK(std::fabs(mean(q, q.size() - 4, q.size())) < 0.01);
+}
+
+TEST_CASE("paper-air saltates in a layer many times thicker than the water one", "[fluid][end-to-end]") {
+  const auto water = run_scene(small("paper-water", 0.3), 30.0, 2.0);
+  const auto air = run_scene(small("paper-air", 0.05), 80.0, 2.0);
+  const double h_water = mean(water.height, 5, water.height.size());
+  const double h_air = mean(air.height, 20, air.height.size());
+  const double q_air = mean(air.flux, 20, air.flux.size());
+  INFO("transport layer: water " << h_water << " d, air " << h_air << " d; air Q " << q_air);
+  CHECK(q_air > 0.005);               // saltation sustained after the seed
+  CHECK(air.flux.back() > 0.0);
+  CHECK(h_air > 5.0 * h_water);       // many times thicker
+  CHECK(h_air > 10.0);                // hops of tens of d
+}
+
+TEST_CASE("paper-air at Shields 0.01 in the paper's box sustains saltation", "[.][slow][fluid][end-to-end]") {
+  auto scene = sed::scene_preset("paper-air", 0.01, "paper");
+  scene.bed.thickness = 4.0;  // thinner than the paper's 11 d: a third of the cost, same surface
+  scene.simulation.threads = 2;
+  scene.bed.threads = 2;
+  // The seed's burst collapses within 30 sqrt(d/g) to a handful of grains, which the wind then
+  // multiplies slowly (measured at Shields 0.02: 11 grains aloft at t = 40, 37 at t = 120).
+  const auto air = run_scene(scene, 300.0, 5.0);
+  const double h_air = mean(air.height, 40, air.height.size()), q_air = mean(air.flux, 40, air.flux.size());
+  INFO("air at Shields 0.01: transport layer " << h_air << " d, Q " << q_air);
+  CHECK(q_air > 0.001);
+  CHECK(air.flux.back() > 0.0);
+  CHECK(h_air > 10.0);
 }

@@ -83,3 +83,38 @@ TEST_CASE("the transient column's steady state is the steady solver's profile", 
     CHECK(limit == Approx(steady.u[q]).epsilon(1e-6));
   }
 }
+
+TEST_CASE("the steady solve on the grid is the transient column's steady state", "[fluid][transient][steady]") {
+  // Newton on the same discrete equations lands where the time march ends, with and without a
+  // porous, partly moving layer, and leaves no acceleration anywhere.
+  for (bool with_grains : {false, true}) {
+    TransientColumnOptions t;
+    t.closure.closure = "duran";
+    t.dz = 0.2;
+    t.cells = 750;
+    t.rtol = 1e-10;
+    t.atol = 1e-12;
+    TransientColumn marched(t), solved(t);
+    if (with_grains) {
+      std::vector<double> phi(t.cells, 0.0), K(t.cells, 0.0), up(t.cells, 0.0);
+      for (std::size_t k = 0; k < 50; ++k) phi[k] = 0.6, K[k] = 30.0, up[k] = k > 40 ? 1.0 : 0.0;
+      marched.set_grains(phi, K, up);
+      solved.set_grains(phi, K, up);
+    }
+    marched.advance(8e4);
+    const int iterations = solved.solve_steady(1e-12);
+    INFO("with grains: " << with_grains << ", Newton iterations " << iterations);
+    CHECK(iterations < 50);
+    CHECK(solved.residual() < 1e-9);
+    for (std::size_t k = 0; k < t.cells; ++k) REQUIRE(solved.u()[k] == Approx(marched.u()[k]).epsilon(1e-8));
+  }
+}
+
+TEST_CASE("the steady solve reports non-convergence as a sentence", "[fluid][transient][validation]") {
+  TransientColumnOptions t;
+  t.closure.closure = "duran";
+  t.cells = 200;
+  TransientColumn c(t);
+  CHECK_THROWS_WITH(c.solve_steady(1e-12, 2), Catch::Matchers::Contains("not converged after 2 iterations"));
+  CHECK_THROWS_WITH(c.solve_steady(0.0), Catch::Matchers::Contains("tolerance"));
+}

@@ -3,9 +3,9 @@
 // Each step: every grain feels the drag of the fluid at its height (integrated semi-implicitly,
 // Grains::drag_k) and the Archimedes shear force V_p dtau_f/dz (x); the coupling window
 // accumulates, per layer, the grains' drag conductance k_p and k_p u_p spread by exact
-// sphere-slab volumes. Every `update_interval` steps the column is solved again with the grains'
-// drag linearised and implicit, F_x = K (u - u_p) (solve_coupled_column), so no relaxation factor
-// is needed. Buoyancy is the density ratio in SimulationOptions.
+// sphere-slab volumes. Every `update_interval` steps the column (TransientColumn) is advanced, or
+// solved for its steady state, with the grains' drag linearised and implicit, F_x = K (u - u_p),
+// so no relaxation factor is needed. The first update starts from the steady state. Buoyancy is the density ratio in SimulationOptions.
 #include <cstddef>
 #include <vector>
 
@@ -27,11 +27,23 @@ struct FluidOptions {
   double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
   double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2
   std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
-  double rtol = 1e-7;           ///< CVODE relative tolerance
+  double rtol = 1e-6;           ///< CVODE relative tolerance, allowed [1e-12, 1e-2]
+  /// CVODE absolute tolerance on u, in units of u*, allowed [1e-14, 1e-2]. Deep in the bed u is
+  /// tiny; a smaller atol makes CVODE resolve it for nothing (measured: 1e-10 costs 3x the steps).
+  double atol = 1e-6;
+  /// Newton's linear solver for the transient column: "band" (default, fastest measured) or "gmres".
+  std::string linear_solver = "band";
   bool archimedes_shear = true; ///< the V_p dtau_f/dz force on the grains
-  /// "transient" (default): rho_f (1 - phi) du/dt = dtau/dz - F_x advanced between updates, robust
-  /// from a fluid at rest; "steady": the paper's steady column solved at each update.
+  /// "transient" (default): rho_f (1 - phi) du/dt = dtau/dz - F_x advanced between updates (the
+  /// fluid's inertia included); "steady": the paper's steady column at each update, in
+  /// equilibrium with the grains of the last window (TransientColumn::solve_steady: the same
+  /// discrete equations, solved by Newton, warm-started from the last solution). In air
+  /// (s = 2000) the column's inertia matters: a column H tall needs ~H u / u*^2 (hundreds of
+  /// sqrt(d/g)) to recover from a burst of grains, which the paper's steady model does not have.
   std::string column = "transient";
+  /// Convergence of the steady solve (the initial state, and every update for "steady"): no
+  /// velocity changes by more than this many u* in the last Newton step, allowed [1e-14, 1e-2].
+  double steady_tolerance = 1e-10;
   void validate() const;
   double rho_f() const;   ///< 6 / (pi s) [m / d^3]
   double nu() const;      ///< sqrt(s - 1) / R [sqrt(g d^3)]
@@ -65,9 +77,10 @@ class CoupledFluid final : public ForceTerm {
   const std::vector<double>& conductance() const { return K_; }
   const std::vector<double>& grain_velocity() const { return up_; }
   const FluidOptions& options() const { return options_; }
+  /// The column on the fluid grid (advanced for "transient", solved steady for "steady").
+  const TransientColumn& column() const { return *column_; }
 
  private:
-  CoupledColumnProfile solve_steady(bool grains_at_rest, const std::vector<double>& heights) const;
   FluidOptions options_;
   double area_;
   std::size_t layers_;
@@ -75,7 +88,7 @@ class CoupledFluid final : public ForceTerm {
   std::vector<double> z_edges_, u_, tau_, l_, phi_, K_, up_, dtau_dz_;
   std::vector<double> sum_volume_, sum_k_, sum_kv_;
   std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
-  std::unique_ptr<TransientColumn> transient_;
+  std::unique_ptr<TransientColumn> column_;
   double last_update_time_ = 0.0, time_ = 0.0;
 };
 

@@ -13,6 +13,7 @@
 // steady solver's profile as dz^2 (tested with a Richardson limit to 1e-6).
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "libsed/fluid/closures.hpp"
@@ -29,7 +30,16 @@ struct TransientColumnOptions {
   double rtol = 1e-6;
   double atol = 1e-10;        ///< on u
   long max_steps = 100000;
+  /// Newton's linear solver: "band" (default: the banded local part as the Jacobian; measured
+  /// fastest, about 1.3 Newton iterations per step) or "gmres" (SPGMR, matrix-free, preconditioned
+  /// by the band, so the mixing length's dependence on all the cells below enters Newton too).
+  std::string linear_solver = "band";
   void validate() const;
+};
+
+/// CVODE's work since construction (for benchmarks and phase reports).
+struct ColumnSolverStats {
+  long steps = 0, rhs_evaluations = 0, nonlinear_iterations = 0, linear_iterations = 0, error_test_failures = 0;
 };
 
 class TransientColumn {
@@ -46,6 +56,16 @@ class TransientColumn {
   /// Advances the fluid by dt (throws SolverError with a sentence if CVODE fails).
   void advance(double dt);
   double time() const { return time_; }
+  /// Jumps to the steady state of the same discrete equations (the steady column on this grid,
+  /// with the grains of set_grains): Newton on the tridiagonal momentum balance with the mixing
+  /// length frozen, the mixing length updated after each Newton step (it depends on all the
+  /// cells below, which is why it is not in the Jacobian), from the current profile (a warm
+  /// start). Stops when no velocity changes by more than `tolerance` u* (u* from rho_ustar2);
+  /// throws SolverError with the last change after `max_iterations`. Returns the iterations used.
+  int solve_steady(double tolerance = 1e-10, int max_iterations = 200);
+  /// max |du/dt| over the cells at the current state.
+  double residual() const;
+  ColumnSolverStats stats() const;
 
   /// u at the cell centres, and at the faces (0 at z = 0) u, tau_f, l.
   const std::vector<double>& u() const { return u_; }

@@ -1,0 +1,66 @@
+#pragma once
+// A scene: everything a run is built from (the bed to prepare, the DEM options, the fluid), and
+// the paper's scenes as presets in two sizes. Reduced units throughout (lengths in d, times in
+// sqrt(d/g), masses in m = (pi/6) rho_p d^3).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "libsed/bed.hpp"
+#include "libsed/fluid/coupled_fluid.hpp"
+#include "libsed/simulation.hpp"
+
+namespace sed {
+
+struct Scene {
+  std::string preset;  ///< the preset it came from ("" for a scene built by hand), for provenance
+  std::string size;    ///< "small" or "paper" for a preset
+  /// The bed to prepare: box (the simulation's domain; its height is the fluid column's when a
+  /// fluid is present), grain sizes, thickness, seed. Its contact law is the simulation's.
+  BedOptions bed;
+  /// DEM options; `domain`, `contact` and `density_ratio` are taken from the bed and the fluid
+  /// when the run is built (see build_run).
+  SimulationOptions simulation;
+  bool with_fluid = true;  ///< false: grains in vacuum (or with buoyancy only, density_ratio)
+  fluid::FluidOptions fluid;
+  /// Saltation seed [sqrt(g d)], allowed [0, 100]: the mobile grains of the top layer (centre
+  /// within 1 d below the surface) start with velocity (launch_speed, 0, launch_speed / 2). In air
+  /// the wind cannot lift grains off a bed at rest below the static threshold (Shields ~0.1 in
+  /// this model, far above the dynamic one, 0.004), so saltation has to be started; 0 = no seed.
+  double launch_speed = 0.0;
+
+  /// Throws ParameterError naming the offending field.
+  void validate() const;
+};
+
+/// The paper's scenes: "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10) and
+/// "paper-viscous" (s = 2, R = 0.1), at the Shields number `shields` (> 0), in a size:
+///  - "paper": the paper's box, 1000 d x 1 d, a bed of about 15000 grains (11 d thick);
+///  - "small": a short box for tests and demos (water, viscous: 40 d x 1 d, 6 d of bed;
+///    air: 200 d x 1 d, 4 d of bed, because saltation needs room for enough grains in the air:
+///    the wind supports only a few grains per 50 d of bed at Shields 0.01).
+/// The fluid column reaches 60 d (small) or 200 d (paper) above the bottom for water and viscous,
+/// 300 d or 1000 d for air (saltation hops reach tens of d).
+/// Contacts: the paper's linear law (k_n = 5000 m g/d, damping 4.7), except for paper-air, where
+/// saltating grains land at 20 sqrt(g d) and would overlap by a quarter of d at that stiffness:
+/// there k_n = 2e4 m g/d with restitution 0.86 (the paper's restitution between free grains).
+/// Fluid: the transient column, except for paper-air, which uses the paper's steady column (the
+/// inertia of a tall air column would take hundreds of sqrt(d/g) to recover from the seed), and
+/// paper-air seeds saltation with launch_speed = 10.
+Scene scene_preset(const std::string& name, double shields, const std::string& size = "small");
+std::vector<std::string> scene_preset_names();
+std::vector<std::string> scene_size_names();
+
+/// A scene built: the prepared bed, the simulation on it and, with a fluid, the coupled fluid
+/// (already added to the simulation as a force term).
+struct SceneRun {
+  Bed bed;
+  std::unique_ptr<Simulation> simulation;
+  std::shared_ptr<fluid::CoupledFluid> fluid;
+};
+/// Prepares the bed (prepare_bed) and builds the simulation and the fluid of `scene`.
+SceneRun build_run(const Scene& scene);
+/// Builds the simulation and fluid of `scene` on an already prepared bed.
+SceneRun build_run(const Scene& scene, const Bed& bed);
+
+}  // namespace sed

@@ -1,0 +1,89 @@
+#include "libsed/scene.hpp"
+
+#include <algorithm>
+
+#include "libsed/error.hpp"
+
+namespace sed {
+
+void Scene::validate() const {
+  bed.validate();
+  check_range("launch_speed", launch_speed, 0.0, 100.0, true, true, "sqrt(g d)");
+  if (with_fluid) {
+    fluid.validate();
+    if (fluid.height > bed.domain.height_z + 1e-12)
+      throw ParameterError("fluid.height = " + detail::format_value(fluid.height) +
+                           " d exceeds the box height bed.domain.height_z = " +
+                           detail::format_value(bed.domain.height_z) + " d: the fluid column must fit in the box");
+    const double minimum = bed.thickness + 4.0;
+    if (bed.grains == 0 && fluid.height < minimum)
+      throw ParameterError("fluid.height = " + detail::format_value(fluid.height) + " d is below the bed (" +
+                           detail::format_value(bed.thickness) + " d thick): it must be at least " +
+                           detail::format_value(minimum) + " d");
+  }
+}
+
+std::vector<std::string> scene_preset_names() { return fluid::preset_names(); }
+std::vector<std::string> scene_size_names() { return {"paper", "small"}; }
+
+Scene scene_preset(const std::string& name, double shields, const std::string& size) {
+  check_positive("shields", shields);
+  if (size != "small" && size != "paper") throw unknown_name_error("size", size, scene_size_names());
+  Scene s;
+  s.preset = name;
+  s.size = size;
+  s.fluid = fluid::preset(name, shields);
+  const bool paper = size == "paper", air = name == "paper-air";
+  s.bed.domain.width_y = 1.0;
+  if (paper) {
+    s.bed.domain.length_x = 1000.0;
+    s.bed.thickness = 11.0;
+    s.fluid.height = air ? 1000.0 : 200.0;
+  } else {
+    s.bed.domain.length_x = air ? 200.0 : 40.0;
+    s.bed.thickness = air ? 4.0 : 6.0;
+    s.fluid.height = air ? 300.0 : 60.0;
+  }
+  s.bed.domain.height_z = s.fluid.height;
+  if (air) {
+    s.bed.contact.normal_stiffness = 2e4;
+    s.bed.contact.restitution = 0.86;
+    s.fluid.column = "steady";
+    s.launch_speed = 10.0;
+  }
+  s.validate();
+  return s;
+}
+
+SceneRun build_run(const Scene& scene) {
+  scene.validate();
+  return build_run(scene, prepare_bed(scene.bed));
+}
+
+SceneRun build_run(const Scene& scene, const Bed& bed) {
+  scene.validate();
+  SceneRun run;
+  run.bed = bed;
+  SimulationOptions o = scene.simulation;
+  o.domain = bed.domain;
+  o.contact = scene.bed.contact;
+  if (scene.with_fluid) {
+    o.domain.height_z = std::max(o.domain.height_z, scene.fluid.height);
+    o.density_ratio = scene.fluid.density_ratio;
+  }
+  Grains grains = bed.grains;
+  if (scene.launch_speed > 0.0)
+    for (std::size_t i = 0; i < grains.size(); ++i)
+      if (!grains.fixed[i] && grains.z[i] > bed.surface_height - 1.0) {
+        grains.vx[i] = scene.launch_speed;
+        grains.vz[i] = 0.5 * scene.launch_speed;
+      }
+  run.simulation = std::make_unique<Simulation>(o, std::move(grains));
+  if (scene.with_fluid) {
+    run.fluid = std::make_shared<fluid::CoupledFluid>(scene.fluid, bed.domain.area());
+    run.simulation->add_force_term(run.fluid);
+  }
+  return run;
+}
+
+}  // namespace sed

@@ -1,0 +1,61 @@
+"""The paper's scenes as presets (pysed.scenes) and a whole run built from a scene."""
+import math
+
+import numpy as np
+import pytest
+
+import pysed
+from pysed import scenes
+
+
+def test_names_sizes_and_the_paper_box():
+    assert scenes.names() == ["paper-air", "paper-viscous", "paper-water"]
+    assert scenes.sizes() == ["paper", "small"]
+    s = scenes.paper_water(0.3, size="paper")
+    assert (s.fluid.density_ratio, s.fluid.galileo_number, s.fluid.shields) == (2.0, 10.0, 0.3)
+    assert s.bed.domain.length_x == 1000.0 and s.bed.domain.width_y == 1.0
+    assert 13000 < s.bed.grain_count() < 17000  # the paper's ~15000 grains
+    air = scenes.paper_air(0.01)
+    assert air.fluid.density_ratio == 2000.0 and air.fluid.column == "steady" and air.launch_speed > 0
+    assert scenes.paper_viscous(0.5).fluid.galileo_number == 0.1
+
+
+def test_fields_are_changed_through_nested_dicts():
+    s = scenes.paper_water(0.2, bed={"thickness": 3.0, "seed": 7}, domain={"length_x": 25.0},
+                           fluid={"dz": 0.2, "closure": {"gamma": 0.5}}, contact={"friction": 0.4},
+                           simulation={"threads": 2})
+    assert (s.bed.thickness, s.bed.seed, s.bed.domain.length_x) == (3.0, 7, 25.0)
+    assert s.fluid.dz == 0.2 and s.bed.contact.friction == 0.4 and s.simulation.threads == 2
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda: scenes.paper_water(0.0), "shields = 0"),
+    (lambda: scenes.paper_water(-0.1), "shields = -0.1"),
+    (lambda: scenes.paper_water(0.3, size="huge"), "size = 'huge'"),
+    (lambda: scenes.preset("paper-mud", shields=0.3), "'paper-water'"),
+    (lambda: scenes.paper_water(0.3, bed={"thicknes": 3}), "unknown option 'thicknes'"),
+    (lambda: scenes.paper_water(0.3, fluid={"height": 1e5}), "exceeds the box height"),
+    (lambda: scenes.paper_water(0.3, fluid={"closure": {"closure": "smagorinsky"}}), "'van-driest'"),
+    (lambda: scenes.paper_water(0.3, launch_speed=-1.0), "launch_speed = -1"),
+])
+def test_bad_scene_input_names_the_parameter(call, fragment):
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        call()
+
+
+def test_a_simulation_built_from_a_scene_is_driven_by_its_fluid():
+    scene = scenes.paper_water(0.5, bed={"thickness": 3.0}, domain={"length_x": 20.0})
+    sim = pysed.Simulation(scene, threads=2)
+    assert sim.options.density_ratio == 2.0 and sim.options.threads == 2
+    fluid = sim.fluid
+    # the column starts steady over the bed: rho_f u*^2 at the top, u increasing upward above it
+    rho_ustar2 = scene.fluid.rho_f() * scene.fluid.ustar() ** 2
+    assert fluid.fluid_stress[-1] == pytest.approx(rho_ustar2, rel=1e-12)
+    above = np.asarray(fluid.z) > sim.bed.surface_height
+    assert np.all(np.diff(np.asarray(fluid.u)[above]) > 0)
+    sim.run_until(3.0)
+    g = sim.grains
+    top = (np.asarray(g.fixed) == 0) & (np.asarray(g.z) > sim.bed.surface_height - 1.0)
+    assert top.sum() > 5
+    assert g.vx[top].mean() > 0.2  # the top layer moves downstream
+    assert math.isclose(sim.time, 3.0, abs_tol=sim.time_step)
