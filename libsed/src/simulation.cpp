@@ -96,6 +96,84 @@ void Simulation::rebuild() {
   }
 }
 
+void Simulation::canonicalize() { rebuild(); }
+
+ContactHistory Simulation::contact_history() const {
+  ContactHistory h;
+  const NeighbourList& l = list_;
+  for (std::size_t p = 0; p < l.size(); ++p) {
+    if (l.hist_tx[p] == 0 && l.hist_ty[p] == 0 && l.hist_tz[p] == 0 && l.hist_rx[p] == 0 && l.hist_ry[p] == 0 &&
+        l.hist_rz[p] == 0)
+      continue;
+    h.pair_i.push_back(l.pair_i[p]);
+    h.pair_j.push_back(l.pair_j[p]);
+    h.shift_x.push_back(l.shift_x[p]);
+    h.shift_y.push_back(l.shift_y[p]);
+    h.tangential_x.push_back(l.hist_tx[p]);
+    h.tangential_y.push_back(l.hist_ty[p]);
+    h.tangential_z.push_back(l.hist_tz[p]);
+    h.rolling_x.push_back(l.hist_rx[p]);
+    h.rolling_y.push_back(l.hist_ry[p]);
+    h.rolling_z.push_back(l.hist_rz[p]);
+  }
+  h.wall_tangential_x.assign(wall_hist_tx_.begin(), wall_hist_tx_.end());
+  h.wall_tangential_y.assign(wall_hist_ty_.begin(), wall_hist_ty_.end());
+  h.wall_tangential_z.assign(wall_hist_tz_.begin(), wall_hist_tz_.end());
+  h.wall_rolling_x.assign(wall_hist_rx_.begin(), wall_hist_rx_.end());
+  h.wall_rolling_y.assign(wall_hist_ry_.begin(), wall_hist_ry_.end());
+  h.wall_rolling_z.assign(wall_hist_rz_.begin(), wall_hist_rz_.end());
+  return h;
+}
+
+void Simulation::restore(const Grains& grains, double time, std::size_t steps, const ContactHistory& h) {
+  grains.validate();
+  const std::size_t n = grains_.size();
+  if (grains.size() != n)
+    throw ParameterError("checkpoint: " + std::to_string(grains.size()) + " grains, but the scene has " +
+                         std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i)
+    if (grains.diameter[i] != grains_.diameter[i] || grains.fixed[i] != grains_.fixed[i])
+      throw ParameterError("checkpoint: grain " + std::to_string(i) + " differs from the scene's (diameter or fixed)");
+  const std::size_t m = h.pair_i.size();
+  for (const auto* v : {&h.tangential_x, &h.tangential_y, &h.tangential_z, &h.rolling_x, &h.rolling_y, &h.rolling_z})
+    if (v->size() != m) throw ParameterError("checkpoint: contact history arrays differ in length");
+  if (h.pair_j.size() != m || h.shift_x.size() != m || h.shift_y.size() != m)
+    throw ParameterError("checkpoint: contact history arrays differ in length");
+  for (const auto* v : {&h.wall_tangential_x, &h.wall_tangential_y, &h.wall_tangential_z, &h.wall_rolling_x,
+                        &h.wall_rolling_y, &h.wall_rolling_z})
+    if (v->size() != n) throw ParameterError("checkpoint: wall history needs one value per grain");
+  for (std::size_t p = 0; p < m; ++p)
+    if (h.pair_i[p] < 0 || h.pair_j[p] < 0 || static_cast<std::size_t>(h.pair_i[p]) >= n ||
+        static_cast<std::size_t>(h.pair_j[p]) >= n)
+      throw ParameterError("checkpoint: contact " + std::to_string(p) + " names a grain that does not exist");
+  check_finite("checkpoint time", time, "sqrt(d/g)");
+  grains_ = grains;
+  time_ = time;
+  steps_ = steps;
+  NeighbourList& l = list_;
+  auto put = [m](auto& dst, const auto& src) {
+    dst.resize(m);
+    std::copy(src.begin(), src.end(), dst.begin());
+  };
+  put(l.pair_i, h.pair_i);
+  put(l.pair_j, h.pair_j);
+  put(l.shift_x, h.shift_x);
+  put(l.shift_y, h.shift_y);
+  put(l.hist_tx, h.tangential_x);
+  put(l.hist_ty, h.tangential_y);
+  put(l.hist_tz, h.tangential_z);
+  put(l.hist_rx, h.rolling_x);
+  put(l.hist_ry, h.rolling_y);
+  put(l.hist_rz, h.rolling_z);
+  std::copy(h.wall_tangential_x.begin(), h.wall_tangential_x.end(), wall_hist_tx_.begin());
+  std::copy(h.wall_tangential_y.begin(), h.wall_tangential_y.end(), wall_hist_ty_.begin());
+  std::copy(h.wall_tangential_z.begin(), h.wall_tangential_z.end(), wall_hist_tz_.begin());
+  std::copy(h.wall_rolling_x.begin(), h.wall_rolling_x.end(), wall_hist_rx_.begin());
+  std::copy(h.wall_rolling_y.begin(), h.wall_rolling_y.end(), wall_hist_ry_.begin());
+  std::copy(h.wall_rolling_z.begin(), h.wall_rolling_z.end(), wall_hist_rz_.begin());
+  canonicalize();
+}
+
 void Simulation::add_force_term(std::shared_ptr<ForceTerm> term) {
   if (!term) throw ParameterError("force term: null");
   terms_.push_back(std::move(term));

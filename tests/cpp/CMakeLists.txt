@@ -19,6 +19,7 @@ add_executable(sed_tests
   fluid/test_fluid_validation.cpp
   test_coupling.cpp
   test_scene.cpp
+  test_checkpoint.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)

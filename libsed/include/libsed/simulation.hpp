@@ -50,6 +50,16 @@ struct PhaseTimes {
   double total() const { return neighbours + contacts + integration + external; }
 };
 
+/// The contact history a checkpoint keeps: every pair with a nonzero spring (grains i, j, image
+/// shift of j, tangential and rolling spring displacements [d]) and the wall springs per grain.
+struct ContactHistory {
+  std::vector<std::int32_t> pair_i, pair_j;
+  std::vector<std::int8_t> shift_x, shift_y;
+  std::vector<double> tangential_x, tangential_y, tangential_z, rolling_x, rolling_y, rolling_z;
+  std::vector<double> wall_tangential_x, wall_tangential_y, wall_tangential_z;
+  std::vector<double> wall_rolling_x, wall_rolling_y, wall_rolling_z;
+};
+
 class Simulation {
  public:
   Simulation(const SimulationOptions& options, Grains grains);
@@ -75,6 +85,17 @@ class Simulation {
   const contact::ContactModel& contact_model() const { return model_; }
 
   void add_force_term(std::shared_ptr<ForceTerm> term);
+
+  // --- Checkpoints. The state between two steps is: the grains (every array, the last loads and
+  // drag conductances included), time, step count, the contact history and the force terms'
+  // own state. A checkpoint first calls canonicalize(), which rebuilds the neighbour list from
+  // the positions and the history alone; restore() ends with the same rebuild, so a restored
+  // run continues bit-identically to the run that wrote the checkpoint.
+  void canonicalize();
+  ContactHistory contact_history() const;
+  /// Replaces the state (after construction and add_force_term): grains as saved (same count and
+  /// order), time, steps, history; then canonicalize(). Force terms restore their own state.
+  void restore(const Grains& grains, double time, std::size_t steps, const ContactHistory& history);
   void clear_force_terms() { terms_.clear(); }
 
   /// Kinetic energy (translation + rotation) of mobile grains [m g d].

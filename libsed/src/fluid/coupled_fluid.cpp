@@ -14,9 +14,6 @@ void FluidOptions::validate() const {
   check_positive("fluid.galileo_number", galileo_number);
   check_positive("fluid.shields", shields);
   drag.validate();
-  if (drag.hindrance_exponent > 0.0)
-    throw ParameterError("drag.hindrance_exponent = " + detail::format_value(drag.hindrance_exponent) +
-                         " is not supported by the coupled fluid yet: use 0");
   closure.validate();
   check_range("fluid.dz", dz, 0.0, 5.0, false, true, "d");
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
@@ -100,6 +97,7 @@ void CoupledFluid::add(Grains& g, double time) {
   const double dz = options_.dz, top = z_edges_.back();
   for (auto* v : {&g.drag_k, &g.drag_ux, &g.drag_uy, &g.drag_uz})
     if (v->size() != n) v->assign(n, 0.0);
+  const double hindrance = options_.drag.hindrance_exponent;
   drag::VelocityProfile profile;
   profile.z0 = 0.0;
   profile.dz = dz;
@@ -114,8 +112,18 @@ void CoupledFluid::add(Grains& g, double time) {
                                  "] d: raise fluid.height");
           const double uf = profile.at(zc);
           const double wx = uf - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
-          const double k = drag::DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i],
-                                                        std::sqrt(wx * wx + wy * wy + wz * wz));
+          double k = drag::DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i],
+                                                  std::sqrt(wx * wx + wy * wy + wz * wz));
+          if (hindrance > 0.0) {
+            // phi at the grain: the last window's phi over the layers it spans, volume-weighted.
+            double phi = 0.0, total = 0.0;
+            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
+              phi += v * phi_[q];
+              total += v;
+            });
+            phi = total > 0.0 ? std::min(phi / total, 0.9) : 0.0;  // porosity floored at 0.1, as in the fluid
+            k *= std::pow(1.0 - phi, -hindrance);
+          }
           g.drag_k[i] = k;
           g.drag_ux[i] = uf;
           const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
@@ -164,6 +172,64 @@ void CoupledFluid::update() {
   std::fill(sum_kv_.begin(), sum_kv_.end(), 0.0);
   samples_ = 0;
   ++updates_;
+}
+
+}  // namespace sed::fluid
+
+namespace sed::fluid {
+
+FluidState CoupledFluid::state() const {
+  FluidState s;
+  s.u = u_;
+  s.tau = tau_;
+  s.mixing_length = l_;
+  s.phi = phi_;
+  s.conductance = K_;
+  s.grain_velocity = up_;
+  s.dtau_dz = dtau_dz_;
+  s.sum_volume = sum_volume_;
+  s.sum_conductance = sum_k_;
+  s.sum_conductance_velocity = sum_kv_;
+  s.column_u = column_->u();
+  s.column_time = column_->time();
+  s.column_step = column_->next_initial_step();
+  s.last_update_time = last_update_time_;
+  s.time = time_;
+  s.samples = samples_;
+  s.calls = calls_;
+  s.updates = updates_;
+  return s;
+}
+
+void CoupledFluid::restore(const FluidState& s) {
+  const std::size_t n = layers_;
+  auto check = [](const std::vector<double>& v, std::size_t size, const char* name) {
+    if (v.size() != size)
+      throw ParameterError(std::string("fluid checkpoint: ") + name + " has " + std::to_string(v.size()) +
+                           " values, the fluid grid needs " + std::to_string(size) + " (same fluid.height and dz?)");
+  };
+  check(s.u, n + 1, "u");
+  check(s.tau, n + 1, "tau");
+  check(s.mixing_length, n + 1, "mixing_length");
+  for (const auto* v : {&s.phi, &s.conductance, &s.grain_velocity, &s.dtau_dz, &s.sum_volume, &s.sum_conductance,
+                        &s.sum_conductance_velocity, &s.column_u})
+    check(*v, n, "a layer array");
+  u_ = s.u;
+  tau_ = s.tau;
+  l_ = s.mixing_length;
+  phi_ = s.phi;
+  K_ = s.conductance;
+  up_ = s.grain_velocity;
+  dtau_dz_ = s.dtau_dz;
+  sum_volume_ = s.sum_volume;
+  sum_k_ = s.sum_conductance;
+  sum_kv_ = s.sum_conductance_velocity;
+  column_->restore(s.column_u, s.column_time, s.column_step);
+  last_update_time_ = s.last_update_time;
+  time_ = s.time;
+  samples_ = s.samples;
+  calls_ = s.calls;
+  updates_ = s.updates;
 }
 
 }  // namespace sed::fluid

@@ -194,8 +194,8 @@ void TransientColumn::set_grains(const std::vector<double>& phi, const std::vect
   up_ = up;
   // The right-hand side changed discontinuously: restart the BDF history from the current state.
   // Start again with the step size the solver last used (its own first-step guess is far smaller).
-  sunrealtype h_last = 0.0;
-  CVodeGetLastStep(impl_->mem, &h_last);
+  const double h_last = next_initial_step();
+  restored_step_ = 0.0;
   CVodeReInit(impl_->mem, time_, impl_->y);
   if (h_last > 0.0) CVodeSetInitStep(impl_->mem, h_last);
 }
@@ -282,6 +282,21 @@ int TransientColumn::solve_steady(double tolerance, int max_iterations) {
   m << "steady fluid column: not converged after " << max_iterations << " iterations (the velocity still changed by "
     << change / ustar << " u*, tolerance " << tolerance << ")";
   throw SolverError(m.str());
+}
+
+double TransientColumn::next_initial_step() const {
+  if (restored_step_ > 0.0) return restored_step_;
+  sunrealtype h = 0.0;
+  CVodeGetLastStep(impl_->mem, &h);
+  return h;
+}
+
+void TransientColumn::restore(const std::vector<double>& u, double time, double initial_step) {
+  check_finite("column time", time);
+  check_non_negative("column initial step", initial_step);
+  time_ = time;
+  set_velocity(u);
+  restored_step_ = initial_step;
 }
 
 ColumnSolverStats TransientColumn::stats() const {

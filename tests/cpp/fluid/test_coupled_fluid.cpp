@@ -1,11 +1,12 @@
 // The fluid coupled to grains: a turbulent flow over a fixed rough bed has the log law, with the
-// momentum the bed absorbs equal to rho_f u*^2.
+// momentum the bed absorbs equal to rho_f u*^2; hindrance acts on grains and fluid alike.
 #include <cmath>
 #include <memory>
 
 #include "../catch_compat.hpp"
 #include "libsed/bed.hpp"
 #include "libsed/fluid/coupled_fluid.hpp"
+#include "libsed/geometry.hpp"
 #include "libsed/simulation.hpp"
 
 using namespace sed;
@@ -62,4 +63,43 @@ TEST_CASE("duran over a fixed rough bed: log law with kappa = 0.4 above the bed"
   CHECK(fluid->fluid_stress().front() < 1e-3 * f.rho_f() * ustar * ustar);
   CHECK(fluid->fluid_stress().back() == Approx(f.rho_f() * ustar * ustar).epsilon(1e-4));
   (void)z;
+}
+
+TEST_CASE("hindrance multiplies each grain's drag by (1 - phi)^-n, and the fluid feels the same", "[fluid][coupled][drag]") {
+  sed::BedOptions b;
+  b.domain.length_x = 10;
+  b.domain.height_z = 30;
+  b.thickness = 3;
+  const auto bed = sed::prepare_bed(b);
+  sed::fluid::FluidOptions f;
+  f.height = 20.0;
+  f.update_interval = 1;  // every add() closes a window: K is this call's
+  f.drag.law = "stokes";
+  sed::Grains plain = bed.grains, hindered = bed.grains;
+  sed::fluid::CoupledFluid clear(f, bed.domain.area());
+  f.drag.hindrance_exponent = 3.0;
+  sed::fluid::CoupledFluid fluid(f, bed.domain.area());
+  clear.add(plain, 0.0);
+  fluid.add(hindered, 0.0);  // the first window measures phi
+  fluid.add(hindered, 0.0);  // the second uses it
+  clear.add(plain, 0.0);
+  // phi measured independently from the grain layout
+  const auto phi = sed::volume_fraction_profile(bed.grains, bed.domain, f.dz, f.height);
+  std::vector<double> sum_k(phi.size(), 0.0);
+  for (std::size_t i = 0; i < bed.grains.size(); ++i) {
+    const double r = 0.5 * bed.grains.diameter[i], volume = M_PI / 6 * std::pow(bed.grains.diameter[i], 3);
+    double phi_i = 0.0, total = 0.0;
+    sed::for_each_layer_share(r, bed.grains.z[i], 0.0, f.dz, phi.size(), [&](std::size_t q, double v) {
+      phi_i += v * phi[q];
+      total += v;
+      sum_k[q] += hindered.drag_k[i] * v / volume;
+    });
+    phi_i = std::min(phi_i / total, 0.9);
+    REQUIRE(hindered.drag_k[i] == Approx(plain.drag_k[i] * std::pow(1.0 - phi_i, -3.0)).epsilon(1e-9));
+  }
+  const double area = bed.domain.area();
+  for (std::size_t q = 0; q < phi.size(); ++q) {
+    const double porosity = std::max(1.0 - fluid.phi()[q], 0.1);
+    REQUIRE(fluid.conductance()[q] * area * f.dz * porosity == Approx(sum_k[q]).epsilon(1e-9).margin(1e-14));
+  }
 }

@@ -5,7 +5,10 @@
 // accumulates, per layer, the grains' drag conductance k_p and k_p u_p spread by exact
 // sphere-slab volumes. Every `update_interval` steps the column (TransientColumn) is advanced, or
 // solved for its steady state, with the grains' drag linearised and implicit, F_x = K (u - u_p),
-// so no relaxation factor is needed. The first update starts from the steady state. Buoyancy is the density ratio in SimulationOptions.
+// so no relaxation factor is needed. The first update starts from the steady state. Buoyancy is
+// the density ratio in SimulationOptions. With drag.hindrance_exponent n > 0 each grain's
+// conductance is multiplied by (1 - phi)^(-n), phi the last window's volume fraction over the
+// layers the grain spans (the fluid sink uses the same hindered conductance).
 #include <cstddef>
 #include <vector>
 
@@ -58,6 +61,16 @@ FluidOptions preset(const std::string& name, double shields);
 FluidOptions from_si(const UnitSystem& units, double shear_velocity);
 std::vector<std::string> preset_names();
 
+/// What a checkpoint keeps of the coupled fluid: the last solution and grain window, the open
+/// window's sums, the column (velocities, time, next CVODE step) and the counters.
+struct FluidState {
+  std::vector<double> u, tau, mixing_length, phi, conductance, grain_velocity, dtau_dz;
+  std::vector<double> sum_volume, sum_conductance, sum_conductance_velocity;
+  std::vector<double> column_u;
+  double column_time = 0.0, column_step = 0.0, last_update_time = 0.0, time = 0.0;
+  std::size_t samples = 0, calls = 0, updates = 0;
+};
+
 class CoupledFluid final : public ForceTerm {
  public:
   CoupledFluid(const FluidOptions& options, double area);
@@ -77,6 +90,9 @@ class CoupledFluid final : public ForceTerm {
   const std::vector<double>& conductance() const { return K_; }
   const std::vector<double>& grain_velocity() const { return up_; }
   const FluidOptions& options() const { return options_; }
+  FluidState state() const;
+  /// Restores a state saved from a fluid with the same options (layer count checked).
+  void restore(const FluidState& state);
   /// The column on the fluid grid (advanced for "transient", solved steady for "steady").
   const TransientColumn& column() const { return *column_; }
 

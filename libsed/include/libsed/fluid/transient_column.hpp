@@ -66,6 +66,10 @@ class TransientColumn {
   /// max |du/dt| over the cells at the current state.
   double residual() const;
   ColumnSolverStats stats() const;
+  /// For checkpoints: the step CVODE will start from at the next set_grains, and a restore of
+  /// (u, time, that step), after which the column continues exactly as the one saved.
+  double next_initial_step() const;
+  void restore(const std::vector<double>& u, double time, double initial_step);
 
   /// u at the cell centres, and at the faces (0 at z = 0) u, tau_f, l.
   const std::vector<double>& u() const { return u_; }
@@ -84,6 +88,7 @@ class TransientColumn {
   TransientColumnOptions o_;
   std::vector<double> u_, phi_, K_, up_;
   double time_ = 0.0;
+  double restored_step_ = 0.0;  // > 0 after restore(), until the next set_grains uses it
   std::unique_ptr<Impl> impl_;
 };
 
