@@ -12,12 +12,12 @@ BUILD := build/cpp
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3 python3-dev python3-venv \
                 libeigen3-dev libsundials-dev libhdf5-dev catch2
 PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3.6" \
-               "matplotlib>=3.5" "tqdm>=4.60" "pytest>=7"
+               "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7"
 
 .PHONY: help deps venv cpp python test test-cpp test-python demo bench stubs clean
 
 help:
-	@echo "make demo   - settle a small bed, shear it, print what was measured"
+	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
 	@echo "make test   - the whole test suite (C++ ctest + pytest)"
 	@echo "make bench  - core throughput on the paper's reference bed (bench/throughput.py)"
 

@@ -40,6 +40,47 @@ std::vector<T> to_vector(py::array_t<T, py::array::c_style | py::array::forcecas
   return std::vector<T>(a.data(), a.data() + a.size());
 }
 
+// Copies (not views) for checkpoints.
+template <class T, class A>
+py::array_t<T> copy_of(const std::vector<T, A>& v) {
+  py::array_t<T> a(v.size());
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+template <class T, class A>
+void fill_from(std::vector<T, A>& dst, const py::dict& d, const char* key) {
+  if (!d.contains(key)) throw ParameterError(std::string("checkpoint: '") + key + "' is missing");
+  const auto v = to_vector<T>(d[key].cast<py::array_t<T, py::array::c_style | py::array::forcecast>>(), key);
+  dst.assign(v.begin(), v.end());
+}
+
+#define SED_GRAIN_ARRAYS(X) X(x) X(y) X(z) X(vx) X(vy) X(vz) X(wx) X(wy) X(wz) X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) \
+  X(diameter) X(mass) X(inv_mass) X(inv_inertia) X(fixed) X(drag_k) X(drag_ux) X(drag_uy) X(drag_uz)
+#define SED_HISTORY_ARRAYS(X) X(pair_i) X(pair_j) X(shift_x) X(shift_y) X(tangential_x) X(tangential_y) \
+  X(tangential_z) X(rolling_x) X(rolling_y) X(rolling_z) X(wall_tangential_x) X(wall_tangential_y) \
+  X(wall_tangential_z) X(wall_rolling_x) X(wall_rolling_y) X(wall_rolling_z)
+#define SED_FLUID_ARRAYS(X) X(u) X(tau) X(mixing_length) X(phi) X(conductance) X(grain_velocity) X(dtau_dz) \
+  X(sum_volume) X(sum_conductance) X(sum_conductance_velocity) X(column_u)
+#define SED_FLUID_SCALARS(X) X(column_time) X(column_step) X(last_update_time) X(time)
+#define SED_FLUID_COUNTS(X) X(samples) X(calls) X(updates)
+
+py::dict grains_state(const Grains& g) {
+  py::dict d;
+#define X(name) d[#name] = copy_of(g.name);
+  SED_GRAIN_ARRAYS(X)
+#undef X
+  return d;
+}
+
+Grains grains_from_state(const py::dict& d) {
+  Grains g;
+#define X(name) fill_from(g.name, d, #name);
+  SED_GRAIN_ARRAYS(X)
+#undef X
+  return g;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -167,6 +208,7 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Grains>(m, "Grains", "Structure-of-arrays grain state; array attributes are zero-copy views")
       .def("__len__", &Grains::size)
+      .def("state", [](const Grains& g) { return grains_state(g); }, "Copies of every array, by name")
       .def("validate", &Grains::validate)
       .def("kinetic_energy", &Grains::kinetic_energy)
       .def("mobile_count", &Grains::mobile_count)
@@ -203,6 +245,21 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("x"), py::arg("y"), py::arg("z"), py::arg("diameter"), py::arg("fixed") = py::none());
 
   py::class_<Bed>(m, "Bed", "A settled bed and what its preparation measured")
+      .def_static("from_state", [](const DomainOptions& domain, const py::dict& grains, double volume_fraction,
+                                   double surface_height, double bottom_height, std::uint64_t seed) {
+        Bed b;
+        b.domain = domain;
+        b.grains = grains_from_state(grains);
+        b.grains.validate();
+        b.volume_fraction = volume_fraction;
+        b.surface_height = surface_height;
+        b.bottom_height = bottom_height;
+        b.seed = seed;
+        b.settled = true;
+        return b;
+      }, py::arg("domain"), py::arg("grains"), py::arg("volume_fraction"), py::arg("surface_height"),
+         py::arg("bottom_height"), py::arg("seed") = 0,
+         "A bed from saved arrays (Grains.state()), e.g. the initial bed kept in a run file")
       .def_property_readonly("domain", [](const Bed& b) { return b.domain; })
       .def_property_readonly("grains", [](py::object self) -> Grains& { return self.cast<Bed&>().grains; },
                              py::return_value_policy::reference_internal)
@@ -255,7 +312,34 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("u", &fluid::CoupledFluid::u)
       .def_property_readonly("fluid_stress", &fluid::CoupledFluid::fluid_stress)
       .def_property_readonly("mixing_length", &fluid::CoupledFluid::mixing_length)
-      .def_property_readonly("phi", &fluid::CoupledFluid::phi);
+      .def_property_readonly("phi", &fluid::CoupledFluid::phi)
+      .def_property_readonly("conductance", &fluid::CoupledFluid::conductance)
+      .def_property_readonly("grain_velocity", &fluid::CoupledFluid::grain_velocity)
+      .def_property_readonly("options", [](const fluid::CoupledFluid& f) { return f.options(); })
+      .def("state", [](const fluid::CoupledFluid& f) {
+        const fluid::FluidState st = f.state();
+        py::dict d;
+#define X(name) d[#name] = copy_of(st.name);
+        SED_FLUID_ARRAYS(X)
+#undef X
+#define X(name) d[#name] = st.name;
+        SED_FLUID_SCALARS(X) SED_FLUID_COUNTS(X)
+#undef X
+        return d;
+      }, "The fluid's checkpoint state (copies)")
+      .def("restore", [](fluid::CoupledFluid& f, const py::dict& d) {
+        fluid::FluidState st;
+#define X(name) fill_from(st.name, d, #name);
+        SED_FLUID_ARRAYS(X)
+#undef X
+#define X(name) st.name = d[#name].cast<double>();
+        SED_FLUID_SCALARS(X)
+#undef X
+#define X(name) st.name = d[#name].cast<std::size_t>();
+        SED_FLUID_COUNTS(X)
+#undef X
+        f.restore(st);
+      }, py::arg("state"));
   m.def("fluid_preset", &fluid::preset, py::arg("name"), py::arg("shields"));
   m.def("fluid_preset_names", &fluid::preset_names);
   m.def("fluid_from_si", &fluid::from_si, py::arg("units"), py::arg("shear_velocity"),
@@ -296,7 +380,30 @@ PYBIND11_MODULE(_core, m) {
       .def("add_horizontal_body_force", [](Simulation& s, double z_min, double acceleration_x) {
         s.add_force_term(std::make_shared<HorizontalBodyForce>(z_min, acceleration_x));
       }, py::arg("z_min"), py::arg("acceleration_x"))
-      .def("clear_force_terms", &Simulation::clear_force_terms);
+      .def("clear_force_terms", &Simulation::clear_force_terms)
+      .def("checkpoint", [](Simulation& s) {
+        s.canonicalize();
+        py::dict d, h;
+        d["time"] = s.time();
+        d["steps"] = s.steps();
+        d["grains"] = grains_state(s.grains());
+        const ContactHistory c = s.contact_history();
+#define X(name) h[#name] = copy_of(c.name);
+        SED_HISTORY_ARRAYS(X)
+#undef X
+        d["history"] = h;
+        return d;
+      }, "The state between two steps (after canonicalize(), so the run continues exactly as a restore would): "
+         "{'time', 'steps', 'grains': {array...}, 'history': {array...}}; copies")
+      .def("restore", [](Simulation& s, const py::dict& d) {
+        const Grains g = grains_from_state(d["grains"].cast<py::dict>());
+        ContactHistory c;
+        const py::dict h = d["history"].cast<py::dict>();
+#define X(name) fill_from(c.name, h, #name);
+        SED_HISTORY_ARRAYS(X)
+#undef X
+        s.restore(g, d["time"].cast<double>(), d["steps"].cast<std::size_t>(), c);
+      }, py::arg("state"), "Restores a state from checkpoint() (after the fluid is added; restore the fluid too)");
 
   py::class_<Scene>(m, "Scene", "Everything a run is built from: the bed, the DEM options, the fluid")
       .def(py::init<>())

@@ -15,14 +15,15 @@ from ._core import (
     InstabilityError,
     IoError,
     ParameterError,
-    Scene,
     SolverError,
     UnitSystem,
     __version__,
 )
-from . import closure, contact, drag, fluid, scenes
+from . import closure, contact, drag, fluid, measure, scenes, statistics
 from .bed import load_bed, prepare_bed, save_bed
-from .simulation import Simulation
+from .scenes import Scene
+from .simulation import Simulation, resume
+from .runfile import open_run as open  # noqa: A001 - pysed.open("out.h5")
 
 __all__ = [
     "Bed",
@@ -42,5 +43,9 @@ __all__ = [
     "load_bed",
     "prepare_bed",
     "save_bed",
+    "open",
+    "resume",
     "scenes",
+    "statistics",
+    "measure",
 ]

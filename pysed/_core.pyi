@@ -326,6 +326,10 @@ class Grains:
         ...
     def mobile_count(self) -> int:
         ...
+    def state(self) -> dict:
+        """
+        Copies of every array, by name
+        """
     def validate(self) -> None:
         ...
     @property
@@ -392,6 +396,11 @@ class Bed:
     """
     A settled bed and what its preparation measured
     """
+    @staticmethod
+    def from_state(domain: DomainOptions, grains: dict, volume_fraction: typing.SupportsFloat | typing.SupportsIndex, surface_height: typing.SupportsFloat | typing.SupportsIndex, bottom_height: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> Bed:
+        """
+        A bed from saved arrays (Grains.state()), e.g. the initial bed kept in a run file
+        """
     @property
     def bottom_height(self) -> float:
         ...
@@ -546,11 +555,26 @@ class ForceTerm:
     def name(self) -> str:
         ...
 class CoupledFluid(ForceTerm):
+    def restore(self, state: dict) -> None:
+        ...
+    def state(self) -> dict:
+        """
+        The fluid's checkpoint state (copies)
+        """
+    @property
+    def conductance(self) -> list[float]:
+        ...
     @property
     def fluid_stress(self) -> list[float]:
         ...
     @property
+    def grain_velocity(self) -> list[float]:
+        ...
+    @property
     def mixing_length(self) -> list[float]:
+        ...
+    @property
+    def options(self) -> FluidOptions:
         ...
     @property
     def phi(self) -> list[float]:
@@ -586,6 +610,10 @@ class Simulation:
         ...
     def add_horizontal_body_force(self, z_min: typing.SupportsFloat | typing.SupportsIndex, acceleration_x: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    def checkpoint(self) -> dict:
+        """
+        The state between two steps (after canonicalize(), so the run continues exactly as a restore would): {'time', 'steps', 'grains': {array...}, 'history': {array...}}; copies
+        """
     def clear_force_terms(self) -> None:
         ...
     def kinetic_energy(self) -> float:
@@ -594,6 +622,10 @@ class Simulation:
         ...
     def reset_phase_times(self) -> None:
         ...
+    def restore(self, state: dict) -> None:
+        """
+        Restores a state from checkpoint() (after the fluid is added; restore the fluid too)
+        """
     def run_until(self, t: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def step(self, n: typing.SupportsInt | typing.SupportsIndex = 1) -> None:

@@ -66,3 +66,37 @@ def grain_size_options(values: Optional[Mapping[str, Any]] = None) -> _core.Grai
     opts = fill(_core.GrainSizeOptions(), values, "grain_size")
     opts.validate()
     return opts
+
+
+def _is_options(value: Any) -> bool:
+    return type(value).__module__.endswith("_core") and not isinstance(value, (str, bytes))
+
+
+def to_dict(obj: Any) -> dict:
+    """The fields of an option struct (nested structs as nested dicts); NaN stays NaN."""
+    out = {}
+    for name in _fields(obj):
+        value = getattr(obj, name)
+        out[name] = to_dict(value) if _is_options(value) else value
+    return out
+
+
+def from_dict(obj: Any, values: Mapping[str, Any], what: str) -> Any:
+    """Sets the fields of ``obj`` from ``values`` (as written by :func:`to_dict`), recursively."""
+    valid = _fields(obj)
+    for key, value in values.items():
+        if key not in valid:
+            raise ParameterError(f"{what}: unknown option '{key}'; valid options: {', '.join(valid)}")
+        current = getattr(obj, key)
+        if _is_options(current):
+            if not isinstance(value, Mapping):
+                raise ParameterError(f"{what}.{key}: expected a table of options, got {value!r}")
+            from_dict(current, value, f"{what}.{key}")
+            setattr(obj, key, current)
+        else:
+            try:
+                setattr(obj, key, value)
+            except TypeError as err:
+                raise ParameterError(
+                    f"{what}.{key} = {value!r} has the wrong type: expected {type(current).__name__}") from err
+    return obj

@@ -1,25 +1,199 @@
-"""The ``pysed`` command line."""
+"""The ``pysed`` command line.
+
+  pysed run scene.toml -o out.h5 [--until T | --until converged --rtol 0.05]
+  pysed run --preset paper-water --shields 0.3 --size small --until 50 -o out.h5 [--set fluid.dz=0.2 ...]
+  pysed resume out.h5 [--until T]
+  pysed info out.h5 [--json]
+  pysed plot out.h5 [-o DIR]
+  pysed scenes
+  pysed demo | version
+
+A scene file (TOML) holds ``preset``, ``shields``, ``size`` and tables of fields to change, e.g.
+``[bed] thickness = 4`` or ``[fluid] dz = 0.2``; ``--set section.field=value`` does the same on the
+command line. Ctrl-C writes a checkpoint and exits, printing how to resume.
+"""
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
+from typing import Any
+
+from . import _core
+
+
+def _parse_value(text: str) -> Any:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _load_toml(path: str) -> dict:
+    try:
+        import tomllib  # Python >= 3.11
+    except ModuleNotFoundError:  # pragma: no cover
+        import tomli as tomllib
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def scene_from_arguments(args) -> _core.Scene:
+    from . import scenes
+    spec: dict[str, Any] = _load_toml(args.scene) if args.scene else {}
+    preset = args.preset or spec.pop("preset", None)
+    if preset is None:
+        raise _core.ParameterError("a scene needs a preset: give --preset NAME or preset = NAME in the scene file "
+                                   f"(presets: {', '.join(scenes.names())})")
+    shields = args.shields if args.shields is not None else spec.pop("shields", None)
+    if shields is None:
+        raise _core.ParameterError("shields: missing (give --shields X or shields = X in the scene file)")
+    size = args.size or spec.pop("size", "small")
+    spec.pop("preset", None), spec.pop("shields", None), spec.pop("size", None)
+    for item in args.set or []:
+        if "=" not in item or "." not in item.split("=", 1)[0]:
+            raise _core.ParameterError(f"--set {item!r}: expected section.field=value, e.g. fluid.dz=0.2")
+        key, value = item.split("=", 1)
+        section, field = key.split(".", 1)
+        target = spec.setdefault(section, {})
+        if "." in field:  # fluid.closure.gamma=0.5
+            sub, field = field.split(".", 1)
+            target = target.setdefault(sub, {})
+        target[field] = _parse_value(value)
+    launch = spec.pop("launch_speed", None)
+    known = {"bed", "domain", "fluid", "contact", "simulation"}
+    unknown = set(spec) - known
+    if unknown:
+        raise _core.ParameterError(f"scene: unknown section(s) {', '.join(sorted(unknown))}; valid: "
+                                   f"{', '.join(sorted(known | {'preset', 'shields', 'size', 'launch_speed'}))}")
+    return scenes.preset(preset, shields=shields, size=size, launch_speed=launch, **spec)
+
+
+def _until(text: str):
+    return "converged" if text == "converged" else float(text)
+
+
+def _print_summary(s: dict) -> None:
+    print(f"Q = {s['q_sat']:.4g} +- {s['q_sat_stderr']:.2g}   n = {s['n']:.4g} +- {s['n_stderr']:.2g} 1/d^2   "
+          f"ubar = {s['ubar']:.4g} +- {s['ubar_stderr']:.2g} sqrt(g d)   (t = {s['time']:.1f} sqrt(d/g), "
+          f"{s['steps']} steps, {s['wall_seconds']:.1f} s wall)")
+
+
+def cmd_run(args) -> int:
+    from .simulation import Simulation
+    scene = scene_from_arguments(args)
+    sim = Simulation(scene, threads=args.threads)
+    summary = sim.run(_until(args.until), output=args.output, rtol=args.rtol, max_time=args.max_time,
+                      sample_interval=args.sample_interval, checkpoint_interval=args.checkpoint_interval,
+                      snapshot_interval=args.snapshot_interval, progress=not args.quiet)
+    _print_summary(summary)
+    return 0
+
+
+def cmd_resume(args) -> int:
+    from .runfile import Result
+    from .simulation import resume
+    attrs = Result(args.file).attrs
+    sim = resume(args.file, threads=args.threads)
+    until = _until(args.until) if args.until else None
+    if until is None:
+        raise _core.ParameterError("resume: give --until T (a time beyond the checkpoint) or --until converged")
+    summary = sim.run(until, rtol=args.rtol, max_time=args.max_time,
+                      sample_interval=float(attrs["sample_interval"]),
+                      checkpoint_interval=float(attrs["checkpoint_interval"]),
+                      snapshot_interval=float(attrs["snapshot_interval"]) or None, progress=not args.quiet)
+    _print_summary(summary)
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .runfile import Result
+    s = Result(args.file).summary()
+    if args.json:
+        print(json.dumps(s, indent=2, default=lambda v: None if isinstance(v, float) and math.isnan(v) else str(v)))
+    else:
+        print(f"{args.file}: {s['preset']} ({s['size']}), Shields {s['shields']:g}, s = {s['density_ratio']:g}, "
+              f"R = {s['grain_reynolds']:g}, status {s['status']}")
+        _print_summary(s)
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from .plot import plot_run
+    for path in plot_run(args.file, args.output):
+        print(path)
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    from . import scenes
+    for name in scenes.names():
+        s = scenes.preset(name, shields=0.1, size="paper")
+        print(f"{name:14s} s = {s.fluid.density_ratio:g}, R = {s.fluid.galileo_number:g}; sizes: "
+              + ", ".join(scenes.sizes()))
+    return 0
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     p = argparse.ArgumentParser(prog="pysed", description="grain-resolved sediment transport")
     sub = p.add_subparsers(dest="command", required=True)
-    sub.add_parser("demo", help="settle a small bed, shear it, print what was measured", add_help=False)
+    sub.add_parser("demo", help="the default scene: a small water-like bed at Shields 0.3", add_help=False)
     sub.add_parser("version", help="print the version")
+    sub.add_parser("scenes", help="list the preset scenes")
+
+    def run_options(q, with_scene: bool):
+        if with_scene:
+            q.add_argument("scene", nargs="?", help="scene file (TOML)")
+            q.add_argument("--preset", help="paper-water | paper-air | paper-viscous")
+            q.add_argument("--shields", type=float, help="Shields number")
+            q.add_argument("--size", help="small | paper")
+            q.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE", help="change a scene field")
+            q.add_argument("-o", "--output", required=True, help="the run file (HDF5)")
+            q.add_argument("--sample-interval", type=float, default=0.5, help="[sqrt(d/g)] (0.5)")
+            q.add_argument("--checkpoint-interval", type=float, default=50.0, help="[sqrt(d/g)] (50)")
+            q.add_argument("--snapshot-interval", type=float, default=None, help="[sqrt(d/g)] (none)")
+        q.add_argument("--until", default=None if not with_scene else "100",
+                       help="end time [sqrt(d/g)] or 'converged' (run: 100)")
+        q.add_argument("--rtol", type=float, default=0.05, help="with --until converged: relative stderr of Q (0.05)")
+        q.add_argument("--max-time", type=float, default=1e4, help="with --until converged: give up at (1e4)")
+        q.add_argument("--threads", type=int, default=2)
+        q.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    run_options(sub.add_parser("run", help="run a scene into a run file"), True)
+    r = sub.add_parser("resume", help="continue a run file from its checkpoint")
+    r.add_argument("file")
+    run_options(r, False)
+    i = sub.add_parser("info", help="what a run file measured")
+    i.add_argument("file")
+    i.add_argument("--json", action="store_true")
+    pl = sub.add_parser("plot", help="PNGs of the time series and the profiles")
+    pl.add_argument("file")
+    pl.add_argument("-o", "--output", default=None, help="folder (default: next to the file)")
     args, rest = p.parse_known_args(argv)
     if args.command == "demo":
         from . import demo
         return demo.main(rest)
-    if args.command == "version":
-        from . import __version__
-        print(__version__)
-        return 0
-    return 2
+    if rest:
+        p.error(f"unrecognised arguments: {' '.join(rest)}")
+    try:
+        if args.command == "version":
+            from . import __version__
+            print(__version__)
+            return 0
+        return {"run": cmd_run, "resume": cmd_resume, "info": cmd_info, "plot": cmd_plot,
+                "scenes": cmd_scenes}[args.command](args)
+    except KeyboardInterrupt:
+        return 130
+    except (_core.ParameterError, _core.IoError, OSError) as err:
+        print(f"pysed {args.command}: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

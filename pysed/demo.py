@@ -1,73 +1,48 @@
-"""The built-in demo: settle a small bed, shear its top layers, print what was measured.
-
-Until the fluid column lands, the shear is a horizontal body force on the grains above the bed
-surface (the fluid's role). Run with ``make demo`` or ``pysed demo``.
+"""The built-in demo: the default scene, a small water-like bed (paper-water, s = 2, R = 10) at
+Shields 0.3, run into ``demo/out.h5`` with ``demo/summary.png``; prints Q +- its error, n and ubar.
+Run with ``make demo`` or ``pysed demo``.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
 
-from .bed import prepare_bed
-from .simulation import Simulation
-
-
-def run(length_x: float = 100.0, thickness: float = 10.0, drive: float = 0.6, duration: float = 20.0,
-        threads: int = 2, seed: int = 1, quiet: bool = False) -> dict:
+def run(output: str = "demo/out.h5", shields: float = 0.3, until: float = 60.0, threads: int = 2,
+        length_x: float = 40.0, quiet: bool = False) -> dict:
+    from . import scenes
+    from .plot import summary_figure
+    from .simulation import Simulation
     say = (lambda *a: None) if quiet else print
+    os.makedirs(os.path.dirname(os.path.abspath(output)), exist_ok=True)
+    scene = scenes.paper_water(shields, size="small", domain={"length_x": length_x})
     t0 = time.perf_counter()
-    bed = prepare_bed(domain={"length_x": length_x, "width_y": 1.0, "height_z": 200.0},
-                      thickness=thickness, seed=seed, threads=threads)
-    t_bed = time.perf_counter() - t0
-    g = bed.grains
-    say(f"bed: {len(g)} grains ({g.mobile_count()} mobile) in {length_x:g} d x 1 d, "
-        f"settled={bed.settled} after t = {bed.settle_time:.1f} sqrt(d/g) ({t_bed:.1f} s wall)")
-    say(f"     volume fraction phi_b = {bed.volume_fraction:.3f}, surface at z = {bed.surface_height:.2f} d, "
-        f"rough bottom top at {bed.bottom_height:.2f} d, rattlers {bed.rattlers}")
-
-    sim = Simulation(bed, threads=threads)
-    z_drive = bed.surface_height - 2.0
-    sim.add_body_force(z_min=z_drive, acceleration_x=drive)
-    t1 = time.perf_counter()
-    sim.run_until(duration)
-    wall = time.perf_counter() - t1
-    g = sim.grains
-    mobile = g.fixed == 0
-    volume = np.pi / 6 * g.diameter ** 3
-    area = length_x * 1.0
-    # The paper's Eq. 12: volumetric flux per unit width at the bed volume fraction.
-    flux = float(np.sum(volume[mobile] * g.vx[mobile]) / (area * bed.volume_fraction))
-    edges = np.arange(0.0, bed.surface_height + 4.0, 1.0)
-    profile = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        sel = mobile & (g.z >= lo) & (g.z < hi)
-        if np.any(sel):
-            profile.append((lo, hi, float(np.mean(g.vx[sel])), int(np.sum(sel))))
-    pps = len(g) * sim.steps / wall
-    say(f"shear: body force {drive:g} m g on grains above z = {z_drive:.2f} d, "
-        f"{sim.steps} steps of dt = {sim.time_step:.3g} to t = {sim.time:.1f} ({wall:.1f} s wall, "
-        f"{pps:.3g} particle-steps/s on {threads} threads)")
-    say(f"       grain flux q = {flux:.4g} d^2/sqrt(d/g) (Eq. 12 form), kinetic energy {sim.kinetic_energy():.4g} m g d")
-    say("       mean grain velocity by height:")
-    for lo, hi, u, n in profile:
-        say(f"         z in [{lo:4.1f}, {hi:4.1f}) d: u_x = {u:8.4f} sqrt(g d)  ({n} grains)")
-    return {"grains": len(g), "settled": bed.settled, "volume_fraction": bed.volume_fraction,
-            "surface_height": bed.surface_height, "flux": flux, "profile": profile,
-            "particle_steps_per_second": pps}
+    sim = Simulation(scene, threads=threads)
+    bed = sim.bed
+    say(f"bed: {len(bed.grains)} grains in {length_x:g} d x 1 d, phi_b = {bed.volume_fraction:.3f}, surface at "
+        f"z = {bed.surface_height:.2f} d ({time.perf_counter() - t0:.1f} s to settle)")
+    say(f"fluid: s = {scene.fluid.density_ratio:g}, R = {scene.fluid.galileo_number:g}, Shields {shields:g}, "
+        f"column {scene.fluid.height:g} d, {scene.fluid.column}")
+    summary = sim.run(until, output=output, snapshot_interval=10.0, checkpoint_interval=30.0, progress=not quiet)
+    png = summary_figure(output, os.path.join(os.path.dirname(os.path.abspath(output)), "summary.png"))
+    say(f"Q = {summary['q_sat']:.4g} +- {summary['q_sat_stderr']:.2g}   n = {summary['n']:.4g} 1/d^2   "
+        f"ubar = {summary['ubar']:.4g} sqrt(g d)")
+    say(f"{summary['steps']} steps to t = {summary['time']:.1f} sqrt(d/g) in {summary['wall_seconds']:.1f} s; "
+        f"wrote {output} and {png}")
+    summary["summary_png"] = png
+    return summary
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="pysed demo", description=__doc__.splitlines()[0])
-    p.add_argument("--length", type=float, default=100.0, help="box length L_x [d] (100)")
-    p.add_argument("--thickness", type=float, default=10.0, help="bed thickness [d] (10)")
-    p.add_argument("--drive", type=float, default=0.6, help="body force on the top layers [m g] (0.6)")
-    p.add_argument("--duration", type=float, default=20.0, help="sheared time [sqrt(d/g)] (20)")
+    p.add_argument("-o", "--output", default="demo/out.h5")
+    p.add_argument("--shields", type=float, default=0.3)
+    p.add_argument("--until", type=float, default=60.0, help="simulated time [sqrt(d/g)] (60)")
+    p.add_argument("--length", type=float, default=40.0, help="box length [d] (40)")
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--seed", type=int, default=1)
     a = p.parse_args(argv)
-    run(a.length, a.thickness, a.drive, a.duration, a.threads, a.seed)
+    run(a.output, a.shields, a.until, a.threads, a.length)
     return 0
 
 

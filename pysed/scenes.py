@@ -89,3 +89,68 @@ def paper_viscous(shields: float = 0.5, size: str = "small", **fields: Any) -> _
 
 
 __all__ = ["names", "sizes", "preset", "paper_water", "paper_air", "paper_viscous"]
+
+
+class Scene(_core.Scene):
+    """A scene from keyword arguments, validated.
+
+    ``Scene(preset="paper-water", shields=0.3, size="small", bed={...}, ...)`` starts from a preset
+    (see :func:`preset` for the nested dictionaries); ``Scene(shields=0.3, fluid={"density_ratio":
+    2.65, "galileo_number": 20}, bed={...})`` without a preset starts from the defaults: the paper's
+    box (1000 d x 1 d x 1000 d), an 11 d bed, the paper's contact law and the steady fluid column.
+    Units: lengths in d, times in sqrt(d/g), velocities in sqrt(g d) (see :class:`pysed.UnitSystem`).
+    ``with_fluid=False`` leaves the grains without fluid (buoyancy from ``simulation.density_ratio``).
+    """
+
+    def __init__(self, *, preset: Optional[str] = None, shields: Optional[float] = None, size: str = "small",
+                 bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
+                 fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
+                 simulation: Optional[Mapping[str, Any]] = None, launch_speed: Optional[float] = None,
+                 with_fluid: bool = True) -> None:
+        super().__init__()
+        if preset is not None:
+            if shields is None:
+                raise _core.ParameterError("shields: required with a preset")
+            base = globals()["preset"](preset, shields=shields, size=size, bed=bed, domain=domain, fluid=fluid,
+                                        contact=contact, simulation=simulation, launch_speed=launch_speed)
+            for name in ("preset", "size", "bed", "simulation", "with_fluid", "fluid", "launch_speed"):
+                setattr(self, name, getattr(base, name))
+        else:
+            f = self.fluid
+            f.column = "steady"
+            if shields is not None:
+                f.shields = as_float("shields", shields)
+            self.fluid = f
+            for section, values in (("bed", bed), ("simulation", simulation)):
+                if values:
+                    obj = getattr(self, section)
+                    fill(obj, values, section)
+                    setattr(self, section, obj)
+            if domain:
+                b = self.bed
+                d = b.domain
+                fill(d, domain, "domain")
+                b.domain = d
+                self.bed = b
+            if contact:
+                b = self.bed
+                c = b.contact
+                fill(c, {k: v for k, v in contact.items() if v is not None}, "contact")
+                b.contact = c
+                self.bed = b
+            if fluid:
+                f = self.fluid
+                nested = {k: fluid[k] for k in ("drag", "closure") if k in fluid}
+                fill(f, {k: v for k, v in fluid.items() if k not in nested}, "fluid")
+                for key, values in nested.items():
+                    part = getattr(f, key)
+                    fill(part, values, f"fluid.{key}")
+                    setattr(f, key, part)
+                self.fluid = f
+            if launch_speed is not None:
+                self.launch_speed = as_float("launch_speed", launch_speed)
+        self.with_fluid = bool(with_fluid)
+        self.validate()
+
+
+__all__.append("Scene")

@@ -165,3 +165,170 @@ class Simulation:
     @property
     def neighbour_builds(self) -> int:
         return self._sim.neighbour_builds
+
+    # --- runs with measurements and a run file
+    def run(self, until: Union[float, str], *, output: Optional[str] = None, rtol: float = 0.05,
+            quantity: str = "q_sat", min_time: float = 20.0, max_time: float = 1e4,
+            sample_interval: float = 0.5, checkpoint_interval: float = 50.0,
+            snapshot_interval: Optional[float] = None, progress: bool = False) -> dict:
+        """Runs with measurements (see :mod:`pysed.measure`), optionally into a run file.
+
+        until: a time [sqrt(d/g)], or ``"converged"``: until ``quantity``'s standard error over its
+            steady part (:mod:`pysed.statistics`) is below ``rtol`` of its mean, after at least
+            ``min_time`` of sampling and at most up to ``max_time``.
+        output: the HDF5 run file (layout in :mod:`pysed.runfile`); needs a Simulation built from a
+            Scene. A checkpoint is written every ``checkpoint_interval``, at the end and on Ctrl-C
+            (then ``KeyboardInterrupt`` propagates after the file is closed cleanly).
+        sample_interval: time between samples of the scalars and profiles; ``snapshot_interval``:
+            between particle snapshots (None: none).
+        progress: a tqdm bar with the simulated time, ETA and the current flux.
+        Returns the summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds.
+        """
+        from .runfile import RunFile
+        converged = isinstance(until, str)
+        if converged and until != "converged":
+            raise _core.ParameterError(f"until = {until!r} is invalid: a time (sqrt(d/g)) or 'converged'")
+        for name, value in (("sample_interval", sample_interval), ("checkpoint_interval", checkpoint_interval),
+                            ("rtol", rtol), ("min_time", min_time), ("max_time", max_time)):
+            if not as_float(name, value) > 0:
+                raise _core.ParameterError(f"{name} = {value!r} is invalid: must be > 0")
+        if snapshot_interval is not None and not as_float("snapshot_interval", snapshot_interval) > 0:
+            raise _core.ParameterError(f"snapshot_interval = {snapshot_interval!r} is invalid: must be > 0 or None")
+        end = float(max_time) if converged else as_float("until", until)
+        if quantity not in ("q_sat", "n", "ubar"):
+            raise _core.ParameterError(f"quantity = {quantity!r} is unknown; valid: 'n', 'q_sat', 'ubar'")
+        file = getattr(self, "_resumed_file", None)
+        if output is not None and file is None:
+            file = RunFile(output, self, sample_interval=sample_interval, checkpoint_interval=checkpoint_interval,
+                           snapshot_interval=snapshot_interval)
+        return self._run_loop(file, end, converged, rtol, quantity, min_time, sample_interval, checkpoint_interval,
+                              snapshot_interval, progress)
+
+    def _run_loop(self, file, end, converged, rtol, quantity, min_time, sample_interval, checkpoint_interval,
+                  snapshot_interval, progress) -> dict:
+        import time as _time
+
+        from . import measure
+        from .statistics import mean_and_error
+        phi_b = self.bed.volume_fraction if self.bed is not None else 0.6
+        s = self.options.density_ratio
+        series = getattr(self, "_series", None) or {k: [] for k in ("time", "q_sat", "n", "ubar")}
+        self._series = series
+        wall0 = _time.perf_counter() - getattr(self, "_wall_before", 0.0)
+
+        def next_multiple(t, every):
+            return (math.floor(t / every + 1e-9) + 1) * every
+
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=end, initial=self.time, unit="t", bar_format="{l_bar}{bar}| t={n:.1f}/{total:.0f} "
+                       "[{elapsed}<{remaining}] {postfix}")
+        status = "finished"
+        next_checkpoint = next_multiple(self.time, checkpoint_interval)
+        next_snapshot = next_multiple(self.time, snapshot_interval) if snapshot_interval else math.inf
+        if file is not None and snapshot_interval and self.steps == 0:
+            file.snapshot()
+        try:
+            while self.time < end - 1e-9:
+                t_sample = min(next_multiple(self.time, sample_interval), end)
+                before = self.steps
+                self._sim.run_until(t_sample)
+                if self.steps == before:
+                    self._sim.step(1)
+                values = measure.scalars(self, phi_b, s)
+                values["steps"] = self.steps
+                values["wall_seconds"] = _time.perf_counter() - wall0
+                profiles = None
+                if self.fluid is not None:
+                    profiles = measure.profiles(self.fluid, phi_b)
+                    values["bed_surface"] = measure.surface_height(profiles["phi"] * phi_b, profiles["z"], phi_b)
+                for k in series:
+                    series[k].append(values[k])
+                if file is not None:
+                    file.sample(values, profiles)
+                    if self.time >= next_snapshot - 1e-9:
+                        file.snapshot()
+                        next_snapshot = next_multiple(self.time, snapshot_interval)
+                    if self.time >= next_checkpoint - 1e-9:
+                        file.checkpoint(_time.perf_counter() - wall0)
+                        next_checkpoint = next_multiple(self.time, checkpoint_interval)
+                if bar is not None:
+                    bar.update(min(self.time, end) - bar.n)
+                    bar.set_postfix_str(f"Q={values['q_sat']:.4g}")
+                if converged and self.time - series["time"][0] >= min_time:
+                    est = mean_and_error(series[quantity])
+                    if est.samples >= 20 and est.relative_error < rtol:
+                        break
+        except KeyboardInterrupt:
+            status = "interrupted"
+            if file is not None:
+                file.checkpoint(_time.perf_counter() - wall0)
+                file.close(status, _time.perf_counter() - wall0)
+                print(f"\ninterrupted at t = {self.time:.3f}: checkpoint written; continue with: pysed resume {file.path}")
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = _time.perf_counter() - wall0
+        self._wall_before = wall
+        if file is not None:
+            file.checkpoint(wall)
+            file.close(status, wall)
+            self._resumed_file = None
+        est = {k: mean_and_error(series[k]) for k in ("q_sat", "n", "ubar")}
+        summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "n": est["n"].mean,
+                   "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
+                   "time": self.time, "steps": self.steps, "wall_seconds": wall}
+        if self.scene is not None:
+            f = self.scene.fluid
+            summary.update({"shields": f.shields, "density_ratio": f.density_ratio, "grain_reynolds": f.galileo_number})
+        return summary
+
+
+
+def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
+    """Reopens a run file at its checkpoint: the returned Simulation continues bit-identically to
+    the run that wrote it (same thread count or not: results do not depend on it). Call
+    :meth:`Simulation.run` on it to go on; it appends to the same file."""
+    from .runfile import RunFile, load_checkpoint
+    scene, bed, ck, attrs = load_checkpoint(path)
+    if threads is not None:
+        o = scene.simulation
+        o.threads = as_int("threads", threads, 1, 256)
+        scene.simulation = o
+    sim = Simulation(scene, bed=bed)
+    sim._sim.restore({"time": ck["time"], "steps": ck["steps"], "grains": ck["grains"], "history": ck["history"]})
+    if sim.fluid is not None:
+        sim.fluid.restore(ck["fluid"])
+    # the samples so far, for the convergence test and the error bars
+    import h5py
+    with h5py.File(path, "r", locking=False) as h5:
+        ts = h5["timeseries"]
+        keep = ts["time"][()] <= ck["time"] + 1e-12
+        sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
+    sim._wall_before = float(ck.get("wall_seconds", 0.0))
+    file = RunFile(path, sim, resume=True)
+    _truncate_after(file.h5, ck["time"])
+    sim._resumed_file = file
+    return sim
+
+
+def _truncate_after(h5, t: float) -> None:
+    """Drops samples and snapshots written after the checkpoint (they will be written again)."""
+    ts = h5["timeseries"]
+    keep = int((ts["time"][()] <= t + 1e-12).sum())
+    for ds in ts.values():
+        ds.resize(keep, axis=0)
+    pr = h5["profiles"]
+    if "time" in pr:
+        keep = int((pr["time"][()] <= t + 1e-12).sum())
+        for name, ds in pr.items():
+            if name != "z":
+                ds.resize(keep, axis=0)
+    part = h5["particles/all"]
+    keep = int((part["position/time"][()] <= t + 1e-12).sum())
+    for name in ("position", "velocity"):
+        for ds in part[name].values():
+            ds.resize(keep, axis=0)
+    h5.flush()

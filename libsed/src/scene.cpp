@@ -45,10 +45,10 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
     s.fluid.height = air ? 300.0 : 60.0;
   }
   s.bed.domain.height_z = s.fluid.height;
+  s.fluid.column = "steady";  // the paper's model
   if (air) {
     s.bed.contact.normal_stiffness = 2e4;
     s.bed.contact.restitution = 0.86;
-    s.fluid.column = "steady";
     s.launch_speed = 10.0;
   }
   s.validate();

@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+import pysed
 from pysed import demo
 
 
@@ -24,13 +25,10 @@ def test_throughput_script_prints_the_documented_json(repo_root):
         assert r["particle_steps_per_second"] == r["grains"] * r["steps"] / r["wall_seconds"]
 
 
-def test_demo_shears_the_top_layers_downstream():
-    r = demo.run(length_x=30.0, thickness=5.0, duration=3.0, threads=1, quiet=True)
-    assert r["settled"]
-    assert r["flux"] > 0
-    # Driven from above, resisted by the fixed bottom: the mean velocity grows with height through
-    # the bed (bins holding at least 10 grains) and the top moves several times faster than the base.
-    u = [p[2] for p in r["profile"] if p[3] >= 10]
-    assert len(u) >= 3
-    assert all(b > a for a, b in zip(u, u[1:]))
-    assert u[-1] > 5 * abs(u[0])
+def test_demo_writes_the_run_file_and_the_summary(tmp_path):
+    out = tmp_path / "demo" / "out.h5"
+    r = demo.run(output=str(out), until=4.0, length_x=12.0, threads=2, quiet=True)
+    assert out.exists() and os.path.exists(r["summary_png"])
+    assert r["q_sat"] > 0 and r["q_sat_stderr"] > 0 and r["n"] > 0 and r["ubar"] > 0
+    res = pysed.open(out)
+    assert res.scene.preset == "paper-water" and res.scene.fluid.shields == 0.3

@@ -59,3 +59,16 @@ def test_a_simulation_built_from_a_scene_is_driven_by_its_fluid():
     assert top.sum() > 5
     assert g.vx[top].mean() > 0.2  # the top layer moves downstream
     assert math.isclose(sim.time, 3.0, abs_tol=sim.time_step)
+
+
+def test_scene_from_keywords():
+    s = pysed.Scene(preset="paper-viscous", shields=0.4, bed={"thickness": 3.0})
+    assert isinstance(s, pysed._core.Scene)
+    assert s.fluid.galileo_number == 0.1 and s.bed.thickness == 3.0 and s.preset == "paper-viscous"
+    custom = pysed.Scene(shields=0.2, fluid={"density_ratio": 2.65, "galileo_number": 20.0, "height": 50.0},
+                         bed={"thickness": 3.0}, domain={"length_x": 20.0, "height_z": 50.0})
+    assert custom.preset == "" and custom.fluid.density_ratio == 2.65 and custom.fluid.column == "steady"
+    with pytest.raises(pysed.ParameterError, match="shields: required"):
+        pysed.Scene(preset="paper-water")
+    with pytest.raises(pysed.ParameterError, match="fluid.density_ratio = 0.5"):
+        pysed.Scene(shields=0.2, fluid={"density_ratio": 0.5})

@@ -44,9 +44,10 @@ struct Scene {
 /// Contacts: the paper's linear law (k_n = 5000 m g/d, damping 4.7), except for paper-air, where
 /// saltating grains land at 20 sqrt(g d) and would overlap by a quarter of d at that stiffness:
 /// there k_n = 2e4 m g/d with restitution 0.86 (the paper's restitution between free grains).
-/// Fluid: the transient column, except for paper-air, which uses the paper's steady column (the
-/// inertia of a tall air column would take hundreds of sqrt(d/g) to recover from the seed), and
-/// paper-air seeds saltation with launch_speed = 10.
+/// Fluid: the paper's steady column (a transient column, with the fluid's inertia, takes
+/// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
+/// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds
+/// saltation with launch_speed = 10.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small");
 std::vector<std::string> scene_preset_names();
 std::vector<std::string> scene_size_names();

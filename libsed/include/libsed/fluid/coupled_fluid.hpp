@@ -37,13 +37,14 @@ struct FluidOptions {
   /// Newton's linear solver for the transient column: "band" (default, fastest measured) or "gmres".
   std::string linear_solver = "band";
   bool archimedes_shear = true; ///< the V_p dtau_f/dz force on the grains
-  /// "transient" (default): rho_f (1 - phi) du/dt = dtau/dz - F_x advanced between updates (the
-  /// fluid's inertia included); "steady": the paper's steady column at each update, in
+  /// "steady" (default): the paper's steady column at each update, in
   /// equilibrium with the grains of the last window (TransientColumn::solve_steady: the same
   /// discrete equations, solved by Newton, warm-started from the last solution). In air
   /// (s = 2000) the column's inertia matters: a column H tall needs ~H u / u*^2 (hundreds of
   /// sqrt(d/g)) to recover from a burst of grains, which the paper's steady model does not have.
-  std::string column = "transient";
+  /// "transient": rho_f (1 - phi) du/dt = dtau/dz - F_x advanced between updates (the fluid's
+  /// inertia included).
+  std::string column = "steady";
   /// Convergence of the steady solve (the initial state, and every update for "steady"): no
   /// velocity changes by more than this many u* in the last Newton step, allowed [1e-14, 1e-2].
   double steady_tolerance = 1e-10;

@@ -1,0 +1,72 @@
+"""What the paper measures, from a running :class:`pysed.Simulation` (reduced units throughout).
+
+* Saturated flux, Eq. 12: q_sat = sum_p V_p u_x / (A phi_b), V_p each grain's own volume,
+  reported rescaled as Q = q_sat / sqrt((s - 1) g d^3) = q_sat / sqrt(s - 1).
+* Eq. 14: n = (sum u_x)^2 / (A sum u_x^2) moving grains per unit area [1/d^2] and
+  ubar = sum u_x^2 / sum u_x [sqrt(g d)], over the mobile grains.
+* Profiles on the fluid grid, z measured from the bed surface (phi = phi_b / 2): phi/phi_b,
+  u+ = u/u*, l+ = l/d, tau_f+ = tau_f/(rho_f u*^2) with its viscous nu du/dz / u*^2 and turbulent
+  (l du/dz)^2 / u*^2 parts, tau_p+ = 1 - tau_f+, the grain velocity (drag-conductance weighted)
+  and the flux density phi u_p / phi_b.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SCALARS = ("time", "q_sat", "n", "ubar", "kinetic_energy", "bed_surface")
+PROFILES = ("phi", "u", "mixing_length", "tau_f", "tau_viscous", "tau_turbulent", "tau_p", "grain_velocity",
+            "flux_density")
+
+
+def scalars(sim, phi_b: float, density_ratio: float) -> dict:
+    g = sim.grains
+    mobile = np.asarray(g.fixed) == 0
+    vx = np.asarray(g.vx)[mobile]
+    d = np.asarray(g.diameter)[mobile]
+    area = sim.options.domain.length_x * sim.options.domain.width_y
+    volume = np.pi / 6.0 * d ** 3
+    q = float(np.sum(volume * vx)) / (area * phi_b)
+    s1 = float(np.sum(vx))
+    s2 = float(np.sum(vx * vx))
+    scale = math.sqrt(density_ratio - 1.0) if math.isfinite(density_ratio) else 1.0
+    return {"time": sim.time, "q_sat": q / scale, "n": (s1 * s1 / (area * s2)) if s2 > 0 else 0.0,
+            "ubar": s2 / s1 if s1 > 0 else 0.0, "kinetic_energy": sim.kinetic_energy()}
+
+
+def surface_height(phi: np.ndarray, z_centres: np.ndarray, phi_b: float) -> float:
+    """Highest z where phi falls through phi_b / 2 (linear interpolation)."""
+    half = 0.5 * phi_b
+    above = np.nonzero(phi >= half)[0]
+    if len(above) == 0:
+        return 0.0
+    k = above[-1]
+    if k + 1 >= len(phi):
+        return float(z_centres[k])
+    f = (phi[k] - half) / (phi[k] - phi[k + 1]) if phi[k] != phi[k + 1] else 0.0
+    return float(z_centres[k] + f * (z_centres[k + 1] - z_centres[k]))
+
+
+def profiles(fluid, phi_b: float) -> dict:
+    """Profiles from the fluid's last window, on the layer centres (faces averaged)."""
+    o = fluid.options
+    ustar = o.ustar()
+    rho_u2 = o.rho_f() * ustar * ustar
+    z = np.asarray(fluid.z)
+    zc = 0.5 * (z[1:] + z[:-1])
+    dz = z[1] - z[0]
+    u_face = np.asarray(fluid.u)
+    l_face = np.asarray(fluid.mixing_length)
+    tau_face = np.asarray(fluid.fluid_stress)
+    dudz = np.diff(u_face) / dz
+    l_c = 0.5 * (l_face[1:] + l_face[:-1])
+    phi = np.asarray(fluid.phi)
+    up = np.asarray(fluid.grain_velocity)
+    tau_f = 0.5 * (tau_face[1:] + tau_face[:-1]) / rho_u2
+    return {"z": zc, "phi": phi / phi_b, "u": 0.5 * (u_face[1:] + u_face[:-1]) / ustar, "mixing_length": l_c,
+            "tau_f": tau_f, "tau_viscous": o.nu() * dudz / ustar ** 2, "tau_turbulent": (l_c * dudz) ** 2 / ustar ** 2,
+            "tau_p": 1.0 - tau_f, "grain_velocity": up, "flux_density": phi * up / phi_b}
+
+
+__all__ = ["PROFILES", "SCALARS", "profiles", "scalars", "surface_height"]

@@ -1,0 +1,296 @@
+"""One HDF5 file per run: provenance, time series, profiles, particle snapshots, a checkpoint.
+
+Layout (format "pysed-run", version 1; every group readable by h5py while the run goes on):
+
+``/`` attributes
+    ``format``, ``format_version``, ``pysed_version``, ``git_commit``, ``created`` (ISO 8601),
+    ``scene`` (the full scene as JSON, reduced units), ``status`` (running | finished |
+    interrupted), ``wall_seconds``, ``sample_interval``, ``checkpoint_interval``, ``snapshot_interval``.
+``/bed``
+    the initial bed: ``grains/<array>`` and attributes ``volume_fraction``, ``surface_height``,
+    ``bottom_height``, ``seed``.
+``/timeseries/<name>``
+    one value per sample: ``time`` [sqrt(d/g)], ``q_sat`` (Q = q_sat / sqrt((s-1) g d^3)), ``n``
+    [1/d^2], ``ubar`` [sqrt(g d)], ``kinetic_energy`` [m g d], ``bed_surface`` [d], ``steps``,
+    ``wall_seconds``.
+``/profiles/z``, ``/profiles/time``, ``/profiles/<name>`` (time x z)
+    on the fluid grid, z from the bottom [d]; names in :data:`pysed.measure.PROFILES`.
+``/particles/all`` (H5MD 1.1 layout, ``/h5md`` holds its version and creator)
+    ``position/value`` (time x N x 3) [d], ``velocity/value`` [sqrt(g d)], each with ``step`` and
+    ``time``; ``diameter`` [d], ``fixed``; ``box/edges``. An XDMF sidecar (``<file>.xdmf``) lets
+    ParaView open the snapshots.
+``/checkpoint``
+    the complete state between two steps (grains with their loads, contact history, fluid state
+    and open coupling window, time, steps); written as ``/checkpoint-new``, flushed, then moved
+    over ``/checkpoint``, so a kill at any moment leaves a complete checkpoint in the file.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+import subprocess
+import time as _time
+from typing import Any, Optional
+
+import h5py
+import numpy as np
+
+from . import _core, measure
+from ._options import to_dict, from_dict
+from .statistics import mean_and_error
+
+FORMAT = "pysed-run"
+FORMAT_VERSION = 1
+_SERIES = measure.SCALARS + ("steps", "wall_seconds")
+
+
+def git_commit() -> str:
+    here = os.path.dirname(os.path.abspath(__file__))
+    for where in (here, os.getcwd()):
+        try:
+            out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, timeout=5)
+            if out.returncode == 0 and out.stdout.strip():
+                return out.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            pass
+    return "unknown"
+
+
+def scene_to_json(scene: _core.Scene) -> str:
+    return json.dumps(to_dict(scene), sort_keys=True)
+
+
+def scene_from_json(text: str) -> _core.Scene:
+    scene = _core.Scene()
+    from_dict(scene, json.loads(text), "scene")
+    scene.validate()
+    return scene
+
+
+def _write_dict(group: h5py.Group, values: dict) -> None:
+    for key, value in values.items():
+        if isinstance(value, dict):
+            _write_dict(group.create_group(key), value)
+        elif isinstance(value, np.ndarray):
+            group.create_dataset(key, data=value)
+        else:
+            group.attrs[key] = value
+
+
+def _read_dict(group: h5py.Group) -> dict:
+    out: dict[str, Any] = {k: (v.item() if hasattr(v, "item") else v) for k, v in group.attrs.items()}
+    for key, item in group.items():
+        out[key] = _read_dict(item) if isinstance(item, h5py.Group) else item[()]
+    return out
+
+
+class RunFile:
+    """Writes a run to ``path`` (see the module docstring for the layout)."""
+
+    def __init__(self, path: str | os.PathLike, sim, *, resume: bool = False, sample_interval: float = 0.5,
+                 checkpoint_interval: float = 50.0, snapshot_interval: Optional[float] = None) -> None:
+        self.path = os.fspath(path)
+        self.sim = sim
+        if resume:
+            self.h5 = h5py.File(self.path, "r+")
+            self.h5.attrs["status"] = "running"
+            return
+        if sim.scene is None:
+            raise _core.ParameterError("output: a run file needs a Simulation built from a Scene")
+        self.h5 = h5py.File(self.path, "w")
+        a = self.h5.attrs
+        a["format"], a["format_version"] = FORMAT, FORMAT_VERSION
+        a["pysed_version"], a["git_commit"] = _core.__version__, git_commit()
+        a["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        a["scene"] = scene_to_json(sim.scene)
+        a["status"], a["wall_seconds"] = "running", 0.0
+        a["sample_interval"], a["checkpoint_interval"] = float(sample_interval), float(checkpoint_interval)
+        a["snapshot_interval"] = float(snapshot_interval) if snapshot_interval else 0.0
+        bed = self.h5.create_group("bed")
+        _write_dict(bed.create_group("grains"), sim.bed.grains.state())
+        for key in ("volume_fraction", "surface_height", "bottom_height", "seed"):
+            bed.attrs[key] = getattr(sim.bed, key)
+        ts = self.h5.create_group("timeseries")
+        for name in _SERIES:
+            ts.create_dataset(name, shape=(0,), maxshape=(None,), dtype="f8", chunks=(1024,))
+        nz = len(sim.fluid.z) - 1 if sim.fluid is not None else 0
+        pr = self.h5.create_group("profiles")
+        if nz:
+            z = np.asarray(sim.fluid.z)
+            pr.create_dataset("z", data=0.5 * (z[1:] + z[:-1]))
+            pr.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+            for name in measure.PROFILES:
+                pr.create_dataset(name, shape=(0, nz), maxshape=(None, nz), dtype="f8", chunks=(16, nz))
+        h5md = self.h5.create_group("h5md")
+        h5md.attrs["version"] = np.array([1, 1])
+        h5md.create_group("creator").attrs.update({"name": "pysed", "version": _core.__version__})
+        h5md.create_group("author").attrs["name"] = os.environ.get("USER", "pysed user")
+        part = self.h5.create_group("particles/all")
+        g = sim.grains
+        n = len(g)
+        part.create_dataset("diameter", data=np.asarray(g.diameter))
+        part.create_dataset("fixed", data=np.asarray(g.fixed))
+        box = part.create_group("box")
+        box.attrs["dimension"], box.attrs["boundary"] = 3, np.array([b"periodic", b"periodic", b"none"])
+        d = sim.options.domain
+        box.create_dataset("edges", data=np.array([d.length_x, d.width_y, d.height_z]))
+        for name in ("position", "velocity"):
+            grp = part.create_group(name)
+            grp.create_dataset("value", shape=(0, n, 3), maxshape=(None, n, 3), dtype="f8", chunks=(1, n, 3))
+            grp.create_dataset("step", shape=(0,), maxshape=(None,), dtype="i8")
+            grp.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8")
+        self.h5.flush()
+
+    # --- appending
+    @staticmethod
+    def _append(ds: h5py.Dataset, value) -> None:
+        ds.resize(ds.shape[0] + 1, axis=0)
+        ds[-1] = value
+
+    def sample(self, values: dict, profiles: Optional[dict]) -> None:
+        ts = self.h5["timeseries"]
+        for name in _SERIES:
+            self._append(ts[name], values.get(name, math.nan))
+        if profiles is not None and "time" in self.h5["profiles"]:
+            pr = self.h5["profiles"]
+            self._append(pr["time"], values["time"])
+            for name in measure.PROFILES:
+                self._append(pr[name], profiles[name])
+        self.h5.flush()
+
+    def snapshot(self) -> None:
+        g, part = self.sim.grains, self.h5["particles/all"]
+        for name, arrays in (("position", (g.x, g.y, g.z)), ("velocity", (g.vx, g.vy, g.vz))):
+            grp = part[name]
+            self._append(grp["value"], np.stack([np.asarray(a) for a in arrays], axis=1))
+            self._append(grp["step"], self.sim.steps)
+            self._append(grp["time"], self.sim.time)
+        self.h5.flush()
+        write_xdmf(self.path, self.h5)
+
+    def checkpoint(self, wall_seconds: float) -> None:
+        state = self.sim._sim.checkpoint()
+        if "checkpoint-new" in self.h5:
+            del self.h5["checkpoint-new"]
+        grp = self.h5.create_group("checkpoint-new")
+        grp.attrs["time"], grp.attrs["steps"] = state["time"], state["steps"]
+        grp.attrs["wall_seconds"] = wall_seconds
+        _write_dict(grp.create_group("grains"), dict(state["grains"]))
+        _write_dict(grp.create_group("history"), dict(state["history"]))
+        if self.sim.fluid is not None:
+            _write_dict(grp.create_group("fluid"), dict(self.sim.fluid.state()))
+        self.h5.flush()
+        if "checkpoint" in self.h5:
+            del self.h5["checkpoint"]
+        self.h5.move("checkpoint-new", "checkpoint")
+        self.h5.attrs["wall_seconds"] = wall_seconds
+        self.h5.flush()
+
+    def close(self, status: str, wall_seconds: float) -> None:
+        self.h5.attrs["status"] = status
+        self.h5.attrs["wall_seconds"] = wall_seconds
+        self.h5.close()
+
+
+def write_xdmf(path: str, h5: h5py.File) -> None:
+    """An XDMF 3 sidecar (``path`` + ``.xdmf``) so ParaView shows the snapshots as points."""
+    part = h5["particles/all"]
+    nt, n = part["position/value"].shape[:2]
+    name = os.path.basename(path)
+    steps = []
+    for t in range(nt):
+        time = float(part["position/time"][t])
+        hyper = lambda ds: (  # noqa: E731 - a slab of snapshot t
+            f'<DataItem ItemType="HyperSlab" Dimensions="{n} 3" Type="HyperSlab">'
+            f'<DataItem Dimensions="3 3" Format="XML">{t} 0 0 1 1 1 1 {n} 3</DataItem>'
+            f'<DataItem Dimensions="{nt} {n} 3" NumberType="Float" Precision="8" Format="HDF">{name}:{ds}</DataItem>'
+            '</DataItem>')
+        steps.append(
+            f'<Grid Name="t{t}" GridType="Uniform"><Time Value="{time:.17g}"/>'
+            f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>'
+            f'<Geometry GeometryType="XYZ">{hyper("/particles/all/position/value")}</Geometry>'
+            f'<Attribute Name="velocity" AttributeType="Vector" Center="Node">'
+            f'{hyper("/particles/all/velocity/value")}</Attribute>'
+            f'<Attribute Name="diameter" AttributeType="Scalar" Center="Node">'
+            f'<DataItem Dimensions="{n}" NumberType="Float" Precision="8" Format="HDF">{name}:/particles/all/diameter'
+            '</DataItem></Attribute></Grid>')
+    text = ('<?xml version="1.0" ?>\n<Xdmf Version="3.0"><Domain>'
+            '<Grid Name="particles" GridType="Collection" CollectionType="Temporal">'
+            + "".join(steps) + "</Grid></Domain></Xdmf>\n")
+    tmp = path + ".xdmf.tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path + ".xdmf")
+
+
+def load_checkpoint(path: str | os.PathLike):
+    """(scene, bed, checkpoint dict, attributes) from a run file."""
+    with h5py.File(os.fspath(path), "r", locking=False) as h5:
+        if h5.attrs.get("format") != FORMAT:
+            raise _core.IoError(f"{os.fspath(path)}: not a pysed run file (no format = '{FORMAT}' attribute)")
+        name = "checkpoint" if "checkpoint" in h5 else ("checkpoint-new" if "checkpoint-new" in h5 else None)
+        if name is None:
+            raise _core.IoError(f"{os.fspath(path)}: no checkpoint in the file: nothing to resume from")
+        scene = scene_from_json(h5.attrs["scene"])
+        b = h5["bed"]
+        bed = _core.Bed.from_state(scene.bed.domain, _read_dict(b["grains"]), float(b.attrs["volume_fraction"]),
+                                   float(b.attrs["surface_height"]), float(b.attrs["bottom_height"]),
+                                   int(b.attrs["seed"]))
+        ck = _read_dict(h5[name])
+        attrs = dict(h5.attrs)
+    return scene, bed, ck, attrs
+
+
+class Result:
+    """A run file opened for reading (:func:`pysed.open`); works on a file a run is still writing
+    (no HDF5 file lock is taken; what was flushed is read)."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = os.fspath(path)
+        with h5py.File(self.path, "r", locking=False) as h5:
+            if h5.attrs.get("format") != FORMAT:
+                raise _core.IoError(f"{self.path}: not a pysed run file")
+            self.attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in h5.attrs.items()}
+            self.timeseries = {k: v[()] for k, v in h5["timeseries"].items()}
+            self.profiles = {k: v[()] for k, v in h5["profiles"].items()}
+            self.snapshots = int(h5["particles/all/position/value"].shape[0])
+            self.checkpoint_time = float(h5["checkpoint"].attrs["time"]) if "checkpoint" in h5 else math.nan
+        self.scene = scene_from_json(self.attrs["scene"])
+
+    def estimate(self, name: str = "q_sat"):
+        """Mean and standard error of a scalar over its steady part (:func:`pysed.statistics.mean_and_error`)."""
+        return mean_and_error(self.timeseries[name])
+
+    def summary(self) -> dict:
+        q, n, u = self.estimate("q_sat"), self.estimate("n"), self.estimate("ubar")
+        f = self.scene.fluid
+        t = self.timeseries["time"]
+        steps = self.timeseries["steps"]
+        return {"q_sat": q.mean, "q_sat_stderr": q.stderr, "n": n.mean, "n_stderr": n.stderr, "ubar": u.mean,
+                "ubar_stderr": u.stderr, "shields": f.shields, "density_ratio": f.density_ratio,
+                "grain_reynolds": f.galileo_number, "time": float(t[-1]) if len(t) else 0.0,
+                "steps": int(steps[-1]) if len(steps) else 0, "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
+                "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
+                "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size}
+
+    def to_xarray(self):
+        """Time series and profiles as an ``xarray.Dataset`` (coordinates ``time``, ``profile_time``, ``z``)."""
+        import xarray as xr
+        ts = {k: ("time", v) for k, v in self.timeseries.items() if k != "time"}
+        ds = xr.Dataset(ts, coords={"time": self.timeseries["time"]})
+        if "z" in self.profiles:
+            for k in measure.PROFILES:
+                ds[k] = (("profile_time", "z"), self.profiles[k])
+            ds = ds.assign_coords(z=self.profiles["z"], profile_time=self.profiles["time"])
+        ds.attrs.update({k: v for k, v in self.attrs.items() if isinstance(v, (str, int, float))})
+        return ds
+
+
+def open_run(path: str | os.PathLike) -> Result:
+    return Result(path)
+
+
+__all__ = ["FORMAT", "Result", "RunFile", "load_checkpoint", "open_run", "scene_from_json", "scene_to_json",
+           "write_xdmf"]

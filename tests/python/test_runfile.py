@@ -1,0 +1,150 @@
+"""Run files: layout and provenance, exact resume, kill safety, the command line."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+
+import pysed
+from pysed import runfile, scenes
+
+
+def small_scene(**kw):
+    return scenes.paper_water(0.5, bed={"thickness": 3.0}, domain={"length_x": 12.0}, **kw)
+
+
+def test_layout_provenance_and_xarray(tmp_path):
+    out = tmp_path / "run.h5"
+    sim = pysed.Simulation(small_scene(), threads=2)
+    summary = sim.run(3.0, output=str(out), sample_interval=0.5, checkpoint_interval=1.0, snapshot_interval=1.0)
+    assert set(summary) >= {"q_sat", "q_sat_stderr", "n", "ubar", "time", "steps", "wall_seconds"}
+    with h5py.File(out, "r") as h5:
+        a = h5.attrs
+        assert a["format"] == "pysed-run" and a["format_version"] == 1
+        assert a["pysed_version"] == pysed.__version__ and len(a["git_commit"]) >= 7
+        assert a["status"] == "finished"
+        assert runfile.scene_to_json(runfile.scene_from_json(a["scene"])) == runfile.scene_to_json(sim.scene)
+        assert h5["timeseries/time"].shape == (6,)
+        nz = h5["profiles/z"].shape[0]
+        assert h5["profiles/tau_f"].shape == (6, nz)
+        n = len(sim.grains)
+        assert h5["particles/all/position/value"].shape == (4, n, 3)  # t = 0, 1, 2, 3
+        assert list(h5["h5md"].attrs["version"]) == [1, 1]
+        assert h5["checkpoint"].attrs["steps"] == sim.steps
+        # the measured momentum balance in the file: tau_f + tau_p = rho_f u*^2 at every height
+        np.testing.assert_allclose(h5["profiles/tau_f"][()] + h5["profiles/tau_p"][()], 1.0, rtol=0, atol=1e-12)
+    xdmf = ET.parse(str(out) + ".xdmf").getroot()
+    assert len(xdmf.findall(".//Grid[@GridType='Uniform']")) == 4
+    ds = pysed.open(out).to_xarray()
+    assert ds["q_sat"].dims == ("time",) and ds["u"].dims == ("profile_time", "z")
+
+
+def test_resume_is_bit_identical(tmp_path):
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=2).run(4.0, output=str(whole), checkpoint_interval=2.0)
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    resumed = pysed.resume(str(part), threads=2)
+    assert resumed.time == pytest.approx(2.0, abs=2 * resumed.time_step)
+    resumed.run(4.0, checkpoint_interval=2.0)
+    with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
+        for name in a["checkpoint/grains"]:
+            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+        for name in a["checkpoint/fluid"]:
+            assert np.array_equal(a["checkpoint/fluid"][name][()], b["checkpoint/fluid"][name][()]), name
+        for name in a["timeseries"]:
+            if name != "wall_seconds":
+                assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name
+
+
+def test_until_converged_stops_at_the_requested_error(tmp_path):
+    sim = pysed.Simulation(small_scene(), threads=2)
+    s = sim.run("converged", rtol=0.3, min_time=3.0, max_time=60.0, sample_interval=0.25)
+    assert s["time"] < 60.0
+    assert s["q_sat_stderr"] / s["q_sat"] < 0.3
+
+
+def test_bad_run_arguments():
+    sim = pysed.Simulation(small_scene())
+    with pytest.raises(pysed.ParameterError, match="until = 'forever'"):
+        sim.run("forever")
+    with pytest.raises(pysed.ParameterError, match="sample_interval = 0"):
+        sim.run(1.0, sample_interval=0)
+    with pytest.raises(pysed.ParameterError, match="quantity = 'q'"):
+        sim.run(1.0, quantity="q")
+
+
+def _cli(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "pysed.cli", *args], capture_output=True, text=True, **kw)
+
+
+def test_cli_run_info_resume_and_scene_file(tmp_path):
+    out = tmp_path / "cli.h5"
+    r = _cli("run", "--preset", "paper-water", "--shields", "0.5", "--set", "bed.thickness=3",
+             "--set", "domain.length_x=12", "--until", "2", "--checkpoint-interval", "1", "-q", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "Q =" in r.stdout
+    info = json.loads(_cli("info", str(out), "--json").stdout)
+    for key in ("q_sat", "q_sat_stderr", "n", "ubar", "shields", "density_ratio", "grain_reynolds", "time", "steps",
+                "wall_seconds"):
+        assert key in info
+    assert info["shields"] == 0.5 and info["density_ratio"] == 2.0
+    r = _cli("resume", str(out), "--until", "3", "-q")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(_cli("info", str(out), "--json").stdout)["time"] == pytest.approx(3.0, abs=0.01)
+    toml = tmp_path / "scene.toml"
+    toml.write_text('preset = "paper-water"\nshields = 0.4\n[bed]\nthickness = 3.0\n[domain]\nlength_x = 12.0\n')
+    r = _cli("run", str(toml), "--until", "1", "-q", "-o", str(tmp_path / "toml.h5"))
+    assert r.returncode == 0, r.stderr
+    assert pysed.open(tmp_path / "toml.h5").scene.fluid.shields == 0.4
+    r = _cli("run", "--preset", "paper-mud", "--shields", "0.3", "-o", str(tmp_path / "x.h5"))
+    assert r.returncode == 2 and "'paper-water'" in r.stderr
+    r = _cli("plot", str(out), "-o", str(tmp_path))
+    assert r.returncode == 0 and os.path.exists(tmp_path / "cli-summary.png")
+    assert "paper-air" in _cli("scenes").stdout
+
+
+def _wait_for_checkpoint(path, proc, timeout=300):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if proc.poll() is not None:
+            raise AssertionError(proc.stderr.read())
+        try:
+            with h5py.File(path, "r", locking=False) as h5:
+                if "checkpoint" in h5 and h5["checkpoint"].attrs["time"] >= 1.0:
+                    return
+        except Exception:  # the writer may be mid-flush: try again
+            pass
+        time.sleep(0.5)
+    raise AssertionError("no checkpoint appeared")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
+    out = tmp_path / "long.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "pysed.cli", "run", "--preset", "paper-water", "--shields", "0.5",
+                             "--set", "bed.thickness=3", "--set", "domain.length_x=12", "--until", "1000",
+                             "--checkpoint-interval", "1", "-q", "-o", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for_checkpoint(out, proc)
+        proc.send_signal(sig)
+        stdout, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130
+        assert "pysed resume" in stdout
+    result = pysed.open(out)  # readable
+    t = result.checkpoint_time
+    assert t >= 1.0
+    sim = pysed.resume(str(out))
+    assert sim.time == t
+    sim.run(t + 1.0)
+    assert pysed.open(out).summary()["time"] == pytest.approx(t + 1.0, abs=2 * sim.time_step)
