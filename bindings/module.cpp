@@ -1,4 +1,5 @@
 // pybind11 bindings: libsed types, zero-copy numpy views, errors. No physics here.
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <optional>
 
@@ -277,7 +278,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("law", &drag::DragOptions::law)
       .def_readwrite("c_inf", &drag::DragOptions::c_inf)
       .def_readwrite("r_c", &drag::DragOptions::r_c)
-      .def_readwrite("hindrance_exponent", &drag::DragOptions::hindrance_exponent);
+      .def_readwrite("hindrance_exponent", &drag::DragOptions::hindrance_exponent)
+      .def_readwrite("user_re_times_cd", &drag::DragOptions::user_re_times_cd,
+                     "law = 'user': a function G(Re) = Re C_d(Re) (for prototyping; not saved in run files)");
   py::class_<fluid::ClosureOptions>(m, "ClosureOptions")
       .def(py::init<>())
       .def_readwrite("closure", &fluid::ClosureOptions::closure)

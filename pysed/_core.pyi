@@ -453,6 +453,14 @@ class DragOptions:
     @r_c.setter
     def r_c(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def user_re_times_cd(self) -> collections.abc.Callable[[typing.SupportsFloat | typing.SupportsIndex], float]:
+        """
+        law = 'user': a function G(Re) = Re C_d(Re) (for prototyping; not saved in run files)
+        """
+    @user_re_times_cd.setter
+    def user_re_times_cd(self, arg0: collections.abc.Callable[[float], typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
 class ClosureOptions:
     closure: str
     def __init__(self) -> None:

@@ -1,7 +1,10 @@
 """Drag laws: the registry of the C++ core.
 
 ``names()`` lists the laws: "ferguson-church" (the paper's, C_inf = 0.5, R_c = 24), "stokes",
-"schiller-naumann", "dallavalle". The coupling to the fluid column comes with the fluid issue.
+"schiller-naumann", "dallavalle", and "user": a law written in Python for prototyping,
+``fluid={"drag": pysed.drag.user(lambda re: ...)}`` with the function G(Re) = Re C_d(Re). It is
+called once per grain and step, from the core: ``bench/python_drag.py`` measures its cost against
+the built-in law (see the README). A user law is not saved in run files (resume needs it again).
 """
 from __future__ import annotations
 
@@ -23,4 +26,11 @@ def terminal_velocity(law: str = "ferguson-church", *, diameter: float = 1.0, de
                                    as_float("galileo_number", galileo_number))
 
 
-__all__ = ["names", "terminal_velocity"]
+def user(re_times_cd) -> dict:
+    """Drag options for a law given as a Python function G(Re) = Re C_d(Re) (finite, >= 0)."""
+    if not callable(re_times_cd):
+        raise _core.ParameterError(f"drag.user: expected a function G(Re), got {type(re_times_cd).__name__}")
+    return {"law": "user", "user_re_times_cd": re_times_cd}
+
+
+__all__ = ["names", "terminal_velocity", "user"]

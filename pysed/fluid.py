@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import as_float, fill
+from ._options import as_float, fill, from_dict
 
 
 def from_si(units: _core.UnitSystem, *, shear_velocity: float, **fields: Any) -> _core.FluidOptions:
@@ -36,15 +36,8 @@ def options(preset: Optional[str] = "paper-water", *, shields: float = 0.3,
     opts = _core.fluid_preset(str(preset), as_float("shields", shields)) if preset else _core.FluidOptions()
     if not preset:
         opts.shields = as_float("shields", shields)
-    fill(opts, fields, "fluid")
-    if drag:
-        d = opts.drag
-        fill(d, drag, "drag")
-        opts.drag = d
-    if closure:
-        c = opts.closure
-        fill(c, closure, "closure")
-        opts.closure = c
+    from_dict(opts, {**fields, **({"drag": drag} if drag else {}), **({"closure": closure} if closure else {})},
+              "fluid")
     opts.validate()
     return opts
 

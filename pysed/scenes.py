@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import as_float, fill
+from ._options import as_float, from_dict
 
 
 def names() -> list[str]:
@@ -26,6 +26,28 @@ def sizes() -> list[str]:
     return list(_core.scene_size_names())
 
 
+def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launch_speed) -> None:
+    """Changes the given fields of ``scene`` (nested dictionaries, see :func:`preset`)."""
+    changes: dict[str, Any] = {}
+    b = dict(bed or {})
+    if domain:
+        b["domain"] = dict(domain)
+    if contact:
+        c = dict(contact)
+        if "restitution" in c and c["restitution"] is None:  # None: damping from normal_damping
+            c["restitution"] = float("nan")
+        b["contact"] = c
+    if b:
+        changes["bed"] = b
+    if fluid:
+        changes["fluid"] = dict(fluid)
+    if simulation:
+        changes["simulation"] = dict(simulation)
+    if launch_speed is not None:
+        changes["launch_speed"] = as_float("launch_speed", launch_speed)
+    from_dict(scene, changes, "scene")
+
+
 def preset(name: str, *, shields: float, size: str = "small",
            bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
            fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
@@ -34,40 +56,8 @@ def preset(name: str, *, shields: float, size: str = "small",
     """The scene ``name`` (see :func:`names`) at the Shields number ``shields`` (> 0) in ``size``
     ("small" | "paper"), with the given fields changed, validated."""
     scene = _core.scene_preset(str(name), as_float("shields", shields), str(size))
-    if bed:
-        b = scene.bed
-        fill(b, bed, "bed")
-        scene.bed = b
-    if domain:
-        b = scene.bed
-        d = b.domain
-        fill(d, domain, "domain")
-        b.domain = d
-        scene.bed = b
-    if contact:
-        b = scene.bed
-        c = b.contact
-        fill(c, {k: v for k, v in contact.items() if v is not None}, "contact")
-        if contact.get("restitution", 0.0) is None:
-            c.restitution = float("nan")
-        c.validate()
-        b.contact = c
-        scene.bed = b
-    if fluid:
-        f = scene.fluid
-        nested = {k: fluid[k] for k in ("drag", "closure") if k in fluid}
-        fill(f, {k: v for k, v in fluid.items() if k not in nested}, "fluid")
-        for key, values in nested.items():
-            part = getattr(f, key)
-            fill(part, values, f"fluid.{key}")
-            setattr(f, key, part)
-        scene.fluid = f
-    if simulation:
-        o = scene.simulation
-        fill(o, simulation, "simulation")
-        scene.simulation = o
-    if launch_speed is not None:
-        scene.launch_speed = as_float("launch_speed", launch_speed)
+    _apply(scene, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
+           launch_speed=launch_speed)
     scene.validate()
     return scene
 
@@ -121,34 +111,8 @@ class Scene(_core.Scene):
             if shields is not None:
                 f.shields = as_float("shields", shields)
             self.fluid = f
-            for section, values in (("bed", bed), ("simulation", simulation)):
-                if values:
-                    obj = getattr(self, section)
-                    fill(obj, values, section)
-                    setattr(self, section, obj)
-            if domain:
-                b = self.bed
-                d = b.domain
-                fill(d, domain, "domain")
-                b.domain = d
-                self.bed = b
-            if contact:
-                b = self.bed
-                c = b.contact
-                fill(c, {k: v for k, v in contact.items() if v is not None}, "contact")
-                b.contact = c
-                self.bed = b
-            if fluid:
-                f = self.fluid
-                nested = {k: fluid[k] for k in ("drag", "closure") if k in fluid}
-                fill(f, {k: v for k, v in fluid.items() if k not in nested}, "fluid")
-                for key, values in nested.items():
-                    part = getattr(f, key)
-                    fill(part, values, f"fluid.{key}")
-                    setattr(f, key, part)
-                self.fluid = f
-            if launch_speed is not None:
-                self.launch_speed = as_float("launch_speed", launch_speed)
+            _apply(self, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
+                   launch_speed=launch_speed)
         self.with_fluid = bool(with_fluid)
         self.validate()
 

@@ -14,6 +14,7 @@ const std::map<std::string, std::function<DragModel(const DragOptions&)>>& table
       {"stokes", [](const DragOptions&) { return DragModel{Stokes{}}; }},
       {"schiller-naumann", [](const DragOptions&) { return DragModel{SchillerNaumann{}}; }},
       {"dallavalle", [](const DragOptions&) { return DragModel{Dallavalle{}}; }},
+      {"user", [](const DragOptions& o) { return DragModel{UserDefined{o.user_re_times_cd}}; }},
   };
   return t;
 }
@@ -30,6 +31,13 @@ void DragOptions::validate() const {
   check_positive("drag.c_inf", c_inf);
   check_positive("drag.r_c", r_c);
   check_range("drag.hindrance_exponent", hindrance_exponent, 0.0, 10.0, true, true);
+  if (law == "user" && !user_re_times_cd)
+    throw ParameterError("drag.law = 'user' needs drag.user_re_times_cd, a function G(Re) = Re C_d(Re)");
+}
+
+void UserDefined::throw_bad_value(double re, double value) {
+  throw ParameterError("drag.user_re_times_cd(Re = " + detail::format_value(re) + ") = " + detail::format_value(value) +
+                       " is invalid: must be finite and >= 0");
 }
 
 DragModel make(const DragOptions& options) {

@@ -63,7 +63,7 @@ def test_binary_collision_restitution_from_python():
 
 
 def test_drag_registry_and_stokes_settling():
-    assert set(pysed.drag.names()) == {"ferguson-church", "stokes", "schiller-naumann", "dallavalle"}
+    assert set(pysed.drag.names()) == {"ferguson-church", "stokes", "schiller-naumann", "dallavalle", "user"}
     # Stokes: w_s = (s - 1) g d^2 / (18 nu s) in SI; in reduced units w_s = R sqrt(s - 1) / 18.
     s, R = 2.65, 0.2
     assert pysed.drag.terminal_velocity("stokes", density_ratio=s, galileo_number=R) == pytest.approx(

@@ -79,8 +79,13 @@ def test_bad_run_arguments():
         sim.run(1.0, quantity="q")
 
 
+# The installed console script (``python -m pysed.cli`` from the repository root would import the
+# source tree, which has no compiled _core).
+PYSED = os.path.join(os.path.dirname(sys.executable), "pysed")
+
+
 def _cli(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "pysed.cli", *args], capture_output=True, text=True, **kw)
+    return subprocess.run([PYSED, *args], capture_output=True, text=True, **kw)
 
 
 def test_cli_run_info_resume_and_scene_file(tmp_path):
@@ -127,7 +132,7 @@ def _wait_for_checkpoint(path, proc, timeout=300):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
 def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
     out = tmp_path / "long.h5"
-    proc = subprocess.Popen([sys.executable, "-m", "pysed.cli", "run", "--preset", "paper-water", "--shields", "0.5",
+    proc = subprocess.Popen([PYSED, "run", "--preset", "paper-water", "--shields", "0.5",
                              "--set", "bed.thickness=3", "--set", "domain.length_x=12", "--until", "1000",
                              "--checkpoint-interval", "1", "-q", "-o", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -48,7 +48,7 @@ double simulated_settling(const std::string& law, double d, double s, double R) 
 }  // namespace
 
 TEST_CASE("drag registry: names and a clear error for an unknown law", "[drag]") {
-  CHECK(names() == std::vector<std::string>{"dallavalle", "ferguson-church", "schiller-naumann", "stokes"});
+  CHECK(names() == std::vector<std::string>{"dallavalle", "ferguson-church", "schiller-naumann", "stokes", "user"});
   DragOptions o;
   o.law = "newton";
   CHECK_THROWS_WITH(make(o), Catch::Matchers::Contains("drag.law = 'newton' is unknown") &&
@@ -109,4 +109,20 @@ TEST_CASE("stiff drag (R = 0.01, s = 1.5) stays stable at the default DEM step",
   sim.run_until(0.2);
   CHECK(std::isfinite(sim.grains().vz[0]));
   CHECK(-sim.grains().vz[0] == Approx(settling_root(cd_ferguson_church, d, s, R)).epsilon(1e-3));
+}
+
+TEST_CASE("a user-defined drag law is the built-in one when it computes the same G(Re)", "[drag]") {
+  DragOptions user;
+  user.law = "user";
+  user.user_re_times_cd = [](double re) {  // Ferguson & Church, written out
+    const double a = std::sqrt(0.5 * re) + std::sqrt(24.0);
+    return a * a;
+  };
+  const DragModel built_in = make(DragOptions{}), custom = make(user);
+  for (double re : {0.0, 1e-3, 0.7, 13.0, 450.0}) CHECK(re_times_cd(custom, re) == re_times_cd(built_in, re));
+  DragOptions missing;
+  missing.law = "user";
+  CHECK_THROWS_WITH(make(missing), Catch::Matchers::Contains("needs drag.user_re_times_cd"));
+  user.user_re_times_cd = [](double) { return -1.0; };
+  CHECK_THROWS_WITH(re_times_cd(make(user), 2.0), Catch::Matchers::Contains("= -1 is invalid"));
 }

@@ -6,6 +6,7 @@
 // momentum sink. Reduced units (units.hpp): rho_p = 6/pi (so that a grain of diameter d has mass
 // d^3), rho_f = rho_p / s, nu = sqrt(s - 1)/R, velocities in sqrt(g d), forces in m g.
 #include <cmath>
+#include <functional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -37,7 +38,20 @@ struct Dallavalle {
   }
 };
 
-using DragModel = std::variant<FergusonChurch, Stokes, SchillerNaumann, Dallavalle>;
+/// A law given as a function G(Re) = Re C_d(Re) (for prototyping, e.g. written in Python: it is
+/// called once per grain and step, so it costs what the function costs; measured in bench/).
+/// Values must be finite and >= 0.
+struct UserDefined {
+  std::function<double(double)> re_times_cd;
+  double g(double re) const {
+    const double v = re_times_cd(re);
+    if (!(v >= 0.0) || !std::isfinite(v)) throw_bad_value(re, v);
+    return v;
+  }
+  [[noreturn]] static void throw_bad_value(double re, double value);
+};
+
+using DragModel = std::variant<FergusonChurch, Stokes, SchillerNaumann, Dallavalle, UserDefined>;
 
 struct DragOptions {
   std::string law = "ferguson-church";  ///< a name from drag::names()
@@ -46,6 +60,8 @@ struct DragOptions {
   /// Hindrance: the force is multiplied by (1 - phi)^(-n), phi the local volume fraction;
   /// 0 (default) switches it off. Allowed [0, 10].
   double hindrance_exponent = 0.0;
+  /// law = "user": G(Re) = Re C_d(Re), a function of the grain Reynolds number [-].
+  std::function<double(double)> user_re_times_cd;
   void validate() const;
 };
 
