@@ -1,9 +1,11 @@
-"""Cost of a drag law written in Python against the same law built in (particle-steps per second).
+"""Cost of a drag law and a closure written in Python against the same models built in
+(particle-steps per second).
 
     python bench/python_drag.py [--json] [--length 40] [--until 2]
 
-Runs paper-water (Shields 0.3, small bed) twice on the same bed: with the built-in
-ferguson-church law and with the same law as a Python function (pysed.drag.user).
+Runs paper-water (Shields 0.3, small bed) on the same bed: with the built-in ferguson-church law
+and the same law as a Python function (pysed.drag.user); with the built-in van-driest closure and
+the same closure in Python (pysed.closure.user).
 """
 from __future__ import annotations
 
@@ -21,6 +23,10 @@ def ferguson_church(re):
     return a * a
 
 
+def van_driest(z, ustar, nu):
+    return 0.4 * z * -math.expm1(-z * ustar / (nu * 26.0))
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
@@ -31,14 +37,19 @@ def main() -> int:
     base = dict(domain={"length_x": a.length})
     bed = pysed.Simulation(scenes.paper_water(0.3, **base)).bed
     out = {"grains": len(bed.grains), "threads": a.threads}
-    for name, fluid in (("built_in", {}), ("python", {"drag": pysed.drag.user(ferguson_church)})):
+    runs = (("built_in", {}), ("python", {"drag": pysed.drag.user(ferguson_church)}),
+            ("van_driest_built_in", {"closure": {"closure": "van-driest"}}),
+            ("van_driest_python", {"closure": pysed.closure.user(van_driest)}))
+    for name, fluid in runs:
         sim = pysed.Simulation(scenes.paper_water(0.3, fluid=fluid, **base), bed=bed, threads=a.threads)
         t0 = time.perf_counter()
         sim.run_until(a.until)
         wall = time.perf_counter() - t0
         out[f"{name}_particle_steps_per_second"] = len(sim.grains) * sim.steps / wall
         out[f"{name}_wall_seconds"] = wall
-    out["slowdown"] = out["built_in_particle_steps_per_second"] / out["python_particle_steps_per_second"]
+    out["drag_slowdown"] = out["built_in_particle_steps_per_second"] / out["python_particle_steps_per_second"]
+    out["closure_slowdown"] = (out["van_driest_built_in_particle_steps_per_second"]
+                               / out["van_driest_python_particle_steps_per_second"])
     if a.json:
         print(json.dumps(out))
     else:

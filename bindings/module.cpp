@@ -287,6 +287,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("kappa", &fluid::ClosureOptions::kappa)
       .def_readwrite("gamma", &fluid::ClosureOptions::gamma)
       .def_readwrite("r_c", &fluid::ClosureOptions::r_c)
+      .def_readwrite("user_mixing_length", &fluid::ClosureOptions::user_mixing_length,
+                     "closure = 'user': a function l(z, u*, nu) (for prototyping; not saved in run files)")
       .def_readwrite("van_driest_a_plus", &fluid::ClosureOptions::van_driest_a_plus);
   py::class_<fluid::FluidOptions>(m, "FluidOptions")
       .def(py::init<>())

@@ -484,6 +484,14 @@ class ClosureOptions:
     def r_c(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def user_mixing_length(self) -> collections.abc.Callable[[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex], float]:
+        """
+        closure = 'user': a function l(z, u*, nu) (for prototyping; not saved in run files)
+        """
+    @user_mixing_length.setter
+    def user_mixing_length(self, arg0: collections.abc.Callable[[float, float, float], typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
     def van_driest_a_plus(self) -> float:
         ...
     @van_driest_a_plus.setter

@@ -2,8 +2,8 @@
 
 "duran" (the paper's Eq. 11: kappa = 0.4, gamma = 1/2, R_c = 7; another gamma without R_c takes
 the R_c calibrated for the log-law intercept B = 5.2), "van-driest" (A+ = 26), "prandtl"
-(l = kappa z), "laminar" (l = 0). The coupled column comes with the fluid issue; for now the clear
-fluid over a smooth wall can be computed, in wall units.
+(l = kappa z), "laminar" (l = 0), "user" (an algebraic l(z, u*, nu) written in Python, see
+:func:`user`). The clear fluid over a smooth wall can be computed here, in wall units.
 """
 from __future__ import annotations
 
@@ -33,4 +33,14 @@ def clear_water_profile(z_plus: Sequence[float], closure: str = "duran", *, kapp
                                           as_float("rtol", rtol)))
 
 
-__all__ = ["names", "calibrate_r_c", "clear_water_profile"]
+def user(mixing_length) -> dict:
+    """Closure options for an algebraic mixing length written in Python, ``l(z, ustar, nu)`` [d]
+    at height z above the wall (finite, >= 0), for prototyping: ``fluid={"closure":
+    pysed.closure.user(f)}``. It is called at every face of the fluid grid in every column solve;
+    not saved in run files."""
+    if not callable(mixing_length):
+        raise _core.ParameterError(f"closure.user: expected a function l(z, ustar, nu), got {type(mixing_length).__name__}")
+    return {"closure": "user", "user_mixing_length": mixing_length}
+
+
+__all__ = ["names", "calibrate_r_c", "clear_water_profile", "user"]

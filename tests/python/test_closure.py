@@ -7,7 +7,7 @@ import pysed
 
 
 def test_registry():
-    assert set(pysed.closure.names()) == {"duran", "van-driest", "prandtl", "laminar"}
+    assert set(pysed.closure.names()) == {"duran", "van-driest", "prandtl", "laminar", "user"}
 
 
 def test_duran_clear_water_numbers():

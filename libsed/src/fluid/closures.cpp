@@ -8,7 +8,12 @@
 
 namespace sed::fluid {
 
-std::vector<std::string> closure_names() { return {"duran", "laminar", "prandtl", "van-driest"}; }
+std::vector<std::string> closure_names() { return {"duran", "laminar", "prandtl", "user", "van-driest"}; }
+
+void throw_bad_user_mixing_length(double zeta, double l) {
+  throw ParameterError("closure.user_mixing_length(z = " + detail::format_value(zeta) + ") = " +
+                       detail::format_value(l) + " is invalid: must be finite and >= 0");
+}
 
 void ClosureOptions::validate() const {
   const auto n = closure_names();
@@ -17,6 +22,8 @@ void ClosureOptions::validate() const {
   check_range("closure.gamma", gamma, 0.0, 1.0, false, false);
   if (!std::isnan(r_c)) check_positive("closure.r_c", r_c);
   check_positive("closure.van_driest_a_plus", van_driest_a_plus);
+  if (closure == "user" && !user_mixing_length)
+    throw ParameterError("closure.closure = 'user' needs closure.user_mixing_length, a function l(z, u*, nu)");
 }
 
 double ClosureOptions::effective_r_c() const {

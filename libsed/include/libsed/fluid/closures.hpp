@@ -10,6 +10,7 @@
 //   "laminar"    l = 0.
 // z is the height above the wall (or the bed reference), in the units of the column solver.
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct ClosureOptions {
   /// calibrated value for B = 5.2. Allowed > 0.
   double r_c = std::numeric_limits<double>::quiet_NaN();
   double van_driest_a_plus = 26.0;  ///< A+ [-], allowed > 0
+  /// closure = "user" (prototyping, e.g. from Python): an algebraic mixing length
+  /// l(zeta, u*, nu) [d] at height zeta above the wall; finite and >= 0.
+  std::function<double(double, double, double)> user_mixing_length;
   void validate() const;
   bool has_length_equation() const { return closure == "duran"; }
   /// R_c in use (resolves the default).
@@ -43,11 +47,18 @@ inline double shear_rate(double tau_over_rho, double l, double nu) {
   return 2.0 * t / (nu + std::sqrt(nu * nu + 4.0 * l * l * std::fabs(t)));
 }
 
+[[noreturn]] void throw_bad_user_mixing_length(double zeta, double l);
+
 /// The algebraic closures' mixing length at height zeta above the wall (0 for "laminar"; "duran"
 /// has its own equation and is not handled here), with the shear velocity u* for van Driest.
 inline double algebraic_mixing_length(const ClosureOptions& c, double zeta, double ustar, double nu) {
   if (c.closure == "prandtl") return c.kappa * zeta;
   if (c.closure == "van-driest") return c.kappa * zeta * -std::expm1(-zeta * ustar / (nu * c.van_driest_a_plus));
+  if (c.closure == "user") {
+    const double l = c.user_mixing_length(zeta, ustar, nu);
+    if (!(l >= 0.0) || !std::isfinite(l)) throw_bad_user_mixing_length(zeta, l);
+    return l;
+  }
   return 0.0;
 }
 
