@@ -361,6 +361,9 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init<const SimulationOptions&, Grains>(), py::arg("options"), py::arg("grains"))
       .def("step", &Simulation::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
       .def("run_until", &Simulation::run_until, py::arg("t"), py::call_guard<py::gil_scoped_release>())
+      .def("canonicalize", &Simulation::canonicalize,
+           "Rebuilds the neighbour list from positions and contact history alone (what a checkpoint and a "
+           "restore do)")
       .def_property_readonly("time", &Simulation::time)
       .def_property_readonly("steps", &Simulation::steps)
       .def_property_readonly("time_step", &Simulation::time_step)

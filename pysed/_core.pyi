@@ -626,6 +626,10 @@ class Simulation:
         ...
     def add_horizontal_body_force(self, z_min: typing.SupportsFloat | typing.SupportsIndex, acceleration_x: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    def canonicalize(self) -> None:
+        """
+        Rebuilds the neighbour list from positions and contact history alone (what a checkpoint and a restore do)
+        """
     def checkpoint(self) -> dict:
         """
         The state between two steps (after canonicalize(), so the run continues exactly as a restore would): {'time', 'steps', 'grains': {array...}, 'history': {array...}}; copies

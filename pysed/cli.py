@@ -1,7 +1,7 @@
 """The ``pysed`` command line.
 
   pysed run scene.toml -o out.h5 [--until T | --until converged --rtol 0.05]
-  pysed run --preset paper-water --shields 0.3 --size small --until 50 -o out.h5 [--set fluid.dz=0.2 ...]
+  pysed run --preset paper-water --shields 0.3 --size small --until 50 -o out.h5 [--fluid.dz 0.2 ...]
   pysed resume out.h5 [--until T]
   pysed info out.h5 [--json]
   pysed plot out.h5 [-o DIR]
@@ -9,8 +9,9 @@
   pysed demo | version
 
 A scene file (TOML) holds ``preset``, ``shields``, ``size`` and tables of fields to change, e.g.
-``[bed] thickness = 4`` or ``[fluid] dz = 0.2``; ``--set section.field=value`` does the same on the
-command line. Ctrl-C writes a checkpoint and exits, printing how to resume.
+``[bed] thickness = 4`` or ``[fluid] dz = 0.2``; on the command line ``--fluid.dz 0.2`` (or
+``--set fluid.dz=0.2``) does the same, for any field of any section (bed, domain, fluid, contact,
+simulation; nested: ``--fluid.closure.gamma 0.5``). Ctrl-C writes a checkpoint and exits, printing how to resume.
 """
 from __future__ import annotations
 
@@ -176,7 +177,27 @@ def main(argv=None) -> int:
     pl = sub.add_parser("plot", help="PNGs of the time series and the profiles")
     pl.add_argument("file")
     pl.add_argument("-o", "--output", default=None, help="folder (default: next to the file)")
+    fields: list[str] = []
+    if argv[:1] == ["run"]:
+        # any scene field as an option: --fluid.dz 0.2 or --bed.thickness=4 (same as --set)
+        kept, k = [], 0
+        while k < len(argv):
+            token = argv[k]
+            if token.startswith("--") and "." in token.split("=", 1)[0]:
+                if "=" in token:
+                    fields.append(token[2:])
+                elif k + 1 < len(argv):
+                    fields.append(f"{token[2:]}={argv[k + 1]}")
+                    k += 1
+                else:
+                    p.error(f"{token}: needs a value")
+            else:
+                kept.append(token)
+            k += 1
+        argv = kept
     args, rest = p.parse_known_args(argv)
+    if args.command == "run":
+        args.set = (args.set or []) + fields
     if args.command == "demo":
         from . import demo
         return demo.main(rest)

@@ -48,6 +48,16 @@ def surface_height(phi: np.ndarray, z_centres: np.ndarray, phi_b: float) -> floa
     return float(z_centres[k] + f * (z_centres[k + 1] - z_centres[k]))
 
 
+def bed_surface(sim, phi_b: float, dz: float = 0.25) -> float:
+    """The bed surface (phi = phi_b / 2) from the grains themselves (runs without a fluid)."""
+    from . import _core
+    g = sim.grains
+    top = float(np.max(np.asarray(g.z) + 0.5 * np.asarray(g.diameter))) + dz
+    phi = np.asarray(_core.volume_fraction_profile(g, sim.options.domain, dz, top))
+    z = (np.arange(len(phi)) + 0.5) * dz
+    return surface_height(phi, z, phi_b)
+
+
 def profiles(fluid, phi_b: float) -> dict:
     """Profiles from the fluid's last window, on the layer centres (faces averaged)."""
     o = fluid.options

@@ -18,43 +18,52 @@ def _steady_profiles(result):
     return pr["z"] - surface, mean
 
 
-def summary_figure(path: str, png: str) -> str:
-    """Four panels: Q(t), n(t) and ubar(t), phi/phi_b and u+ against z, tau_f+ and its parts."""
+def _draw_timeseries(r, ax_q, ax_n) -> None:
+    ts = r.timeseries
+    q = r.estimate("q_sat")
+    ax_q.plot(ts["time"], ts["q_sat"], lw=1)
+    if len(ts["time"]):
+        ax_q.axvline(ts["time"][q.start], color="0.6", ls=":", label="steady from")
+        ax_q.axhline(q.mean, color="C3", label=f"Q = {q.mean:.3g} ± {q.stderr:.2g}")
+    ax_q.set(xlabel="t [sqrt(d/g)]", ylabel="Q = q_sat / sqrt((s-1) g d^3)", title="saturated flux (Eq. 12)")
+    ax_q.legend(fontsize=8)
+    ax_n.plot(ts["time"], ts["n"], label="n [1/d^2]")
+    ax_n.plot(ts["time"], ts["ubar"], label="ubar [sqrt(g d)]")
+    ax_n.set(xlabel="t [sqrt(d/g)]", title="moving grains (Eq. 14)")
+    ax_n.legend(fontsize=8)
+
+
+def _draw_profiles(r, ax_phi, ax_tau) -> None:
+    z, p = _steady_profiles(r)
+    if p is None:
+        for ax in (ax_phi, ax_tau):
+            ax.text(0.5, 0.5, "no fluid profiles", ha="center", transform=ax.transAxes)
+        return
+    lim = (max(z.min(), -8), min(z.max(), 30))
+    ax_phi.plot(p["phi"], z, label="phi / phi_b")
+    ax_phi.plot(p["flux_density"] / max(np.max(p["flux_density"]), 1e-300), z, label="flux density (scaled)")
+    ax2 = ax_phi.twiny()
+    ax2.plot(p["u"], z, color="C2", label="u+")
+    ax2.set_xlabel("u+ = u / u*", color="C2")
+    ax_phi.set(ylabel="z - z_surface [d]", ylim=lim, title="profiles (steady part)")
+    ax_phi.legend(fontsize=8, loc="lower right")
+    ax_tau.plot(p["tau_f"], z, label="tau_f+")
+    ax_tau.plot(p["tau_viscous"], z, "--", label="viscous")
+    ax_tau.plot(p["tau_turbulent"], z, ":", label="turbulent")
+    ax_tau.plot(p["tau_p"], z, label="tau_p+")
+    ax_tau.set(xlabel="stress / (rho_f u*^2)", ylabel="z - z_surface [d]", ylim=lim, title="momentum balance (Fig. 1)")
+    ax_tau.legend(fontsize=8)
+
+
+def _figure(path: str, png: str, rows: int, draw) -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from .runfile import Result
     r = Result(path)
-    ts = r.timeseries
-    fig, ax = plt.subplots(2, 2, figsize=(10, 7.5))
-    q = r.estimate("q_sat")
-    ax[0, 0].plot(ts["time"], ts["q_sat"], lw=1)
-    if len(ts["time"]):
-        ax[0, 0].axvline(ts["time"][q.start], color="0.6", ls=":", label="steady from")
-        ax[0, 0].axhline(q.mean, color="C3", label=f"Q = {q.mean:.3g} ± {q.stderr:.2g}")
-    ax[0, 0].set(xlabel="t [sqrt(d/g)]", ylabel="Q = q_sat / sqrt((s-1) g d^3)", title="saturated flux (Eq. 12)")
-    ax[0, 0].legend(fontsize=8)
-    ax[0, 1].plot(ts["time"], ts["n"], label="n [1/d^2]")
-    ax[0, 1].plot(ts["time"], ts["ubar"], label="ubar [sqrt(g d)]")
-    ax[0, 1].set(xlabel="t [sqrt(d/g)]", title="moving grains (Eq. 14)")
-    ax[0, 1].legend(fontsize=8)
-    z, p = _steady_profiles(r)
-    if p is not None:
-        ax[1, 0].plot(p["phi"], z, label="phi / phi_b")
-        ax[1, 0].plot(p["flux_density"] / max(np.max(p["flux_density"]), 1e-300), z, label="flux density (scaled)")
-        ax2 = ax[1, 0].twiny()
-        ax2.plot(p["u"], z, color="C2", label="u+")
-        ax2.set_xlabel("u+ = u / u*", color="C2")
-        ax[1, 0].set(ylabel="z - z_surface [d]", ylim=(max(z.min(), -8), min(z.max(), 30)), title="profiles (steady part)")
-        ax[1, 0].legend(fontsize=8, loc="lower right")
-        ax[1, 1].plot(p["tau_f"], z, label="tau_f+")
-        ax[1, 1].plot(p["tau_viscous"], z, "--", label="viscous")
-        ax[1, 1].plot(p["tau_turbulent"], z, ":", label="turbulent")
-        ax[1, 1].plot(p["tau_p"], z, label="tau_p+")
-        ax[1, 1].set(xlabel="stress / (rho_f u*^2)", ylabel="z - z_surface [d]",
-                     ylim=(max(z.min(), -8), min(z.max(), 30)), title="momentum balance (Fig. 1)")
-        ax[1, 1].legend(fontsize=8)
+    fig, ax = plt.subplots(rows, 2, figsize=(10, 3.75 * rows), squeeze=False)
+    draw(r, ax)
     s = r.scene.fluid
     fig.suptitle(f"{r.scene.preset or 'scene'}: Shields {s.shields:g}, s = {s.density_ratio:g}, R = {s.galileo_number:g}")
     fig.tight_layout()
@@ -63,11 +72,22 @@ def summary_figure(path: str, png: str) -> str:
     return png
 
 
+def summary_figure(path: str, png: str) -> str:
+    """Four panels: Q(t), n(t) and ubar(t), phi/phi_b and u+ against z, tau_f+ and its parts."""
+    def draw(r, ax):
+        _draw_timeseries(r, ax[0, 0], ax[0, 1])
+        _draw_profiles(r, ax[1, 0], ax[1, 1])
+    return _figure(path, png, 2, draw)
+
+
 def plot_run(path: str, folder: str | None = None) -> list[str]:
     folder = folder or os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     stem = os.path.splitext(os.path.basename(path))[0]
-    return [summary_figure(path, os.path.join(folder, f"{stem}-summary.png"))]
+    out = os.path.join(folder, stem)
+    return [summary_figure(path, f"{out}-summary.png"),
+            _figure(path, f"{out}-timeseries.png", 1, lambda r, ax: _draw_timeseries(r, ax[0, 0], ax[0, 1])),
+            _figure(path, f"{out}-profiles.png", 1, lambda r, ax: _draw_profiles(r, ax[0, 0], ax[0, 1]))]
 
 
 __all__ = ["plot_run", "summary_figure"]

@@ -178,7 +178,8 @@ class Simulation:
             ``min_time`` of sampling and at most up to ``max_time``.
         output: the HDF5 run file (layout in :mod:`pysed.runfile`); needs a Simulation built from a
             Scene. A checkpoint is written every ``checkpoint_interval``, at the end and on Ctrl-C
-            (then ``KeyboardInterrupt`` propagates after the file is closed cleanly).
+            (the current sample is finished first; then ``KeyboardInterrupt`` propagates after the
+            file is closed cleanly). Resuming from any of them is bit-identical to not stopping.
         sample_interval: time between samples of the scalars and profiles; ``snapshot_interval``:
             between particle snapshots (None: none).
         progress: a tqdm bar with the simulated time, ETA and the current flux.
@@ -229,6 +230,20 @@ class Simulation:
         next_snapshot = next_multiple(self.time, snapshot_interval) if snapshot_interval else math.inf
         if file is not None and snapshot_interval and self.steps == 0:
             file.snapshot()
+        # Ctrl-C: the first one finishes the current sample, writes a checkpoint and stops (a second
+        # one stops at once). Every sample canonicalizes the neighbour list, in every run, so a
+        # checkpoint at any sample is a state the uninterrupted run also went through: resuming from
+        # it is bit-identical to not having stopped.
+        import signal
+        import threading
+        interrupted = []
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            def on_sigint(signum, frame):
+                if interrupted:
+                    raise KeyboardInterrupt
+                interrupted.append(True)
+            previous = signal.signal(signal.SIGINT, on_sigint)
         try:
             while self.time < end - 1e-9:
                 t_sample = min(next_multiple(self.time, sample_interval), end)
@@ -236,6 +251,7 @@ class Simulation:
                 self._sim.run_until(t_sample)
                 if self.steps == before:
                     self._sim.step(1)
+                self._sim.canonicalize()
                 values = measure.scalars(self, phi_b, s)
                 values["steps"] = self.steps
                 values["wall_seconds"] = _time.perf_counter() - wall0
@@ -243,6 +259,8 @@ class Simulation:
                 if self.fluid is not None:
                     profiles = measure.profiles(self.fluid, phi_b)
                     values["bed_surface"] = measure.surface_height(profiles["phi"] * phi_b, profiles["z"], phi_b)
+                else:
+                    values["bed_surface"] = measure.bed_surface(self, phi_b)
                 for k in series:
                     series[k].append(values[k])
                 if file is not None:
@@ -256,18 +274,22 @@ class Simulation:
                 if bar is not None:
                     bar.update(min(self.time, end) - bar.n)
                     bar.set_postfix_str(f"Q={values['q_sat']:.4g}")
+                if interrupted:
+                    raise KeyboardInterrupt
                 if converged and self.time - series["time"][0] >= min_time:
                     est = mean_and_error(series[quantity])
                     if est.samples >= 20 and est.relative_error < rtol:
                         break
         except KeyboardInterrupt:
             status = "interrupted"
-            if file is not None:
+            if file is not None and file.h5.id.valid:
                 file.checkpoint(_time.perf_counter() - wall0)
                 file.close(status, _time.perf_counter() - wall0)
                 print(f"\ninterrupted at t = {self.time:.3f}: checkpoint written; continue with: pysed resume {file.path}")
             raise
         finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
             if bar is not None:
                 bar.close()
         wall = _time.perf_counter() - wall0

@@ -91,7 +91,8 @@ def _cli(*args, **kw):
 def test_cli_run_info_resume_and_scene_file(tmp_path):
     out = tmp_path / "cli.h5"
     r = _cli("run", "--preset", "paper-water", "--shields", "0.5", "--set", "bed.thickness=3",
-             "--set", "domain.length_x=12", "--until", "2", "--checkpoint-interval", "1", "-q", "-o", str(out))
+             "--domain.length_x", "12", "--fluid.dz=0.2", "--until", "2", "--checkpoint-interval", "1", "-q",
+             "-o", str(out))
     assert r.returncode == 0, r.stderr
     assert "Q =" in r.stdout
     info = json.loads(_cli("info", str(out), "--json").stdout)
@@ -99,6 +100,8 @@ def test_cli_run_info_resume_and_scene_file(tmp_path):
                 "wall_seconds"):
         assert key in info
     assert info["shields"] == 0.5 and info["density_ratio"] == 2.0
+    scene = pysed.open(out).scene
+    assert scene.fluid.dz == 0.2 and scene.bed.domain.length_x == 12.0 and scene.bed.thickness == 3.0
     r = _cli("resume", str(out), "--until", "3", "-q")
     assert r.returncode == 0, r.stderr
     assert json.loads(_cli("info", str(out), "--json").stdout)["time"] == pytest.approx(3.0, abs=0.01)
@@ -110,7 +113,9 @@ def test_cli_run_info_resume_and_scene_file(tmp_path):
     r = _cli("run", "--preset", "paper-mud", "--shields", "0.3", "-o", str(tmp_path / "x.h5"))
     assert r.returncode == 2 and "'paper-water'" in r.stderr
     r = _cli("plot", str(out), "-o", str(tmp_path))
-    assert r.returncode == 0 and os.path.exists(tmp_path / "cli-summary.png")
+    assert r.returncode == 0
+    for kind in ("summary", "timeseries", "profiles"):
+        assert os.path.getsize(tmp_path / f"cli-{kind}.png") > 10000
     assert "paper-air" in _cli("scenes").stdout
 
 
@@ -153,3 +158,24 @@ def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
     assert sim.time == t
     sim.run(t + 1.0)
     assert pysed.open(out).summary()["time"] == pytest.approx(t + 1.0, abs=2 * sim.time_step)
+    # the interrupted-and-resumed run is the uninterrupted one, bit for bit
+    reference = tmp_path / "reference.h5"
+    pysed.Simulation(pysed.scenes.paper_water(0.5, bed={"thickness": 3.0}, domain={"length_x": 12.0}),
+                     threads=2).run(t + 1.0, output=str(reference), checkpoint_interval=1.0)
+    with h5py.File(out, "r") as a, h5py.File(reference, "r") as b:
+        assert a["timeseries/q_sat"][()].tobytes() == b["timeseries/q_sat"][()].tobytes()
+        for name in a["checkpoint/grains"]:
+            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+
+
+def test_a_run_without_fluid_writes_no_nan(tmp_path):
+    scene = pysed.Scene(preset="paper-water", shields=0.3, bed={"thickness": 3.0}, domain={"length_x": 12.0},
+                        with_fluid=False)
+    sim = pysed.Simulation(scene)
+    assert sim.fluid is None
+    sim.run(1.0, output=str(tmp_path / "dry.h5"))
+    with h5py.File(tmp_path / "dry.h5", "r") as h5:
+        for name, ds in h5["timeseries"].items():
+            assert np.all(np.isfinite(ds[()])), name
+        # the bed surface from the grains: near the top of the 3 d bed
+        assert 1.0 < h5["timeseries/bed_surface"][-1] < 6.0
