@@ -49,7 +49,7 @@ python: venv
 	$(PY) -m pip install -q --no-build-isolation .
 
 test-cpp: cpp
-	cd $(BUILD) && ctest --output-on-failure --no-tests=error -j $(JOBS)
+	cd $(BUILD) && OMP_WAIT_POLICY=PASSIVE ctest --output-on-failure --no-tests=error -j $(JOBS)
 
 test-python: python cpp
 	$(VENV)/bin/pytest -q
