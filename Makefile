@@ -12,7 +12,8 @@ BUILD := build/cpp
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3 python3-dev python3-venv \
                 libeigen3-dev libsundials-dev libhdf5-dev catch2
 PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3.6" \
-               "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7"
+               "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7" \
+               "dask[distributed]>=2023.1" "h5netcdf>=1.1"
 
 .PHONY: help deps venv cpp python test test-cpp test-python demo bench stubs clean
 

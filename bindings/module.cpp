@@ -300,6 +300,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("dz", &fluid::FluidOptions::dz)
       .def_readwrite("height", &fluid::FluidOptions::height)
       .def_readwrite("update_interval", &fluid::FluidOptions::update_interval)
+      .def_readwrite("averaging_time", &fluid::FluidOptions::averaging_time)
       .def_readwrite("rtol", &fluid::FluidOptions::rtol)
       .def_readwrite("archimedes_shear", &fluid::FluidOptions::archimedes_shear)
       .def_readwrite("column", &fluid::FluidOptions::column)
@@ -422,6 +423,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("with_fluid", &Scene::with_fluid)
       .def_readwrite("fluid", &Scene::fluid)
       .def_readwrite("launch_speed", &Scene::launch_speed)
+      .def_readwrite("launch_fraction", &Scene::launch_fraction)
       .def("validate", &Scene::validate);
   m.def("scene_preset", &scene_preset, py::arg("name"), py::arg("shields"), py::arg("size") = "small");
   m.def("scene_preset_names", &scene_preset_names);

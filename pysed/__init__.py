@@ -24,6 +24,7 @@ from .bed import load_bed, prepare_bed, save_bed
 from .scenes import Scene
 from .simulation import Simulation, resume
 from .runfile import open_run as open  # noqa: A001 - pysed.open("out.h5")
+from .sweeps import open_sweep, sweep
 
 __all__ = [
     "Bed",
@@ -48,4 +49,6 @@ __all__ = [
     "scenes",
     "statistics",
     "measure",
+    "open_sweep",
+    "sweep",
 ]

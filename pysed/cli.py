@@ -4,7 +4,8 @@
   pysed run --preset paper-water --shields 0.3 --size small --until 50 -o out.h5 [--fluid.dz 0.2 ...]
   pysed resume out.h5 [--until T]
   pysed info out.h5 [--json]
-  pysed plot out.h5 [-o DIR]
+  pysed plot out.h5 [-o DIR]          (a sweep folder: its flux curve)
+  pysed sweep sweep.toml [-o DIR] [--scheduler tcp://host:8786 | --workers N]
   pysed scenes
   pysed demo | version
 
@@ -67,13 +68,8 @@ def scene_from_arguments(args) -> _core.Scene:
             sub, field = field.split(".", 1)
             target = target.setdefault(sub, {})
         target[field] = _parse_value(value)
-    launch = spec.pop("launch_speed", None)
-    known = {"bed", "domain", "fluid", "contact", "simulation"}
-    unknown = set(spec) - known
-    if unknown:
-        raise _core.ParameterError(f"scene: unknown section(s) {', '.join(sorted(unknown))}; valid: "
-                                   f"{', '.join(sorted(known | {'preset', 'shields', 'size', 'launch_speed'}))}")
-    return scenes.preset(preset, shields=shields, size=size, launch_speed=launch, **spec)
+    spec["preset"], spec["shields"], spec["size"] = preset, shields, size
+    return scenes.from_spec(spec)
 
 
 def _until(text: str):
@@ -126,10 +122,31 @@ def cmd_info(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .plot import plot_run
+    import os
+    from .plot import plot_run, plot_sweep
+    if os.path.isdir(args.file) or args.file.endswith(".nc"):
+        out = None
+        if args.output:
+            os.makedirs(args.output, exist_ok=True)
+            out = os.path.join(args.output, f"sweep-{args.quantity}.png")
+        print(plot_sweep(args.file, out, x=args.x, quantity=args.quantity))
+        return 0
     for path in plot_run(args.file, args.output):
         print(path)
     return 0
+
+
+def cmd_sweep(args) -> int:
+    from .sweeps import sweep
+    ds = sweep(args.file, output=args.output, scheduler=args.scheduler, workers=args.workers,
+               progress=not args.quiet)
+    failed = [str(v) for v in ds["error"].values.ravel() if str(v)]
+    total = int(ds["status"].size)
+    print(f"{total - len(failed)} of {total} points finished; results: "
+          f"{(args.output or args.file.rsplit('.', 1)[0])}/sweep.nc")
+    for message in failed:
+        print(f"  failed: {message}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def cmd_scenes(args) -> int:
@@ -177,6 +194,14 @@ def main(argv=None) -> int:
     pl = sub.add_parser("plot", help="PNGs of the time series and the profiles")
     pl.add_argument("file")
     pl.add_argument("-o", "--output", default=None, help="folder (default: next to the file)")
+    pl.add_argument("--x", default=None, help="for a sweep: the parameter on the x axis (default shields)")
+    pl.add_argument("--quantity", default="q_sat", help="for a sweep: q_sat | n | ubar")
+    sw = sub.add_parser("sweep", help="run a parameter sweep on Dask (one run file per point)")
+    sw.add_argument("file", help="sweep file (TOML): [scene], [grid] and/or [[points]], [run]")
+    sw.add_argument("-o", "--output", default=None, help="folder (default: the file's name without .toml)")
+    sw.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     fields: list[str] = []
     if argv[:1] == ["run"]:
         # any scene field as an option: --fluid.dz 0.2 or --bed.thickness=4 (same as --set)
@@ -209,10 +234,10 @@ def main(argv=None) -> int:
             print(__version__)
             return 0
         return {"run": cmd_run, "resume": cmd_resume, "info": cmd_info, "plot": cmd_plot,
-                "scenes": cmd_scenes}[args.command](args)
+                "scenes": cmd_scenes, "sweep": cmd_sweep}[args.command](args)
     except KeyboardInterrupt:
         return 130
-    except (_core.ParameterError, _core.IoError, OSError) as err:
+    except (_core.ParameterError, _core.IoError, OSError, ValueError) as err:
         print(f"pysed {args.command}: {err}", file=sys.stderr)
         return 2
 

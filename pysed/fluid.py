@@ -3,8 +3,9 @@
 ``options(preset="paper-water", shields=0.3, **fields)`` builds validated fluid options:
 presets "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10), "paper-viscous"
 (s = 2, R = 0.1); fields: density_ratio, galileo_number, shields, dz [d], height [d],
-update_interval [steps], rtol, atol [u*], linear_solver ("band" | "gmres"), archimedes_shear,
-column ("transient": with the fluid's inertia | "steady": the paper's steady column, solved by
+update_interval [steps], averaging_time [sqrt(d/g)] (the ensemble average: an exponential
+moving average of the grain windows over that time; 0 = each window alone), rtol, atol [u*],
+linear_solver ("band" | "gmres"), archimedes_shear, column ("transient": with the fluid's inertia | "steady": the paper's steady column, solved by
 Newton on the grid at each update), steady_tolerance [u*], and the nested
 ``drag={...}`` (law, c_inf, r_c) and ``closure={...}`` (closure, kappa, gamma, r_c).
 Use it with :meth:`pysed.Simulation.add_fluid`.

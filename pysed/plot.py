@@ -90,4 +90,61 @@ def plot_run(path: str, folder: str | None = None) -> list[str]:
             _figure(path, f"{out}-profiles.png", 1, lambda r, ax: _draw_profiles(r, ax[0, 0], ax[0, 1]))]
 
 
-__all__ = ["plot_run", "summary_figure"]
+def plot_sweep(path, png: str | None = None, x: str | None = None, quantity: str = "q_sat") -> str:
+    """The flux curve of a sweep (its folder, its ``sweep.nc`` or the Dataset): ``quantity`` with its
+    standard error against ``x`` (default: ``shields`` if swept, else the first parameter), one
+    curve per combination of the other parameters; failed points are listed, not drawn."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .sweeps import open_sweep
+    ds = path if hasattr(path, "data_vars") else open_sweep(path)
+    if png is None:
+        folder = path if isinstance(path, str) and os.path.isdir(path) else os.path.dirname(os.path.abspath(str(path)))
+        png = os.path.join(folder, f"sweep-{quantity}.png")
+    if quantity not in ds:
+        raise ValueError(f"quantity = {quantity!r} is not in the sweep; valid: q_sat, n, ubar")
+    if "point" in ds.dims:
+        params = [c for c in ds.coords if c != "point"]
+    else:
+        params = list(ds[quantity].dims)
+    if x is None:
+        x = "shields" if "shields" in params else params[0]
+    if x not in params:
+        raise ValueError(f"x = {x!r} is not a swept parameter; valid: {', '.join(params)}")
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    if "point" in ds.dims:
+        others = [p for p in params if p != x]
+        keys = sorted({tuple(str(ds[o].values[k]) for o in others) for k in range(ds.sizes["point"])})
+        for key in keys:
+            sel = [k for k in range(ds.sizes["point"]) if tuple(str(ds[o].values[k]) for o in others) == key]
+            xs = np.asarray(ds[x].values[sel], dtype=float)
+            order = np.argsort(xs)
+            y, e = ds[quantity].values[sel][order], ds[f"{quantity}_stderr"].values[sel][order]
+            label = ", ".join(f"{o} = {v}" for o, v in zip(others, key)) or None
+            ax.errorbar(xs[order], y, yerr=e, marker="o", capsize=3, label=label)
+    else:
+        stacked = ds.stack(_curve=[d for d in ds[quantity].dims if d != x]) if len(ds[quantity].dims) > 1 else None
+        if stacked is None:
+            ax.errorbar(ds[x].values, ds[quantity].values, yerr=ds[f"{quantity}_stderr"].values, marker="o", capsize=3)
+        else:
+            for c in range(stacked.sizes["_curve"]):
+                one = stacked.isel(_curve=c)
+                label = ", ".join(f"{d} = {one[d].values}" for d in ds[quantity].dims if d != x)
+                ax.errorbar(one[x].values, one[quantity].values, yerr=one[f"{quantity}_stderr"].values, marker="o",
+                            capsize=3, label=label)
+    failed = int((ds["status"].values == "failed").sum())
+    names = {"q_sat": "Q = q_sat / sqrt((s-1) g d^3)", "n": "n [1/d^2]", "ubar": "ubar [sqrt(g d)]"}
+    ax.set(xlabel=x, ylabel=names.get(quantity, quantity),
+           title=f"sweep: {quantity} against {x}" + (f" ({failed} failed point(s) not shown)" if failed else ""))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
+
+
+__all__ = ["plot_run", "plot_sweep", "summary_figure"]

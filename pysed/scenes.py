@@ -26,7 +26,8 @@ def sizes() -> list[str]:
     return list(_core.scene_size_names())
 
 
-def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launch_speed) -> None:
+def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launch_speed,
+           launch_fraction=None) -> None:
     """Changes the given fields of ``scene`` (nested dictionaries, see :func:`preset`)."""
     changes: dict[str, Any] = {}
     b = dict(bed or {})
@@ -45,6 +46,8 @@ def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launc
         changes["simulation"] = dict(simulation)
     if launch_speed is not None:
         changes["launch_speed"] = as_float("launch_speed", launch_speed)
+    if launch_fraction is not None:
+        changes["launch_fraction"] = as_float("launch_fraction", launch_fraction)
     from_dict(scene, changes, "scene")
 
 
@@ -52,12 +55,14 @@ def preset(name: str, *, shields: float, size: str = "small",
            bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
            fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
            simulation: Optional[Mapping[str, Any]] = None,
-           launch_speed: Optional[float] = None) -> _core.Scene:
+           launch_speed: Optional[float] = None, launch_fraction: Optional[float] = None) -> _core.Scene:
     """The scene ``name`` (see :func:`names`) at the Shields number ``shields`` (> 0) in ``size``
-    ("small" | "paper"), with the given fields changed, validated."""
+    ("small" | "paper"), with the given fields changed, validated. ``launch_speed`` [sqrt(g d)] and
+    ``launch_fraction`` (0, 1] seed saltation: that share of the top layer's grains starts at
+    (launch_speed, 0, launch_speed / 2)."""
     scene = _core.scene_preset(str(name), as_float("shields", shields), str(size))
     _apply(scene, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
-           launch_speed=launch_speed)
+           launch_speed=launch_speed, launch_fraction=launch_fraction)
     scene.validate()
     return scene
 
@@ -69,7 +74,7 @@ def paper_water(shields: float = 0.3, size: str = "small", **fields: Any) -> _co
 
 def paper_air(shields: float = 0.01, size: str = "small", **fields: Any) -> _core.Scene:
     """The paper's air-like scene: s = 2000, R = 10 (threshold Shields ~0.004); saltation is seeded
-    (``launch_speed``) and the fluid column is the paper's steady one."""
+    (``launch_speed``, ``launch_fraction``) and the fluid column is the paper's steady one."""
     return preset("paper-air", shields=shields, size=size, **fields)
 
 
@@ -78,7 +83,33 @@ def paper_viscous(shields: float = 0.5, size: str = "small", **fields: Any) -> _
     return preset("paper-viscous", shields=shields, size=size, **fields)
 
 
-__all__ = ["names", "sizes", "preset", "paper_water", "paper_air", "paper_viscous"]
+SECTIONS = ("bed", "domain", "fluid", "contact", "simulation")
+TOP_LEVEL = ("preset", "shields", "size", "launch_speed", "launch_fraction")
+
+
+def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
+    """A scene from a specification as written in a scene file (TOML) or a sweep point:
+    ``{"preset": ..., "shields": ..., "size": ..., "launch_speed": ..., "launch_fraction": ...,
+    "bed": {...}, "domain": {...}, "fluid": {...}, "contact": {...}, "simulation": {...}}``.
+    Unknown keys are refused with the list of valid ones."""
+    spec = dict(spec)
+    unknown = set(spec) - set(SECTIONS) - set(TOP_LEVEL)
+    if unknown:
+        raise _core.ParameterError(f"scene: unknown key(s) {', '.join(sorted(map(str, unknown)))}; valid: "
+                                   f"{', '.join(sorted(SECTIONS + TOP_LEVEL))}")
+    name = spec.pop("preset", None)
+    if name is None:
+        raise _core.ParameterError(f"scene: a preset is required (presets: {', '.join(names())})")
+    shields = spec.pop("shields", None)
+    if shields is None:
+        raise _core.ParameterError("shields: missing (a Shields number > 0)")
+    for section in SECTIONS:
+        if section in spec and not isinstance(spec[section], Mapping):
+            raise _core.ParameterError(f"scene: {section} must be a table of fields, got {spec[section]!r}")
+    return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
+
+
+__all__ = ["names", "sizes", "preset", "from_spec", "paper_water", "paper_air", "paper_viscous"]
 
 
 class Scene(_core.Scene):
@@ -96,14 +127,16 @@ class Scene(_core.Scene):
                  bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
                  fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
                  simulation: Optional[Mapping[str, Any]] = None, launch_speed: Optional[float] = None,
-                 with_fluid: bool = True) -> None:
+                 launch_fraction: Optional[float] = None, with_fluid: bool = True) -> None:
         super().__init__()
         if preset is not None:
             if shields is None:
                 raise _core.ParameterError("shields: required with a preset")
             base = globals()["preset"](preset, shields=shields, size=size, bed=bed, domain=domain, fluid=fluid,
-                                        contact=contact, simulation=simulation, launch_speed=launch_speed)
-            for name in ("preset", "size", "bed", "simulation", "with_fluid", "fluid", "launch_speed"):
+                                        contact=contact, simulation=simulation, launch_speed=launch_speed,
+                                        launch_fraction=launch_fraction)
+            for name in ("preset", "size", "bed", "simulation", "with_fluid", "fluid", "launch_speed",
+                         "launch_fraction"):
                 setattr(self, name, getattr(base, name))
         else:
             f = self.fluid
@@ -112,7 +145,7 @@ class Scene(_core.Scene):
                 f.shields = as_float("shields", shields)
             self.fluid = f
             _apply(self, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
-                   launch_speed=launch_speed)
+                   launch_speed=launch_speed, launch_fraction=launch_fraction)
         self.with_fluid = bool(with_fluid)
         self.validate()
 

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
 from . import _core
 from ._options import as_float, as_int, contact_options, domain_options
@@ -170,7 +170,8 @@ class Simulation:
     def run(self, until: Union[float, str], *, output: Optional[str] = None, rtol: float = 0.05,
             quantity: str = "q_sat", min_time: float = 20.0, max_time: float = 1e4,
             sample_interval: float = 0.5, checkpoint_interval: float = 50.0,
-            snapshot_interval: Optional[float] = None, progress: bool = False) -> dict:
+            snapshot_interval: Optional[float] = None, progress: bool = False,
+            stop: Optional[Callable[[], bool]] = None) -> dict:
         """Runs with measurements (see :mod:`pysed.measure`), optionally into a run file.
 
         until: a time [sqrt(d/g)], or ``"converged"``: until ``quantity``'s standard error over its
@@ -183,6 +184,9 @@ class Simulation:
         sample_interval: time between samples of the scalars and profiles; ``snapshot_interval``:
             between particle snapshots (None: none).
         progress: a tqdm bar with the simulated time, ETA and the current flux.
+        stop: polled after every sample; when it returns True the run stops as after Ctrl-C (a
+            checkpoint, status "interrupted") but returns normally, with ``status`` in the summary
+            (used by :func:`pysed.sweep` to stop the points in flight).
         Returns the summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds.
         """
         from .runfile import RunFile
@@ -203,10 +207,10 @@ class Simulation:
             file = RunFile(output, self, sample_interval=sample_interval, checkpoint_interval=checkpoint_interval,
                            snapshot_interval=snapshot_interval)
         return self._run_loop(file, end, converged, rtol, quantity, min_time, sample_interval, checkpoint_interval,
-                              snapshot_interval, progress)
+                              snapshot_interval, progress, stop)
 
     def _run_loop(self, file, end, converged, rtol, quantity, min_time, sample_interval, checkpoint_interval,
-                  snapshot_interval, progress) -> dict:
+                  snapshot_interval, progress, stop=None) -> dict:
         import time as _time
 
         from . import measure
@@ -276,6 +280,9 @@ class Simulation:
                     bar.set_postfix_str(f"Q={values['q_sat']:.4g}")
                 if interrupted:
                     raise KeyboardInterrupt
+                if stop is not None and stop():
+                    status = "interrupted"
+                    break
                 if converged and self.time - series["time"][0] >= min_time:
                     est = mean_and_error(series[quantity])
                     if est.samples >= 20 and est.relative_error < rtol:
@@ -301,7 +308,7 @@ class Simulation:
         est = {k: mean_and_error(series[k]) for k in ("q_sat", "n", "ubar")}
         summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "n": est["n"].mean,
                    "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
-                   "time": self.time, "steps": self.steps, "wall_seconds": wall}
+                   "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status}
         if self.scene is not None:
             f = self.scene.fluid
             summary.update({"shields": f.shields, "density_ratio": f.density_ratio, "grain_reynolds": f.galileo_number})

@@ -1,6 +1,7 @@
 #include "libsed/scene.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "libsed/error.hpp"
 
@@ -9,6 +10,7 @@ namespace sed {
 void Scene::validate() const {
   bed.validate();
   check_range("launch_speed", launch_speed, 0.0, 100.0, true, true, "sqrt(g d)");
+  check_range("launch_fraction", launch_fraction, 0.0, 1.0, false, true);
   if (with_fluid) {
     fluid.validate();
     if (fluid.height > bed.domain.height_z + 1e-12)
@@ -50,6 +52,7 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
     s.bed.contact.normal_stiffness = 2e4;
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
+    s.launch_fraction = 1.0 / 16.0;
   }
   s.validate();
   return s;
@@ -72,12 +75,17 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
     o.density_ratio = scene.fluid.density_ratio;
   }
   Grains grains = bed.grains;
-  if (scene.launch_speed > 0.0)
+  if (scene.launch_speed > 0.0) {
+    std::vector<std::size_t> top;
     for (std::size_t i = 0; i < grains.size(); ++i)
-      if (!grains.fixed[i] && grains.z[i] > bed.surface_height - 1.0) {
-        grains.vx[i] = scene.launch_speed;
-        grains.vz[i] = 0.5 * scene.launch_speed;
-      }
+      if (!grains.fixed[i] && grains.z[i] > bed.surface_height - 1.0) top.push_back(i);
+    std::stable_sort(top.begin(), top.end(), [&](std::size_t a, std::size_t b) { return grains.x[a] < grains.x[b]; });
+    const auto every = static_cast<std::size_t>(std::max(1.0, std::round(1.0 / scene.launch_fraction)));
+    for (std::size_t k = 0; k < top.size(); k += every) {
+      grains.vx[top[k]] = scene.launch_speed;
+      grains.vz[top[k]] = 0.5 * scene.launch_speed;
+    }
+  }
   run.simulation = std::make_unique<Simulation>(o, std::move(grains));
   if (scene.with_fluid) {
     run.fluid = std::make_shared<fluid::CoupledFluid>(scene.fluid, bed.domain.area());

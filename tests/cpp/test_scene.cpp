@@ -1,5 +1,8 @@
 // The paper's scenes as presets, in two sizes, and their validation.
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "catch_compat.hpp"
 #include "libsed/error.hpp"
@@ -66,5 +69,33 @@ TEST_CASE("a built scene seeds saltation and couples the fluid", "[scene]") {
       ++launched;
       CHECK(g.vz[i] == 0.5 * scene.launch_speed);
     }
-  CHECK(launched >= 5);  // the top layer of a 20 d box
+  CHECK(launched >= 1);
+}
+
+TEST_CASE("launch_fraction launches every round(1/f)-th grain of the top layer, spread along x", "[scene]") {
+  auto scene = sed::scene_preset("paper-air", 0.05, "small");
+  scene.bed.domain.length_x = 100.0;
+  scene.bed.thickness = 2.0;
+  CHECK(scene.launch_fraction == 1.0 / 16.0);
+  const auto bed = sed::prepare_bed(scene.bed);
+  std::vector<double> top_x;
+  for (std::size_t i = 0; i < bed.grains.size(); ++i)
+    if (!bed.grains.fixed[i] && bed.grains.z[i] > bed.surface_height - 1.0) top_x.push_back(bed.grains.x[i]);
+  for (double fraction : {1.0, 0.25, 1.0 / 16.0}) {
+    scene.launch_fraction = fraction;
+    const auto run = sed::build_run(scene, bed);
+    const auto& g = run.simulation->grains();
+    std::vector<double> x;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (g.vx[i] == scene.launch_speed && g.vz[i] == 0.5 * scene.launch_speed) x.push_back(g.x[i]);
+    const std::size_t every = static_cast<std::size_t>(std::round(1.0 / fraction));
+    INFO("fraction " << fraction << ": top layer " << top_x.size() << ", launched " << x.size());
+    CHECK(x.size() == (top_x.size() + every - 1) / every);
+    // spread along the box: the launched grains are the 1st, (1 + every)-th, ... of the top layer by x
+    std::sort(x.begin(), x.end());
+    std::sort(top_x.begin(), top_x.end());
+    for (std::size_t k = 0; k < x.size(); ++k) CHECK(x[k] == top_x[k * every]);
+  }
+  scene.launch_fraction = 0.0;
+  CHECK_THROWS_WITH(scene.validate(), Contains("launch_fraction = 0"));
 }

@@ -37,10 +37,30 @@ def test_fields_are_changed_through_nested_dicts():
     (lambda: scenes.paper_water(0.3, fluid={"height": 1e5}), "exceeds the box height"),
     (lambda: scenes.paper_water(0.3, fluid={"closure": {"closure": "smagorinsky"}}), "'van-driest'"),
     (lambda: scenes.paper_water(0.3, launch_speed=-1.0), "launch_speed = -1"),
+    (lambda: scenes.paper_air(0.01, launch_fraction=0.0), "launch_fraction = 0"),
+    (lambda: scenes.paper_air(0.01, launch_fraction=1.5), "launch_fraction = 1.5"),
+    (lambda: scenes.paper_air(0.01, fluid={"averaging_time": -2.0}), "fluid.averaging_time = -2"),
+    (lambda: scenes.from_spec({"preset": "paper-water", "shields": 0.3, "fluids": {}}), "unknown key.*fluids"),
+    (lambda: scenes.from_spec({"shields": 0.3}), "preset is required"),
+    (lambda: scenes.from_spec({"preset": "paper-water", "shields": 0.3, "bed": 3}), "bed must be a table"),
 ])
 def test_bad_scene_input_names_the_parameter(call, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):
         call()
+
+
+def test_air_seed_fraction_and_averaging_time_reach_the_core():
+    scene = scenes.paper_air(0.02, launch_fraction=0.25, fluid={"averaging_time": 5.0},
+                             domain={"length_x": 40.0}, bed={"thickness": 2.0})
+    assert scene.launch_fraction == 0.25 and scene.fluid.averaging_time == 5.0
+    assert scenes.paper_air(0.02).launch_fraction == 1.0 / 16.0
+    sim = pysed.Simulation(scene)
+    launched = int(((sim.grains.vx == scene.launch_speed) & (sim.grains.vz == 0.5 * scene.launch_speed)).sum())
+    full = pysed.Simulation(scenes.paper_air(0.02, launch_fraction=1.0, domain={"length_x": 40.0},
+                                             bed={"thickness": 2.0}))
+    top = int((full.grains.vx == scene.launch_speed).sum())
+    assert launched == (top + 3) // 4  # every 4th grain of the top layer
+    assert sim.fluid.options.averaging_time == 5.0
 
 
 def test_a_simulation_built_from_a_scene_is_driven_by_its_fluid():

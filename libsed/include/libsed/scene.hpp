@@ -28,6 +28,12 @@ struct Scene {
   /// the wind cannot lift grains off a bed at rest below the static threshold (Shields ~0.1 in
   /// this model, far above the dynamic one, 0.004), so saltation has to be started; 0 = no seed.
   double launch_speed = 0.0;
+  /// Share of the top layer's grains that are launched, allowed (0, 1]: every round(1 / f)-th
+  /// grain in order of x, so the seed is spread evenly along the box. The whole top layer is some
+  /// 20 times the grains the wind carries near threshold: at Shields 0.01 such a burst strips the
+  /// wind, every grain lands at once and saltation dies (measured, 500 d box: none aloft after
+  /// t = 60), while a seed of 1/16 of the layer relaxes to the few grains the wind sustains.
+  double launch_fraction = 1.0;
 
   /// Throws ParameterError naming the offending field.
   void validate() const;
@@ -47,7 +53,7 @@ struct Scene {
 /// Fluid: the paper's steady column (a transient column, with the fluid's inertia, takes
 /// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
 /// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds
-/// saltation with launch_speed = 10.
+/// saltation with launch_speed = 10 and launch_fraction = 1/16.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small");
 std::vector<std::string> scene_preset_names();
 std::vector<std::string> scene_size_names();

@@ -18,6 +18,7 @@ void FluidOptions::validate() const {
   check_range("fluid.dz", dz, 0.0, 5.0, false, true, "d");
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
   check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
+  check_range("fluid.averaging_time", averaging_time, 0.0, 1e6, true, true, "sqrt(d/g)");
   check_range("fluid.rtol", rtol, 1e-12, 1e-2, true, true);
   check_range("fluid.steady_tolerance", steady_tolerance, 1e-14, 1e-2, true, true, "u*");
   check_range("fluid.atol", atol, 1e-14, 1e-2, true, true, "u*");
@@ -146,12 +147,27 @@ void CoupledFluid::add(Grains& g, double time) {
 void CoupledFluid::update() {
   if (samples_ == 0) return;
   const double dz = options_.dz;
+  // Weight of the history in the moving average (0: this window alone).
+  const double keep = (options_.averaging_time > 0.0 && updates_ > 0)
+                          ? std::exp(-(time_ - last_update_time_) / options_.averaging_time)
+                          : 0.0;
   for (std::size_t q = 0; q < layers_; ++q) {
-    phi_[q] = sum_volume_[q] / (samples_ * area_ * dz);
+    const double phi = sum_volume_[q] / (samples_ * area_ * dz);
     // Overlapping fixed bottom grains can exceed phi = 1 locally; porosity is floored at 0.1.
-    const double porosity = std::max(1.0 - phi_[q], 0.1);
-    K_[q] = sum_k_[q] / (samples_ * area_ * dz * porosity);
-    up_[q] = sum_k_[q] > 0.0 ? sum_kv_[q] / sum_k_[q] : 0.0;
+    const double porosity = std::max(1.0 - phi, 0.1);
+    const double K = sum_k_[q] / (samples_ * area_ * dz * porosity);
+    const double Kup = sum_k_[q] > 0.0 ? K * (sum_kv_[q] / sum_k_[q]) : 0.0;
+    if (keep > 0.0) {
+      const double K_avg = keep * K_[q] + (1.0 - keep) * K;
+      const double Kup_avg = keep * K_[q] * up_[q] + (1.0 - keep) * Kup;
+      phi_[q] = keep * phi_[q] + (1.0 - keep) * phi;
+      K_[q] = K_avg;
+      up_[q] = K_avg > 0.0 ? Kup_avg / K_avg : 0.0;
+    } else {
+      phi_[q] = phi;
+      K_[q] = K;
+      up_[q] = K > 0.0 ? Kup / K : 0.0;
+    }
   }
   column_->set_grains(phi_, K_, up_);
   if (updates_ == 0 || options_.column == "steady") {

@@ -103,3 +103,55 @@ TEST_CASE("hindrance multiplies each grain's drag by (1 - phi)^-n, and the fluid
     REQUIRE(fluid.conductance()[q] * area * f.dz * porosity == Approx(sum_k[q]).epsilon(1e-9).margin(1e-14));
   }
 }
+
+TEST_CASE("averaging_time: the fluid sees an exponential moving average of the windows", "[fluid][coupled]") {
+  sed::BedOptions b;
+  b.domain.length_x = 10;
+  b.domain.height_z = 30;
+  b.thickness = 3;
+  const auto bed = sed::prepare_bed(b);
+  // Two grain states: the bed at rest, then the same bed with its top grains lifted by 2 d and moving.
+  sed::Grains first = bed.grains, second = bed.grains;
+  for (std::size_t i = 0; i < second.size(); ++i)
+    if (!second.fixed[i] && second.z[i] > bed.surface_height - 1.0) {
+      second.z[i] += 2.0;
+      second.vx[i] = 3.0;
+    }
+  sed::fluid::FluidOptions f;
+  f.height = 20.0;
+  f.update_interval = 1;  // every add() closes a window
+  sed::fluid::CoupledFluid reference(f, bed.domain.area());
+  f.averaging_time = 0.5;
+  sed::fluid::CoupledFluid averaged(f, bed.domain.area());
+  const double dt = 0.2, keep = std::exp(-dt / f.averaging_time);
+  sed::Grains a1 = first, a2 = first;
+  reference.add(a1, 0.0);
+  averaged.add(a2, 0.0);  // the first window is taken alone
+  REQUIRE(averaged.phi() == reference.phi());
+  const auto phi_first = reference.phi(), K_first = reference.conductance(), up_first = reference.grain_velocity();
+  sed::Grains b1 = second, b2 = second;
+  reference.add(b1, dt);  // this window alone; both fluids had the same u when the grains were sampled
+  averaged.add(b2, dt);
+  REQUIRE(b1.drag_k == b2.drag_k);
+  bool moved = false;
+  for (std::size_t q = 0; q < phi_first.size(); ++q) {
+    const double phi = keep * phi_first[q] + (1 - keep) * reference.phi()[q];
+    const double K = keep * K_first[q] + (1 - keep) * reference.conductance()[q];
+    const double Kup = keep * K_first[q] * up_first[q] + (1 - keep) * reference.conductance()[q] * reference.grain_velocity()[q];
+    REQUIRE(averaged.phi()[q] == Approx(phi).epsilon(1e-12).margin(1e-15));
+    REQUIRE(averaged.conductance()[q] == Approx(K).epsilon(1e-12).margin(1e-15));
+    REQUIRE(averaged.conductance()[q] * averaged.grain_velocity()[q] == Approx(Kup).epsilon(1e-12).margin(1e-15));
+    moved = moved || std::fabs(reference.phi()[q] - phi_first[q]) > 0.1;
+  }
+  REQUIRE(moved);  // the two states differ, so the blend is tested
+  // A steady grain state is a fixed point: averaging changes nothing once the windows agree.
+  for (int k = 0; k < 60; ++k) {
+    sed::Grains c1 = second, c2 = second;
+    reference.add(c1, dt * (k + 2));
+    averaged.add(c2, dt * (k + 2));
+  }
+  for (std::size_t q = 0; q < phi_first.size(); ++q)
+    REQUIRE(averaged.phi()[q] == Approx(reference.phi()[q]).margin(1e-9));  // keep^60 = e^-24
+  f.averaging_time = -1.0;
+  REQUIRE_THROWS_WITH(f.validate(), Catch::Matchers::Contains("fluid.averaging_time"));
+}

@@ -100,8 +100,9 @@ TEST_CASE("paper-air at Shields 0.01 in the paper's box sustains saltation", "[.
   scene.bed.thickness = 4.0;  // thinner than the paper's 11 d: a third of the cost, same surface
   scene.simulation.threads = 2;
   scene.bed.threads = 2;
-  // The seed's burst collapses within 30 sqrt(d/g) to a handful of grains, which the wind then
-  // multiplies slowly (measured at Shields 0.02: 11 grains aloft at t = 40, 37 at t = 120).
+  // The seed (1/16 of the top layer) relaxes within ~40 sqrt(d/g) to the few grains the wind
+  // sustains this close to threshold (measured in a 500 d box: 1 to 3 grains aloft from t = 40 to
+  // 100, hopping 20 to 80 d high); the whole top layer as a seed would strip the wind and die.
   const auto air = run_scene(scene, 300.0, 5.0);
   const double h_air = mean(air.height, 40, air.height.size()), q_air = mean(air.flux, 40, air.flux.size());
   INFO("air at Shields 0.01: transport layer " << h_air << " d, Q " << q_air);

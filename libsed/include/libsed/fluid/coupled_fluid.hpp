@@ -30,6 +30,13 @@ struct FluidOptions {
   double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
   double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2
   std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
+  /// The paper's ensemble average <.> of the grains' drag (Eq. 7-8) [sqrt(d/g)], allowed
+  /// [0, 1e6]. 0 (default): each update uses its own window of update_interval steps. T > 0: the
+  /// fluid sees an exponential moving average over time T of the windows (phi, the drag
+  /// conductance K and K u_p, each window weighted by its duration), so a dilute saltation layer
+  /// of a few grains per 100 d^2 does not make the wind jump with every hop. The grains always
+  /// feel the current fluid; momentum balances on average, not window by window.
+  double averaging_time = 0.0;
   double rtol = 1e-6;           ///< CVODE relative tolerance, allowed [1e-12, 1e-2]
   /// CVODE absolute tolerance on u, in units of u*, allowed [1e-14, 1e-2]. Deep in the bed u is
   /// tiny; a smaller atol makes CVODE resolve it for nothing (measured: 1e-10 costs 3x the steps).

@@ -1,0 +1,469 @@
+"""Parameter sweeps on Dask distributed: the same sweep on two local workers or on a cluster
+(:func:`pysed.sweep`; this module is ``pysed.sweeps``).
+
+A sweep is a base scene, a set of points (scene parameters) and how to run each point::
+
+    pysed.sweep({
+        "scene": {"preset": "paper-water", "size": "small"},
+        "grid": {"shields": [0.2, 0.3, 0.4], "seed": [1, 2]},   # the Cartesian product
+        "run": {"until": "converged", "rtol": 0.05},
+    }, output="flux-curve")
+
+or, from a file, ``pysed sweep sweep.toml`` with the same tables (``[scene]``, ``[grid]``,
+``[[points]]``, ``[run]``). Parameters are scene fields: ``shields``, ``preset``, ``size``,
+``launch_speed``, ``launch_fraction``, ``seed`` (the bed's seed: an ensemble), or any field of a
+section, dotted: ``"fluid.density_ratio"``, ``"bed.thickness"``, ``"contact.friction"``,
+``"fluid.closure.gamma"``. ``points`` is an explicit list of parameter tables; with both
+``points`` and ``grid`` every point is combined with every grid node.
+
+``run`` holds the arguments of :meth:`pysed.Simulation.run` (``until`` a time or
+``"converged"``, ``rtol``, ``min_time``, ``max_time``, ``sample_interval``,
+``checkpoint_interval``, ``snapshot_interval``) and ``threads`` (OpenMP threads per point,
+default 1: one point per worker thread).
+
+Where it runs (``scheduler``):
+  - ``None``: a ``dask.distributed.LocalCluster`` with one single-threaded worker process per core
+    (``workers`` to choose);
+  - an address ``"tcp://host:8786"``: an existing scheduler, for example one started by
+    dask-jobqueue (``SLURMCluster(...).scheduler_address``) or ``dask scheduler`` by hand; the
+    workers must have pysed installed and see the output folder (a shared file system);
+  - a ``distributed.Client`` or a cluster object (``SLURMCluster``, ``LocalCluster``): used as is.
+
+On disk, under ``output``::
+
+    sweep.json          the specification, and per point its parameters, file, status and error
+    points/<name>.h5    one run file per point (layout in :mod:`pysed.runfile`)
+    points/<name>.error.json   why a point failed (message and traceback)
+    sweep.nc            the gathered results (``xarray.Dataset``, netCDF4/HDF5 via h5netcdf)
+
+Resuming: running the same sweep again skips every point whose file is finished with the same
+scene, resumes interrupted points from their checkpoints (bit-identical to an uninterrupted run)
+and reruns a point whose scene changed (its old file kept as ``<name>.stale.h5``). A point that
+fails is recorded with its error and the others go on; a worker that dies mid-point is replaced
+and its point continues from its last checkpoint on another worker.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import re
+import time as _time
+import traceback
+from typing import Any, Mapping, Optional, Sequence, Union
+
+from . import _core
+
+RUN_KEYS = ("until", "rtol", "quantity", "min_time", "max_time", "sample_interval", "checkpoint_interval",
+            "snapshot_interval", "threads")
+QUANTITIES = ("q_sat", "n", "ubar")
+SPEC_KEYS = ("scene", "grid", "points", "run", "name")
+
+
+# --- the specification -----------------------------------------------------------------------
+
+def load_spec(path: Union[str, os.PathLike]) -> dict:
+    """Reads a sweep file (TOML)."""
+    try:
+        import tomllib  # Python >= 3.11
+    except ModuleNotFoundError:  # pragma: no cover
+        import tomli as tomllib
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def _check_spec(spec: Mapping[str, Any]) -> dict:
+    if not isinstance(spec, Mapping):
+        raise _core.ParameterError(f"sweep: the specification must be a table, got {type(spec).__name__}")
+    unknown = set(spec) - set(SPEC_KEYS)
+    if unknown:
+        raise _core.ParameterError(f"sweep: unknown table(s) {', '.join(sorted(unknown))}; valid: "
+                                   f"{', '.join(SPEC_KEYS)}")
+    spec = {k: spec[k] for k in spec}
+    grid = dict(spec.get("grid") or {})
+    for key, values in grid.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
+            raise _core.ParameterError(f"sweep: grid.{key} = {values!r} is invalid: a non-empty list of values")
+    points = list(spec.get("points") or [])
+    for k, p in enumerate(points):
+        if not isinstance(p, Mapping):
+            raise _core.ParameterError(f"sweep: points[{k}] = {p!r} is invalid: a table of parameters")
+    if not grid and not points:
+        raise _core.ParameterError("sweep: no points: give a grid (e.g. grid.shields = [0.2, 0.3]) or a list of points")
+    run = dict(spec.get("run") or {})
+    bad = set(run) - set(RUN_KEYS)
+    if bad:
+        raise _core.ParameterError(f"sweep: unknown run option(s) {', '.join(sorted(bad))}; valid: {', '.join(RUN_KEYS)}")
+    run.setdefault("until", "converged")
+    run.setdefault("threads", 1)
+    spec.update(grid=grid, points=points, run=run, scene=dict(spec.get("scene") or {}))
+    return spec
+
+
+def expand(spec: Mapping[str, Any]) -> list[dict]:
+    """The points of a sweep: a list of parameter tables (grid nodes in row-major order, each explicit
+    point combined with every grid node)."""
+    spec = _check_spec(spec)
+    grid = spec["grid"]
+    nodes = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())] if grid else [{}]
+    points = spec["points"] or [{}]
+    return [{**dict(p), **node} for p in points for node in nodes]
+
+
+def point_spec(base: Mapping[str, Any], parameters: Mapping[str, Any]) -> dict:
+    """The scene specification of one point: the base scene with the point's parameters set."""
+    import copy
+    spec = copy.deepcopy(dict(base))
+    for key, value in parameters.items():
+        if key == "seed":
+            spec.setdefault("bed", {})["seed"] = value
+            continue
+        parts = str(key).split(".")
+        target = spec
+        for part in parts[:-1]:
+            target = target.setdefault(part, {})
+            if not isinstance(target, dict):
+                raise _core.ParameterError(f"sweep: parameter {key!r}: {part} is not a section")
+        target[parts[-1]] = value
+    return spec
+
+
+def point_name(parameters: Mapping[str, Any]) -> str:
+    """A file name for a point, readable and unique for its parameters (``shields-0.3__seed-2``)."""
+    def fmt(v):
+        return repr(v) if isinstance(v, float) else str(v)
+    text = "__".join(f"{k}-{fmt(v)}" for k, v in sorted(parameters.items())) or "base"
+    text = re.sub(r"[^A-Za-z0-9._+-]+", "_", text)
+    if len(text) > 120:
+        import hashlib
+        text = text[:100] + "-" + hashlib.sha1(text.encode()).hexdigest()[:12]
+    return text
+
+
+# --- one point (runs on a worker) --------------------------------------------------------------
+
+def _finished_summary(path: str, scene_json: str) -> Optional[dict]:
+    """The summary of a finished run file for this exact scene, else None."""
+    from .runfile import Result
+    try:
+        r = Result(path)
+    except Exception:  # noqa: BLE001 - unreadable: not finished
+        return None
+    if r.attrs.get("scene") != scene_json or r.attrs.get("status") != "finished":
+        return None
+    return r.summary()
+
+
+def _stop_poller(event_name: Optional[str]):
+    """A ``stop()`` for Simulation.run: True once the sweep's Dask Event is set (polled at most
+    every half second of wall time, each poll being a round trip to the scheduler)."""
+    if not event_name:
+        return None
+    from distributed import Event
+    event = Event(event_name)
+    last = [0.0, False]
+
+    def stop() -> bool:
+        now = _time.monotonic()
+        if not last[1] and now - last[0] > 0.5:
+            last[0] = now
+            try:
+                last[1] = bool(event.is_set())
+            except Exception:  # noqa: BLE001 - scheduler gone: stop
+                last[1] = True
+        return last[1]
+    return stop
+
+
+def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None) -> dict:
+    """Runs (or resumes, or skips) one point into ``folder/<name>.h5``; never raises: a failure is
+    returned (and written to ``<name>.error.json``) with its message and traceback. With
+    ``stop_event`` (the name of a Dask Event) the run checkpoints and stops when it is set."""
+    from . import scenes
+    from .runfile import Result, scene_to_json
+    from .simulation import Simulation, resume
+    path = os.path.join(folder, name + ".h5")
+    error_path = os.path.join(folder, name + ".error.json")
+    record: dict[str, Any] = {"name": name, "file": path, "status": "failed", "error": None, "action": None}
+    wall0 = _time.perf_counter()
+    stop = _stop_poller(stop_event)
+    if stop is not None and stop():
+        record.update(status="interrupted", action="not started: the sweep was stopped")
+        return record
+    try:
+        run = dict(run)
+        threads = int(run.pop("threads", 1))
+        spec = dict(scene_spec)
+        sim_fields = dict(spec.get("simulation") or {})
+        sim_fields.setdefault("threads", threads)
+        bed_fields = dict(spec.get("bed") or {})
+        bed_fields.setdefault("threads", threads)
+        spec["simulation"], spec["bed"] = sim_fields, bed_fields
+        scene = scenes.from_spec(spec)
+        scene_json = scene_to_json(scene)
+        until = run.pop("until", "converged")
+        done = _finished_summary(path, scene_json) if os.path.exists(path) else None
+        if done is not None:
+            record.update(status="finished", action="skipped", summary=done)
+            return record
+        sim = None
+        if os.path.exists(path):
+            try:
+                r = Result(path)
+                if r.attrs.get("scene") == scene_json and math.isfinite(r.checkpoint_time):
+                    sim = resume(path)
+                    record["action"] = f"resumed at t = {r.checkpoint_time:g}"
+                    for key in ("sample_interval", "checkpoint_interval"):
+                        run.setdefault(key, float(r.attrs[key]))
+                    snap = float(r.attrs.get("snapshot_interval", 0.0) or 0.0)
+                    run.setdefault("snapshot_interval", snap or None)
+                elif r.attrs.get("scene") != scene_json:
+                    os.replace(path, os.path.join(folder, name + ".stale.h5"))
+                    record["action"] = "rerun: the scene changed (old file kept as .stale.h5)"
+            except Exception:  # noqa: BLE001 - an unreadable file (killed before its first flush)
+                sim = None
+            if sim is None and os.path.exists(path):
+                os.remove(path)
+        if sim is None:
+            sim = Simulation(scene)
+            record["action"] = record["action"] or "run"
+            summary = sim.run(until, output=path, stop=stop, **run)
+        else:
+            summary = sim.run(until, stop=stop, **run)
+        record.update(status=summary["status"], summary=Result(path).summary())
+        if os.path.exists(error_path):
+            os.remove(error_path)
+    except Exception as err:  # noqa: BLE001 - a failed point is data, not a crash of the sweep
+        record.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
+        with open(error_path, "w") as f:
+            json.dump({"name": name, "scene": scene_spec, "error": record["error"],
+                       "traceback": record["traceback"]}, f, indent=2, default=str)
+    record["wall_seconds_this_call"] = _time.perf_counter() - wall0
+    return record
+
+
+# --- the sweep (client side) ------------------------------------------------------------------
+
+class _Connection:
+    """A dask.distributed Client for ``scheduler`` (see the module doc), closed on exit if we made it."""
+
+    def __init__(self, scheduler, workers: Optional[int]) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ModuleNotFoundError as err:  # pragma: no cover - the [sweep] extra is missing
+            raise ModuleNotFoundError("pysed.sweep needs Dask distributed: pip install 'pysed[sweep]'") from err
+        self.owned: list = []
+        if scheduler is None:
+            n = int(workers) if workers else (os.cpu_count() or 1)
+            if n < 1:
+                raise _core.ParameterError(f"workers = {workers!r} is invalid: must be >= 1")
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            self.client = Client(cluster)
+            self.owned = [self.client, cluster]
+        elif isinstance(scheduler, Client):
+            self.client = scheduler
+        elif isinstance(scheduler, str):
+            self.client = Client(scheduler)
+            self.owned = [self.client]
+        else:  # a cluster object (LocalCluster, dask-jobqueue)
+            self.client = Client(scheduler)
+            self.owned = [self.client]
+
+    def close(self) -> None:
+        for thing in self.owned:
+            try:
+                thing.close()
+            except Exception:  # noqa: BLE001
+                pass
+
+
+def sweep(spec: Union[Mapping[str, Any], str, os.PathLike], *, output: Optional[Union[str, os.PathLike]] = None,
+          scheduler: Any = None, workers: Optional[int] = None, progress: bool = True):
+    """Runs a sweep (a dict, or the path of a sweep TOML file; see the module doc) on Dask and returns
+    the gathered results, an ``xarray.Dataset`` also saved as ``output/sweep.nc``.
+
+    output: the folder (default: the sweep file's name without ``.toml``, or ``sweep``).
+    scheduler: None (a LocalCluster of ``workers`` processes, default one per core), an address
+        ``tcp://host:port``, a ``distributed.Client`` or a cluster object.
+    progress: a tqdm bar across points.
+    Finished points are skipped, interrupted ones resumed; failures are recorded (``status`` and
+    ``error`` in the dataset and ``sweep.json``) without stopping the others.
+    """
+    if isinstance(spec, (str, os.PathLike)):
+        if output is None:
+            output = os.path.splitext(os.fspath(spec))[0]
+        spec = load_spec(spec)
+    spec = _check_spec(spec)
+    output = os.fspath(output or "sweep")
+    folder = os.path.join(output, "points")
+    os.makedirs(folder, exist_ok=True)
+    points = expand(spec)
+    names = [point_name(p) for p in points]
+    if len(set(names)) != len(names):
+        raise _core.ParameterError("sweep: two points have the same parameters")
+    records: dict[str, dict] = {}
+    manifest = {"spec": spec, "points": [{"name": n, "parameters": p} for n, p in zip(names, points)]}
+
+    def save_manifest():
+        for entry in manifest["points"]:
+            rec = records.get(entry["name"])
+            if rec:
+                entry.update(status=rec["status"], error=rec.get("error"), action=rec.get("action"),
+                             file=os.path.relpath(rec["file"], output))
+        tmp = os.path.join(output, "sweep.json.tmp")
+        with open(tmp, "w") as f:
+            json.dump(manifest, f, indent=2, default=str)
+        os.replace(tmp, os.path.join(output, "sweep.json"))
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(points), unit="point", desc="sweep")
+    # points already finished for the same scene are not even sent to a worker
+    todo = []
+    for name, params in zip(names, points):
+        rec = _skip_if_finished(name, point_spec(spec["scene"], params), spec["run"], folder)
+        if rec is not None:
+            records[name] = rec
+            if bar is not None:
+                bar.update(1)
+        else:
+            todo.append((name, params))
+    save_manifest()
+    if todo:
+        from distributed import as_completed
+        from distributed import Event
+        conn = _Connection(scheduler, workers)
+        token = f"{os.getpid()}-{_time.time_ns()}"
+        stop_name = f"pysed-sweep-stop-{token}"
+        futures: dict = {}
+
+        def collect(fut):
+            name = futures[fut]
+            try:
+                rec = fut.result()
+            except Exception as err:  # noqa: BLE001 - e.g. KilledWorker after repeated worker deaths
+                rec = {"name": name, "file": os.path.join(folder, name + ".h5"), "status": "failed",
+                       "error": f"{type(err).__name__}: {err}", "action": "lost"}
+            records[name] = rec
+            save_manifest()
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str(f"{name}: {rec['status']}")
+
+        try:
+            for name, params in todo:
+                fut = conn.client.submit(run_point, name, point_spec(spec["scene"], params), spec["run"],
+                                         os.path.abspath(folder), stop_name, key=f"pysed-point-{name}-{token}",
+                                         pure=False)
+                futures[fut] = name
+            for fut in as_completed(list(futures)):
+                collect(fut)
+        except KeyboardInterrupt:
+            # Ctrl-C: the points in flight checkpoint and stop (resumed by the next run of the sweep),
+            # the points not started are cancelled; a second Ctrl-C stops at once.
+            if bar is not None:
+                bar.write("interrupted: the points in flight are writing their checkpoints ...")
+            Event(stop_name, client=conn.client).set()
+            from distributed import wait
+            pending = [f for f in futures if futures[f] not in records]
+            wait(pending, timeout=120)
+            for f in pending:
+                if f.status in ("finished", "error"):
+                    collect(f)
+            save_manifest()
+            raise
+        finally:
+            conn.close()
+            if bar is not None:
+                bar.close()
+    elif bar is not None:
+        bar.close()
+    save_manifest()
+    ds = gather(spec, names, points, records)
+    ds.to_netcdf(os.path.join(output, "sweep.nc"), engine="h5netcdf")
+    return ds
+
+
+def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:
+    path = os.path.join(folder, name + ".h5")
+    if not os.path.exists(path):
+        return None
+    from . import scenes
+    from .runfile import scene_to_json
+    try:
+        threads = int(run.get("threads", 1))
+        spec = dict(scene_spec)
+        spec["simulation"] = {"threads": threads, **dict(spec.get("simulation") or {})}
+        spec["bed"] = {"threads": threads, **dict(spec.get("bed") or {})}
+        scene_json = scene_to_json(scenes.from_spec(spec))
+    except Exception:  # noqa: BLE001 - an invalid point: let the worker report it
+        return None
+    done = _finished_summary(path, scene_json)
+    if done is None:
+        return None
+    return {"name": name, "file": path, "status": "finished", "action": "skipped", "summary": done}
+
+
+def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], records: Mapping[str, dict]):
+    """The results of the points as an ``xarray.Dataset``: for a pure grid, one dimension per swept
+    parameter; otherwise a ``point`` dimension with each parameter as a coordinate."""
+    import numpy as np
+    import xarray as xr
+    fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds"]
+    values = {f: np.full(len(points), np.nan) for f in fields}
+    status = np.array(["missing"] * len(points), dtype=object)
+    error = np.array([""] * len(points), dtype=object)
+    for k, name in enumerate(names):
+        rec = records.get(name)
+        if rec is None:
+            continue
+        status[k] = rec["status"]
+        error[k] = rec.get("error") or ""
+        summary = rec.get("summary") or {}
+        for f in fields:
+            if f in summary and summary[f] is not None:
+                values[f][k] = float(summary[f])
+    grid = spec.get("grid") or {}
+    attrs = {"spec": json.dumps(spec, default=str), "pysed_version": _core.__version__}
+    if grid and not spec.get("points"):
+        shape = tuple(len(v) for v in grid.values())
+        dims = tuple(grid)
+        data = {f: (dims, v.reshape(shape)) for f, v in values.items()}
+        data["status"] = (dims, status.astype(str).reshape(shape))
+        data["error"] = (dims, error.astype(str).reshape(shape))
+        data["file"] = (dims, np.array([os.path.join("points", n + ".h5") for n in names]).reshape(shape))
+        coords = {k: list(v) for k, v in grid.items()}
+        ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    else:
+        data = {f: ("point", v) for f, v in values.items()}
+        data["status"] = ("point", status.astype(str))
+        data["error"] = ("point", error.astype(str))
+        data["file"] = ("point", np.array([os.path.join("points", n + ".h5") for n in names]))
+        keys = sorted({k for p in points for k in p})
+        coords: dict[str, Any] = {"point": names}
+        for key in keys:
+            col = [p.get(key) for p in points]
+            if all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in col):
+                coords[key] = ("point", np.array(col, dtype=float))
+            else:
+                coords[key] = ("point", np.array([str(c) for c in col]))
+        ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    ds["q_sat"].attrs.update(long_name="saturated flux Q = q_sat / sqrt((s-1) g d^3) (paper's Eq. 12)")
+    ds["n"].attrs.update(long_name="moving-grain density (Eq. 14)", units="1/d^2")
+    ds["ubar"].attrs.update(long_name="mean grain velocity (Eq. 14)", units="sqrt(g d)")
+    ds["wall_seconds"].attrs.update(long_name="wall time of the run", units="s")
+    return ds
+
+
+def open_sweep(path: Union[str, os.PathLike]):
+    """The gathered results of a sweep folder (or its ``sweep.nc``) as an ``xarray.Dataset``."""
+    import xarray as xr
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        path = os.path.join(path, "sweep.nc")
+    return xr.load_dataset(path, engine="h5netcdf")
+
+
+__all__ = ["expand", "gather", "load_spec", "open_sweep", "point_name", "point_spec", "run_point", "sweep"]

@@ -1,0 +1,214 @@
+"""Parameter sweeps on Dask distributed: a 2-worker LocalCluster, failures recorded, a killed worker,
+an interrupted and resumed sweep, the gathered xarray Dataset and the flux-curve plot."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+import pysed
+from pysed import scenes, sweeps
+
+distributed = pytest.importorskip("distributed")
+
+BASE = {"preset": "paper-water", "size": "small", "domain": {"length_x": 10.0}, "bed": {"thickness": 3.0}}
+
+
+def direct_summary(params, until, tmp_path, **run):
+    """The same point run directly, without the sweep machinery (one thread, as in a sweep)."""
+    spec = sweeps.point_spec(BASE, params)
+    spec.setdefault("simulation", {})["threads"] = 1
+    spec.setdefault("bed", {})["threads"] = 1
+    out = tmp_path / f"direct-{sweeps.point_name(params)}.h5"
+    pysed.Simulation(scenes.from_spec(spec)).run(until, output=str(out), **run)
+    return pysed.open(out).summary()
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_expand_points_and_names():
+    spec = {"scene": BASE, "grid": {"shields": [0.2, 0.3], "seed": [1, 2, 3]}}
+    points = sweeps.expand(spec)
+    assert len(points) == 6 and points[0] == {"shields": 0.2, "seed": 1} and points[-1] == {"shields": 0.3, "seed": 3}
+    both = sweeps.expand({"scene": BASE, "points": [{"fluid.density_ratio": 2.0}, {"fluid.density_ratio": 10.0}],
+                          "grid": {"shields": [0.2, 0.3]}})
+    assert both[1] == {"fluid.density_ratio": 2.0, "shields": 0.3} and len(both) == 4
+    spec = sweeps.point_spec(BASE, {"seed": 7, "fluid.closure.gamma": 0.25, "contact.friction": 0.3, "shields": 0.5})
+    assert spec["bed"] == {"thickness": 3.0, "seed": 7} and spec["fluid"] == {"closure": {"gamma": 0.25}}
+    assert spec["contact"] == {"friction": 0.3} and spec["shields"] == 0.5
+    scene = scenes.from_spec(spec)
+    assert scene.bed.seed == 7 and scene.bed.contact.friction == 0.3 and scene.fluid.closure.gamma == 0.25
+    assert BASE["bed"] == {"thickness": 3.0}  # the base is not changed
+    assert sweeps.point_name({"shields": 0.3, "seed": 2}) == "seed-2__shields-0.3"
+    assert len(sweeps.point_name({f"fluid.p{k}": 0.123456789 for k in range(20)})) <= 120
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({"scene": BASE}, "no points"),
+    ({"scene": BASE, "grid": {"shields": []}}, "grid.shields"),
+    ({"scene": BASE, "grid": {"shields": 0.3}}, "grid.shields = 0.3"),
+    ({"scene": BASE, "grid": {"shields": [0.3]}, "run": {"untill": 3}}, "untill"),
+    ({"scene": BASE, "grids": {"shields": [0.3]}}, "grids"),
+])
+def test_bad_sweep_specifications(spec, message, tmp_path):
+    with pytest.raises(pysed.ParameterError, match=message):
+        pysed.sweep(spec, output=str(tmp_path / "s"), progress=False)
+
+
+def test_two_workers_results_failures_and_skip(client, tmp_path):
+    out = tmp_path / "sweep"
+    spec = {"scene": BASE, "grid": {"shields": [0.2, 0.4, -1.0], "seed": [1, 2]},
+            "run": {"until": 3.0, "sample_interval": 0.5}}
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert ds["q_sat"].dims == ("shields", "seed") and ds["q_sat"].shape == (3, 2)
+    status = ds["status"].values
+    assert (status[:2] == "finished").all() and (status[2] == "failed").all()
+    assert "shields = -1" in str(ds["error"].sel(shields=-1.0, seed=1).values)
+    assert np.isnan(ds["q_sat"].sel(shields=-1.0).values).all()
+    assert (out / "points" / "seed-1__shields--1.0.error.json").exists()
+    # a point of a sweep is the same run as the point run directly: bit-identical measurements
+    ref = direct_summary({"shields": 0.4, "seed": 2}, 3.0, tmp_path, sample_interval=0.5)
+    assert ds["q_sat"].sel(shields=0.4, seed=2).item() == ref["q_sat"]
+    assert ds["n"].sel(shields=0.4, seed=2).item() == ref["n"]
+    # the seeds are an ensemble: different beds, different fluxes
+    assert ds["q_sat"].sel(shields=0.4, seed=1).item() != ds["q_sat"].sel(shields=0.4, seed=2).item()
+    saved = pysed.open_sweep(out)
+    assert saved["q_sat"].equals(ds["q_sat"]) and list(saved["status"].values.ravel()) == list(status.ravel())
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert {p["status"] for p in manifest["points"]} == {"finished", "failed"}
+    # running it again skips every finished point (files untouched) and retries only the failed ones
+    mtimes = {p: os.stat(p).st_mtime_ns for p in (out / "points").glob("*.h5")}
+    again = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert {p: os.stat(p).st_mtime_ns for p in (out / "points").glob("*.h5")} == mtimes
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert sorted(p["action"] for p in manifest["points"] if p["status"] == "finished") == ["skipped"] * 4
+    assert again["q_sat"].equals(ds["q_sat"])
+    # a changed scene is rerun, its old file kept aside
+    spec["scene"] = {**BASE, "bed": {"thickness": 2.5}}
+    spec["grid"] = {"shields": [0.4], "seed": [2]}
+    changed = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert (out / "points" / "seed-2__shields-0.4.stale.h5").exists()
+    assert changed["q_sat"].item() != ds["q_sat"].sel(shields=0.4, seed=2).item()
+    from pysed.plot import plot_sweep
+    png = plot_sweep(str(out))
+    assert os.path.getsize(png) > 10000
+
+
+def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
+    out = tmp_path / "sweep"
+    # two long points (checkpointed every 2 sqrt(d/g)) and two short ones
+    spec = {"scene": BASE, "grid": {"domain.length_x": [10.0, 30.0], "shields": [0.3, 0.5]},
+            "run": {"until": 16.0, "sample_interval": 0.5, "checkpoint_interval": 2.0}}
+    killed = []
+
+    def kill_one():
+        deadline = time.time() + 120
+        while time.time() < deadline and not killed:
+            for path in (out / "points").glob("domain.length_x-30.0*.h5"):
+                try:
+                    with h5py.File(path, "r", locking=False) as h5:
+                        ready = "checkpoint" in h5 and h5["checkpoint"].attrs["time"] >= 4.0
+                except OSError:
+                    ready = False
+                if ready:
+                    # the worker running this point: SIGKILL, no chance to clean up
+                    for worker, keys in client.processing().items():
+                        if any(path.stem in str(k) for k in keys):
+                            pid = client.run(os.getpid, workers=[worker])[worker]
+                            os.kill(pid, signal.SIGKILL)
+                            killed.append(path.stem)
+                            return
+            time.sleep(0.05)
+
+    killer = threading.Thread(target=kill_one)
+    killer.start()
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    killer.join()
+    assert killed, "no worker was killed: the test did not test anything"
+    assert (ds["status"].values == "finished").all(), ds["error"].values
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    assert manifest[killed[0]]["action"].startswith("resumed at t = ")
+    params = {"domain.length_x": 30.0, "shields": float(killed[0].rsplit("shields-", 1)[1])}
+    ref = direct_summary(params, 16.0, tmp_path, sample_interval=0.5, checkpoint_interval=2.0)
+    sel = ds.sel({"domain.length_x": 30.0, "shields": params["shields"]})
+    assert sel["q_sat"].item() == ref["q_sat"] and sel["ubar"].item() == ref["ubar"]
+
+
+def test_interrupted_sweep_resumes_without_losing_finished_points(tmp_path, repo_root):
+    out = tmp_path / "sweep"
+    toml = tmp_path / "sweep.toml"
+    toml.write_text("""
+[scene]
+preset = "paper-water"
+size = "small"
+[scene.bed]
+thickness = 3.0
+[grid]
+"domain.length_x" = [8.0, 120.0]
+shields = [0.4]
+[run]
+until = 20.0
+sample_interval = 0.5
+checkpoint_interval = 2.0
+""")
+    exe = os.path.join(os.path.dirname(sys.executable), "pysed")
+    cmd = [exe, "sweep", str(toml), "-o", str(out), "--workers", "2", "-q"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    short, long_ = out / "points" / "domain.length_x-8.0__shields-0.4.h5", out / "points" / "domain.length_x-120.0__shields-0.4.h5"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        try:
+            with h5py.File(short, "r", locking=False) as a, h5py.File(long_, "r", locking=False) as b:
+                if a.attrs["status"] == "finished" and "checkpoint" in b and b.attrs["status"] == "running":
+                    break
+        except (OSError, KeyError):
+            pass
+        time.sleep(0.05)
+    else:
+        proc.kill()
+        pytest.fail("the sweep never had one finished and one running point")
+    proc.send_signal(signal.SIGINT)
+    t0 = time.time()
+    proc.communicate(timeout=60)
+    print(f"the sweep stopped {time.time() - t0:.1f} s after Ctrl-C")
+    assert proc.returncode != 0
+    with h5py.File(long_, "r", locking=False) as b:
+        assert b.attrs["status"] == "interrupted"  # stopped cleanly, with a checkpoint
+    finished_mtime = os.stat(short).st_mtime_ns
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "2 of 2 points finished" in done.stdout
+    assert os.stat(short).st_mtime_ns == finished_mtime
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    assert manifest[short.stem]["action"] == "skipped"
+    assert manifest[long_.stem]["action"].startswith("resumed at t = ")
+    ds = pysed.open_sweep(out)
+    ref = direct_summary({"domain.length_x": 120.0, "shields": 0.4}, 20.0, tmp_path, sample_interval=0.5,
+                         checkpoint_interval=2.0)
+    assert ds["q_sat"].sel({"domain.length_x": 120.0, "shields": 0.4}).item() == ref["q_sat"]
+    plot = subprocess.run([exe, "plot", str(out), "--x", "domain.length_x"], capture_output=True, text=True)
+    assert plot.returncode == 0 and plot.stdout.strip().endswith(".png"), plot.stderr
+
+
+def test_the_example_sweep_file_is_valid(repo_root):
+    spec = sweeps.load_spec(os.path.join(repo_root, "examples", "sweep-water-flux.toml"))
+    points = sweeps.expand(spec)
+    assert len(points) == 15
+    names = {sweeps.point_name(p) for p in points}
+    assert len(names) == 15
+    for p in points:  # every point builds a valid scene
+        scene = scenes.from_spec(sweeps.point_spec(spec["scene"], p))
+        assert scene.fluid.shields == p["shields"] and scene.bed.seed == p["seed"]
