@@ -10,17 +10,18 @@ PY := $(VENV)/bin/python
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 BUILD := build/cpp
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3 python3-dev python3-venv \
-                libeigen3-dev libsundials-dev libhdf5-dev catch2
+                libeigen3-dev libsundials-dev libhdf5-dev catch2 chromium
 PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3.6" \
                "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7" \
                "dask[distributed]>=2023.1" "h5netcdf>=1.1"
 
-.PHONY: help deps venv cpp python test test-cpp test-python demo bench stubs clean
+.PHONY: help deps venv cpp python test test-cpp test-python demo bench validate stubs clean
 
 help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
 	@echo "make test   - the whole test suite (C++ ctest + pytest)"
 	@echo "make bench  - core throughput on the paper's reference bed (bench/throughput.py)"
+	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -62,6 +63,11 @@ demo: python
 
 bench: python
 	$(PY) bench/throughput.py
+
+# The full validation suite (the quick one runs inside make test); rerun to resume.
+validate: python cpp
+	cd $(BUILD) && OMP_WAIT_POLICY=PASSIVE tests/cpp/sed_tests "[slow]"
+	$(VENV)/bin/pysed validate --full -o report
 
 # Regenerates the type stubs of the extension (pysed/_core.pyi) after a binding change.
 stubs: python

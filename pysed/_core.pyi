@@ -503,6 +503,7 @@ class FluidOptions:
     column: str
     drag: DragOptions
     linear_solver: str
+    top: str
     def __init__(self) -> None:
         ...
     def nu(self) -> float:
@@ -562,6 +563,12 @@ class FluidOptions:
     def shields(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def slope(self) -> float:
+        ...
+    @slope.setter
+    def slope(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def steady_tolerance(self) -> float:
         ...
     @steady_tolerance.setter
@@ -572,6 +579,12 @@ class FluidOptions:
         ...
     @update_interval.setter
     def update_interval(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def water_depth(self) -> float:
+        ...
+    @water_depth.setter
+    def water_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ForceTerm:
     def name(self) -> str:

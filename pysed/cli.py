@@ -6,6 +6,7 @@
   pysed info out.h5 [--json]
   pysed plot out.h5 [-o DIR]          (a sweep folder: its flux curve)
   pysed sweep sweep.toml [-o DIR] [--scheduler tcp://host:8786 | --workers N]
+  pysed validate --quick | --full [-o report/] [--suite validation/] [--case NAME ...]
   pysed scenes
   pysed demo | version
 
@@ -136,6 +137,23 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    import os
+    from .validation import run_suite
+    suite = args.suite or ("validation" if os.path.isdir("validation") else None)
+    if suite is None:
+        raise _core.ParameterError("validate: no validation/ folder here; give --suite PATH (the repository's validation/)")
+    mode = "full" if args.full else "quick"
+    checks = run_suite(suite, mode, args.output, cases=args.case or None, scheduler=args.scheduler,
+                       workers=args.workers, progress=not args.quiet, render_only=args.render_only)
+    failed = [c for c in checks if not c["passed"]]
+    print(f"{len(checks) - len(failed)} of {len(checks)} checks passed; report: {os.path.join(args.output, 'index.html')}")
+    for c in failed:
+        known = f" (known: {c['known_deviation']})" if c.get("known_deviation") else ""
+        print(f"  FAILED {c['case']}: {c['name']}: measured {c['measured']}, expected {c['expected_text']}{known}")
+    return 1 if any(not c.get("known_deviation") for c in failed) else 0
+
+
 def cmd_sweep(args) -> int:
     from .sweeps import sweep
     ds = sweep(args.file, output=args.output, scheduler=args.scheduler, workers=args.workers,
@@ -196,6 +214,17 @@ def main(argv=None) -> int:
     pl.add_argument("-o", "--output", default=None, help="folder (default: next to the file)")
     pl.add_argument("--x", default=None, help="for a sweep: the parameter on the x axis (default shields)")
     pl.add_argument("--quantity", default="q_sat", help="for a sweep: q_sat | n | ubar")
+    va = sub.add_parser("validate", help="the validation suite and its report")
+    g = va.add_mutually_exclusive_group(required=True)
+    g.add_argument("--quick", action="store_true", help="small beds, short runs (minutes)")
+    g.add_argument("--full", action="store_true", help="the paper-size science runs (hours; resumable)")
+    va.add_argument("-o", "--output", default="report", help="the report folder (default report/)")
+    va.add_argument("--suite", default=None, help="the suite folder (default ./validation)")
+    va.add_argument("--case", action="append", help="only this case (repeatable)")
+    va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
+    va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
+    va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")
+    va.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     sw = sub.add_parser("sweep", help="run a parameter sweep on Dask (one run file per point)")
     sw.add_argument("file", help="sweep file (TOML): [scene], [grid] and/or [[points]], [run]")
     sw.add_argument("-o", "--output", default=None, help="folder (default: the file's name without .toml)")
@@ -234,7 +263,7 @@ def main(argv=None) -> int:
             print(__version__)
             return 0
         return {"run": cmd_run, "resume": cmd_resume, "info": cmd_info, "plot": cmd_plot,
-                "scenes": cmd_scenes, "sweep": cmd_sweep}[args.command](args)
+                "scenes": cmd_scenes, "sweep": cmd_sweep, "validate": cmd_validate}[args.command](args)
     except KeyboardInterrupt:
         return 130
     except (_core.ParameterError, _core.IoError, OSError, ValueError) as err:

@@ -6,7 +6,11 @@ presets "paper-water" (s = 2, R = 10), "paper-air" (s = 2000, R = 10), "paper-vi
 update_interval [steps], averaging_time [sqrt(d/g)] (the ensemble average: an exponential
 moving average of the grain windows over that time; 0 = each window alone), rtol, atol [u*],
 linear_solver ("band" | "gmres"), archimedes_shear, column ("transient": with the fluid's inertia | "steady": the paper's steady column, solved by
-Newton on the grid at each update), steady_tolerance [u*], and the nested
+Newton on the grid at each update), steady_tolerance [u*], top ("shear": the paper's
+stress rho_f u*^2 at the top | "free-surface": an open channel, no stress at the water surface,
+driven by the water's weight down the slope), slope (sin of the bed angle, [0, 0.5]),
+water_depth [d] (for a free-surface scene: the depth above the bed surface; the scene then sets
+height and the Shields number; see :func:`pysed.scenes.open_channel`), and the nested
 ``drag={...}`` (law, c_inf, r_c) and ``closure={...}`` (closure, kappa, gamma, r_c).
 Use it with :meth:`pysed.Simulation.add_fluid`.
 """

@@ -78,6 +78,38 @@ def paper_air(shields: float = 0.01, size: str = "small", **fields: Any) -> _cor
     return preset("paper-air", shields=shields, size=size, **fields)
 
 
+def open_channel(*, slope: float, water_depth: float, density_ratio: float = 2.65, galileo_number: float = 1000.0,
+                 size: str = "small", fluid: Optional[Mapping[str, Any]] = None, **fields: Any) -> _core.Scene:
+    """A flume as it was run: water flowing down a bed of slope ``slope`` (sin of the angle) with a
+    free surface ``water_depth`` [d] above the bed surface (``fluid.top = "free-surface"``: no stress
+    at the surface, the flow driven by its weight, the mixing length damped towards the surface; see
+    :class:`pysed.FluidOptions`). The grains' gravity is tilted by the slope; the bed Shields number
+    is slope * water_depth / (s - 1). Built on the paper-water scene's box and contacts."""
+    s = as_float("density_ratio", density_ratio)
+    depth = as_float("water_depth", water_depth)
+    S = as_float("slope", slope)
+    if not s > 1:
+        raise _core.ParameterError(f"density_ratio = {density_ratio!r} is invalid: must be > 1")
+    if not (depth > 0 and S > 0):
+        raise _core.ParameterError(f"slope = {slope!r} and water_depth = {water_depth!r}: both must be > 0")
+    shields = S * depth / (s - 1.0)
+    f = {"density_ratio": s, "galileo_number": as_float("galileo_number", galileo_number), "top": "free-surface",
+         "slope": S, "water_depth": depth, **dict(fluid or {})}
+    scene = _core.scene_preset("paper-water", shields, str(size))
+    b = scene.bed
+    d = b.domain
+    d.height_z = max(d.height_z, b.thickness + depth + 4.0)  # room for the water above the bed
+    b.domain = d
+    scene.bed = b
+    _apply(scene, bed=fields.pop("bed", None), domain=fields.pop("domain", None), fluid=f,
+           contact=fields.pop("contact", None), simulation=fields.pop("simulation", None),
+           launch_speed=fields.pop("launch_speed", None), launch_fraction=fields.pop("launch_fraction", None))
+    if fields:
+        raise _core.ParameterError(f"open_channel: unknown keyword(s) {', '.join(sorted(fields))}")
+    scene.validate()
+    return scene
+
+
 def paper_viscous(shields: float = 0.5, size: str = "small", **fields: Any) -> _core.Scene:
     """The paper's viscous scene: s = 2, R = 0.1."""
     return preset("paper-viscous", shields=shields, size=size, **fields)
@@ -109,7 +141,7 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
 
 
-__all__ = ["names", "sizes", "preset", "from_spec", "paper_water", "paper_air", "paper_viscous"]
+__all__ = ["names", "sizes", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous"]
 
 
 class Scene(_core.Scene):

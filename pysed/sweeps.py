@@ -176,6 +176,14 @@ def _stop_poller(event_name: Optional[str]):
     return stop
 
 
+def _add_cpu_seconds(path: str, seconds: float) -> None:
+    """Adds to the run file's ``cpu_seconds`` attribute (the worker process's CPU time, all threads,
+    summed over the calls that ran or resumed the point)."""
+    import h5py
+    with h5py.File(path, "r+", locking=False) as h5:
+        h5.attrs["cpu_seconds"] = float(h5.attrs.get("cpu_seconds", 0.0)) + float(seconds)
+
+
 def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None) -> dict:
     """Runs (or resumes, or skips) one point into ``folder/<name>.h5``; never raises: a failure is
     returned (and written to ``<name>.error.json``) with its message and traceback. With
@@ -225,12 +233,14 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                 sim = None
             if sim is None and os.path.exists(path):
                 os.remove(path)
+        cpu0 = _time.process_time()
         if sim is None:
             sim = Simulation(scene)
             record["action"] = record["action"] or "run"
             summary = sim.run(until, output=path, stop=stop, **run)
         else:
             summary = sim.run(until, stop=stop, **run)
+        _add_cpu_seconds(path, _time.process_time() - cpu0)
         record.update(status=summary["status"], summary=Result(path).summary())
         if os.path.exists(error_path):
             os.remove(error_path)

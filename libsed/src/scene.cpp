@@ -13,12 +13,17 @@ void Scene::validate() const {
   check_range("launch_fraction", launch_fraction, 0.0, 1.0, false, true);
   if (with_fluid) {
     fluid.validate();
-    if (fluid.height > bed.domain.height_z + 1e-12)
+    const bool open_channel = fluid.top == "free-surface" && fluid.water_depth > 0.0;
+    if (open_channel && bed.thickness + fluid.water_depth + 2.0 > bed.domain.height_z)
+      throw ParameterError("fluid.water_depth = " + detail::format_value(fluid.water_depth) + " d over a " +
+                           detail::format_value(bed.thickness) + " d bed does not fit in the box height bed.domain.height_z = " +
+                           detail::format_value(bed.domain.height_z) + " d");
+    if (!open_channel && fluid.height > bed.domain.height_z + 1e-12)
       throw ParameterError("fluid.height = " + detail::format_value(fluid.height) +
                            " d exceeds the box height bed.domain.height_z = " +
                            detail::format_value(bed.domain.height_z) + " d: the fluid column must fit in the box");
     const double minimum = bed.thickness + 4.0;
-    if (bed.grains == 0 && fluid.height < minimum)
+    if (!open_channel && bed.grains == 0 && fluid.height < minimum)
       throw ParameterError("fluid.height = " + detail::format_value(fluid.height) + " d is below the bed (" +
                            detail::format_value(bed.thickness) + " d thick): it must be at least " +
                            detail::format_value(minimum) + " d");
@@ -49,7 +54,8 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
   s.bed.domain.height_z = s.fluid.height;
   s.fluid.column = "steady";  // the paper's model
   if (air) {
-    s.bed.contact.normal_stiffness = 2e4;
+    // impacts speed up with the wind: stiffer contacts above Shields 0.03 keep overlaps ~10 % of d
+    s.bed.contact.normal_stiffness = 2e4 * std::max(1.0, shields / 0.03);
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
     s.launch_fraction = 1.0 / 16.0;
@@ -70,9 +76,21 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
   SimulationOptions o = scene.simulation;
   o.domain = bed.domain;
   o.contact = scene.bed.contact;
+  fluid::FluidOptions f = scene.fluid;
   if (scene.with_fluid) {
-    o.domain.height_z = std::max(o.domain.height_z, scene.fluid.height);
-    o.density_ratio = scene.fluid.density_ratio;
+    if (f.top == "free-surface" && f.water_depth > 0.0) {
+      // an open channel: the water surface water_depth above this bed, its bed Shields number
+      f.height = bed.surface_height + f.water_depth;
+      f.shields = f.slope * f.water_depth / (f.density_ratio - 1.0);
+      f.validate();
+    }
+    if (f.slope > 0.0) {  // the grains' gravity tilted with the bed: (sin, 0, -cos)
+      o.gravity_x = f.slope;
+      o.gravity_y = 0.0;
+      o.gravity_z = -std::sqrt(1.0 - f.slope * f.slope);
+    }
+    o.domain.height_z = std::max(o.domain.height_z, f.height);
+    o.density_ratio = f.density_ratio;
   }
   Grains grains = bed.grains;
   if (scene.launch_speed > 0.0) {
@@ -88,7 +106,7 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
   }
   run.simulation = std::make_unique<Simulation>(o, std::move(grains));
   if (scene.with_fluid) {
-    run.fluid = std::make_shared<fluid::CoupledFluid>(scene.fluid, bed.domain.area());
+    run.fluid = std::make_shared<fluid::CoupledFluid>(f, bed.domain.area());
     run.simulation->add_force_term(run.fluid);
   }
   return run;

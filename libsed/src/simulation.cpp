@@ -67,8 +67,12 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
     throw ParameterError(m.str());
   }
   const double buoyancy = std::isinf(options_.density_ratio) ? 1.0 : 1.0 - 1.0 / options_.density_ratio;
-  ax_ = options_.gravity_x * buoyancy;
-  ay_ = options_.gravity_y * buoyancy;
+  // Buoyancy comes from the fluid's hydrostatic pressure, whose gradient is along z (the fluid
+  // column's axis): it reduces the z component only. Along a slope (gravity_x != 0) the fluid's
+  // own weight reaches the grains through the Archimedes shear force V dtau_f/dz of the coupled
+  // fluid (dtau_f/dz = -rho_f g sin(slope) in clear fluid), not through buoyancy.
+  ax_ = options_.gravity_x;
+  ay_ = options_.gravity_y;
   az_ = options_.gravity_z * buoyancy;
   for (auto* h : {&wall_hist_tx_, &wall_hist_ty_, &wall_hist_tz_, &wall_hist_rx_, &wall_hist_ry_, &wall_hist_rz_})
     h->assign(n, 0.0);

@@ -17,6 +17,7 @@ add_executable(sed_tests
   fluid/test_transient_column.cpp
   fluid/test_end_to_end.cpp
   fluid/test_fluid_validation.cpp
+  fluid/test_open_channel.cpp
   test_coupling.cpp
   test_scene.cpp
   test_checkpoint.cpp
@@ -29,7 +30,7 @@ if(Catch2_VERSION VERSION_GREATER_EQUAL 3)
 else()
   target_link_libraries(sed_tests PRIVATE Catch2::Catch2)
 endif()
-target_compile_definitions(sed_tests PRIVATE SED_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(sed_tests PRIVATE SED_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}" SED_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
 
 include(Catch)
 catch_discover_tests(sed_tests)

@@ -63,6 +63,28 @@ def test_air_seed_fraction_and_averaging_time_reach_the_core():
     assert sim.fluid.options.averaging_time == 5.0
 
 
+def test_an_open_channel_scene_is_a_flume_as_run():
+    scene = scenes.open_channel(slope=0.01, water_depth=40.0, density_ratio=2.65, galileo_number=100.0,
+                                domain={"length_x": 20.0}, bed={"thickness": 3.0})
+    assert scene.fluid.top == "free-surface" and scene.fluid.slope == 0.01 and scene.fluid.water_depth == 40.0
+    assert scene.fluid.shields == pytest.approx(0.01 * 40.0 / 1.65)
+    assert scene.bed.domain.height_z >= 3.0 + 40.0
+    sim = pysed.Simulation(scene)
+    assert sim.options.gravity_x == 0.01 and sim.fluid.options.height == pytest.approx(sim.bed.surface_height + 40.0)
+    sim.run_until(2.0)
+    tau = np.asarray(sim.fluid.fluid_stress)
+    assert tau[-1] == 0.0  # no stress at the water surface
+    # above the bed the stress is the weight of the water above it, rho_f g S (H - z)
+    z = np.asarray(sim.fluid.z)
+    above = z > sim.bed.surface_height + 5.0
+    rho_f = 6.0 / (np.pi * 2.65)
+    np.testing.assert_allclose(tau[above], rho_f * 0.01 * (z[-1] - z[above]), rtol=1e-9, atol=1e-14)
+    with pytest.raises(pysed.ParameterError, match="slope"):
+        scenes.open_channel(slope=0.0, water_depth=10.0)
+    with pytest.raises(pysed.ParameterError, match="fluid.slope = 0.9"):
+        scenes.open_channel(slope=0.9, water_depth=10.0)
+
+
 def test_a_simulation_built_from_a_scene_is_driven_by_its_fluid():
     scene = scenes.paper_water(0.5, bed={"thickness": 3.0}, domain={"length_x": 20.0})
     sim = pysed.Simulation(scene, threads=2)

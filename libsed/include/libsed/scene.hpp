@@ -49,7 +49,9 @@ struct Scene {
 /// 300 d or 1000 d for air (saltation hops reach tens of d).
 /// Contacts: the paper's linear law (k_n = 5000 m g/d, damping 4.7), except for paper-air, where
 /// saltating grains land at 20 sqrt(g d) and would overlap by a quarter of d at that stiffness:
-/// there k_n = 2e4 m g/d with restitution 0.86 (the paper's restitution between free grains).
+/// there k_n = 2e4 m g/d up to Shields 0.03 and 2e4 Theta / 0.03 above (impacts at 26 and 44
+/// sqrt(g d) overlapped by 25 % of d at 2e4 for Shields 0.06 and 0.1, measured), with restitution
+/// 0.86 (the paper's restitution between free grains).
 /// Fluid: the paper's steady column (a transient column, with the fluid's inertia, takes
 /// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
 /// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds

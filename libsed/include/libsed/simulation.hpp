@@ -34,7 +34,8 @@ struct SimulationOptions {
   double skin = 0.2;                       ///< Verlet skin [d], allowed (0, 2]
   /// Gravity [g]; the magnitude is 1 in reduced units, tilt it to model an incline.
   double gravity_x = 0.0, gravity_y = 0.0, gravity_z = -1.0;
-  /// Density ratio s = rho_p / rho_f for buoyancy (acceleration g (1 - 1/s)); +inf = no fluid.
+  /// Density ratio s = rho_p / rho_f for buoyancy (the z component of gravity times (1 - 1/s): the
+  /// fluid's pressure is hydrostatic along z; along a slope see the coupled fluid); +inf = no fluid.
   double density_ratio = std::numeric_limits<double>::infinity();
   int threads = 1;  ///< OpenMP threads, allowed [1, 256]
   /// A contact whose overlap exceeds this fraction of the smaller diameter stops the run with an

@@ -24,6 +24,12 @@ void FluidOptions::validate() const {
   check_range("fluid.atol", atol, 1e-14, 1e-2, true, true, "u*");
   if (linear_solver != "band" && linear_solver != "gmres")
     throw unknown_name_error("fluid.linear_solver", linear_solver, {"band", "gmres"});
+  if (top != "shear" && top != "free-surface") throw unknown_name_error("fluid.top", top, {"free-surface", "shear"});
+  check_range("fluid.slope", slope, 0.0, 0.5, true, true, "sin of the bed angle");
+  if (top == "free-surface" && !(slope > 0.0))
+    throw ParameterError("fluid.slope = " + detail::format_value(slope) +
+                         " is invalid with fluid.top = 'free-surface': an open channel is driven down a slope > 0");
+  check_range("fluid.water_depth", water_depth, 0.0, 1e6, true, true, "d");
   if (column != "transient" && column != "steady")
     throw unknown_name_error("fluid.column", column, {"steady", "transient"});
 }
@@ -85,6 +91,11 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
     t.dz = options_.dz;
     t.cells = layers_;
     t.rho_ustar2 = t.rho * options_.ustar() * options_.ustar();
+    t.body_force = t.rho * options_.slope;  // rho_f g sin(slope), g = 1
+    if (options_.top == "free-surface") {
+      t.top_stress = 0.0;
+      t.free_surface_damping = true;
+    }
     t.rtol = options_.rtol;
     t.atol = options_.atol * options_.ustar();
     t.linear_solver = options_.linear_solver;
@@ -170,6 +181,12 @@ void CoupledFluid::update() {
     }
   }
   column_->set_grains(phi_, K_, up_);
+  if (options_.top == "free-surface") {
+    // the bed level for the mixing length's damping: the top of the highest layer with phi >= 0.3
+    std::size_t q = layers_;
+    while (q > 0 && phi_[q - 1] < 0.3) --q;
+    column_->set_surface_bed(std::min(q * dz, (layers_ - 1) * dz));
+  }
   if (updates_ == 0 || options_.column == "steady") {
     // The steady column of these grains on the grid, warm-started from the last solution. A
     // transient column starts from it too, rather than from a fluid at rest, whose spin-up over

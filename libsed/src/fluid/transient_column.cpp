@@ -24,6 +24,8 @@ void TransientColumnOptions::validate() const {
   check_positive("column.dz", dz);
   check_range("column.cells", static_cast<double>(cells), 2.0, 1e7, true, true);
   check_positive("column.rho_ustar2", rho_ustar2);
+  if (!std::isnan(top_stress)) check_range("column.top_stress", top_stress, 0.0, 1e12, true, true);
+  check_range("column.body_force", body_force, 0.0, 1e12, true, true);
   check_range("column.rtol", rtol, 1e-14, 1e-2, true, true);
   check_range("column.atol", atol, 0.0, 1.0, false, true);
   check_range("column.max_steps", static_cast<double>(max_steps), 10.0, 1e9, true, true);
@@ -34,7 +36,24 @@ void TransientColumnOptions::validate() const {
 namespace {
 
 // Mixing length at the faces j = 0..N (z_j = j dz) for the cell velocities u (no-slip at j = 0).
-void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, std::size_t n, std::vector<double>& l) {
+void face_lengths_undamped(const TransientColumnOptions& o, double r_c, const double* u, std::size_t n,
+                           std::vector<double>& l);
+
+// With free_surface_damping: l sqrt(1 - (z - z_b)/(H - z_b)) above z_b.
+void face_lengths(const TransientColumnOptions& o, double r_c, const double* u, std::size_t n, std::vector<double>& l,
+                  double z_bed) {
+  face_lengths_undamped(o, r_c, u, n, l);
+  if (!o.free_surface_damping) return;
+  const double top = n * o.dz, depth = top - z_bed;
+  if (!(depth > 0.0)) return;
+  for (std::size_t j = 0; j <= n; ++j) {
+    const double z = j * o.dz;
+    if (z > z_bed) l[j] *= std::sqrt(std::max(0.0, (top - z) / depth));
+  }
+}
+
+void face_lengths_undamped(const TransientColumnOptions& o, double r_c, const double* u, std::size_t n,
+                           std::vector<double>& l) {
   l.assign(n + 1, 0.0);
   const ClosureOptions& c = o.closure;
   const std::string& name = c.closure;
@@ -109,7 +128,8 @@ int transient_rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
     const std::size_t n = o.cells;
     const double* u = N_VGetArrayPointer(y);
     double* du = N_VGetArrayPointer(ydot);
-    face_lengths(o, impl->r_c, u, n, impl->l);
+    face_lengths(o, impl->r_c, u, n, impl->l, c.surface_bed());
+    const double top = c.top();
     const auto& phi = impl->owner->phi_for_rhs();
     const auto& K = impl->owner->K_for_rhs();
     const auto& up = impl->owner->up_for_rhs();
@@ -117,7 +137,7 @@ int transient_rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
     for (std::size_t j = 0; j <= n; ++j) {
       double tau;
       if (j == n) {
-        tau = o.rho_ustar2;
+        tau = top;
       } else {
         const double grad = j == 0 ? u[0] / (0.5 * o.dz) : (u[j] - u[j - 1]) / o.dz;
         const double lj = impl->l[j];
@@ -126,7 +146,7 @@ int transient_rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user) {
       if (j > 0) {
         const std::size_t k = j - 1;
         const double porosity = std::max(1.0 - phi[k], 0.1);
-        du[k] = ((tau - tau_below) / o.dz - K[k] * (u[k] - up[k])) / (o.rho * porosity);
+        du[k] = ((tau - tau_below) / o.dz + o.body_force * porosity - K[k] * (u[k] - up[k])) / (o.rho * porosity);
       }
       tau_below = tau;
     }
@@ -239,20 +259,27 @@ int TransientColumn::solve_steady(double tolerance, int max_iterations) {
   const std::size_t n = o_.cells;
   const double dz = o_.dz, ustar = std::sqrt(o_.rho_ustar2 / o_.rho);
   std::vector<double> u = u_, l, tau(n + 1), slope(n + 1), lower(n), diag(n), upper(n), rhs(n);
-  double change = INFINITY;
+  double change = INFINITY, previous = INFINITY;
+  // Anderson acceleration of the outer iteration u -> g(u) = u + (Newton step with l(u) frozen):
+  // the mixing length's dependence on u is not in the Jacobian, so the plain iteration converges
+  // only linearly, with a ratio that approaches 1 at large R (measured: 0.93 per iteration at
+  // R = 1000, not converged in 200). Depth `depth`, least squares by the normal equations.
+  constexpr std::size_t depth = 5;
+  std::vector<std::vector<double>> dF, dG;  // differences of f = g(u) - u and of g(u)
+  std::vector<double> f_prev, g_prev, g(n);
   for (int it = 1; it <= max_iterations; ++it) {
-    face_lengths(o_, impl_->r_c, u.data(), n, l);
+    face_lengths(o_, impl_->r_c, u.data(), n, l, z_bed_);
     // Face stresses and their derivatives in the face gradient (tau_n is imposed).
     for (std::size_t j = 0; j < n; ++j) {
-      const double g = j == 0 ? u[0] / (0.5 * dz) : (u[j] - u[j - 1]) / dz;
-      tau[j] = o_.rho * (o_.nu + l[j] * l[j] * std::fabs(g)) * g;
-      slope[j] = o_.rho * (o_.nu + 2.0 * l[j] * l[j] * std::fabs(g));
+      const double grad = j == 0 ? u[0] / (0.5 * dz) : (u[j] - u[j - 1]) / dz;
+      tau[j] = o_.rho * (o_.nu + l[j] * l[j] * std::fabs(grad)) * grad;
+      slope[j] = o_.rho * (o_.nu + 2.0 * l[j] * l[j] * std::fabs(grad));
     }
-    tau[n] = o_.rho_ustar2;
+    tau[n] = top();
     slope[n] = 0.0;
     // Residual R_k = (tau_{k+1} - tau_k)/dz - K_k (u_k - up_k) and its tridiagonal Jacobian.
     for (std::size_t k = 0; k < n; ++k) {
-      rhs[k] = -((tau[k + 1] - tau[k]) / dz - K_[k] * (u[k] - up_[k]));
+      rhs[k] = -((tau[k + 1] - tau[k]) / dz + o_.body_force * std::max(1.0 - phi_[k], 0.1) - K_[k] * (u[k] - up_[k]));
       const double below = k == 0 ? 2.0 * slope[0] : slope[k];
       diag[k] = -(slope[k + 1] + below) / (dz * dz) - K_[k];
       upper[k] = k + 1 < n ? slope[k + 1] / (dz * dz) : 0.0;
@@ -266,17 +293,83 @@ int TransientColumn::solve_steady(double tolerance, int max_iterations) {
     }
     rhs[n - 1] /= diag[n - 1];
     for (std::size_t k = n - 1; k-- > 0;) rhs[k] = (rhs[k] - upper[k] * rhs[k + 1]) / diag[k];
+    previous = change;
     change = 0.0;
+    double scale = ustar;
     for (std::size_t k = 0; k < n; ++k) {
       if (!std::isfinite(rhs[k]))
         throw SolverError("steady fluid column: the Newton update is not finite in cell " + std::to_string(k));
-      u[k] += rhs[k];
       change = std::max(change, std::fabs(rhs[k]));
+      scale = std::max(scale, std::fabs(u[k]));
+      g[k] = u[k] + rhs[k];
     }
-    if (change <= tolerance * ustar) {
-      set_velocity(u);
+    // Converged: no change above tolerance in units of the largest velocity (at least u*); or
+    // stalled at round-off (the change no longer halves) within 100 times that.
+    if (change <= tolerance * scale || (it > 10 && change > 0.5 * previous && change <= 100.0 * tolerance * scale)) {
+      set_velocity(g);
       return it;
     }
+    // The first, strongly nonlinear Newton steps are taken plainly; Anderson once they are small.
+    if (!f_prev.empty() && change < 0.1 * scale) {
+      std::vector<double> df(n), dg(n);
+      for (std::size_t k = 0; k < n; ++k) df[k] = rhs[k] - f_prev[k], dg[k] = g[k] - g_prev[k];
+      dF.push_back(std::move(df));
+      dG.push_back(std::move(dg));
+      if (dF.size() > depth) dF.erase(dF.begin()), dG.erase(dG.begin());
+    } else {
+      dF.clear(), dG.clear();
+    }
+    f_prev = rhs;
+    g_prev = g;
+    std::vector<double> next = g;
+    if (!dF.empty()) {
+      const std::size_t m = dF.size();
+      std::vector<double> A(m * m), b(m), gamma(m);
+      for (std::size_t i = 0; i < m; ++i) {
+        for (std::size_t j = 0; j < m; ++j) {
+          double dot = 0.0;
+          for (std::size_t k = 0; k < n; ++k) dot += dF[i][k] * dF[j][k];
+          A[i * m + j] = dot;
+        }
+        double dot = 0.0;
+        for (std::size_t k = 0; k < n; ++k) dot += dF[i][k] * rhs[k];
+        b[i] = dot;
+        A[i * m + i] *= 1.0 + 1e-10;  // Tikhonov, against collinear differences
+      }
+      // Gaussian elimination with partial pivoting on the m x m normal equations.
+      bool ok = true;
+      for (std::size_t c = 0; c < m && ok; ++c) {
+        std::size_t p = c;
+        for (std::size_t r = c + 1; r < m; ++r)
+          if (std::fabs(A[r * m + c]) > std::fabs(A[p * m + c])) p = r;
+        if (!(std::fabs(A[p * m + c]) > 0.0)) ok = false;
+        if (!ok) break;
+        if (p != c) {
+          for (std::size_t j = 0; j < m; ++j) std::swap(A[c * m + j], A[p * m + j]);
+          std::swap(b[c], b[p]);
+        }
+        for (std::size_t r = c + 1; r < m; ++r) {
+          const double w = A[r * m + c] / A[c * m + c];
+          for (std::size_t j = c; j < m; ++j) A[r * m + j] -= w * A[c * m + j];
+          b[r] -= w * b[c];
+        }
+      }
+      if (ok) {
+        for (std::size_t c = m; c-- > 0;) {
+          double v = b[c];
+          for (std::size_t j = c + 1; j < m; ++j) v -= A[c * m + j] * gamma[j];
+          gamma[c] = v / A[c * m + c];
+        }
+        for (std::size_t k = 0; k < n && ok; ++k) {
+          double v = g[k];
+          for (std::size_t i = 0; i < m; ++i) v -= gamma[i] * dG[i][k];
+          ok = std::isfinite(v);
+          next[k] = v;
+        }
+      }
+      if (!ok) next = g, dF.clear(), dG.clear();
+    }
+    u = next;
   }
   std::ostringstream m;
   m << "steady fluid column: not converged after " << max_iterations << " iterations (the velocity still changed by "
@@ -315,13 +408,13 @@ std::vector<double> TransientColumn::face_velocity() const {
   for (std::size_t j = 1; j < o_.cells; ++j) v[j] = 0.5 * (u_[j - 1] + u_[j]);
   // top face: extrapolate with the imposed stress
   const auto l = face_mixing_length();
-  v[o_.cells] = u_[o_.cells - 1] + 0.5 * o_.dz * shear_rate(o_.rho_ustar2 / o_.rho, l[o_.cells], o_.nu);
+  v[o_.cells] = u_[o_.cells - 1] + 0.5 * o_.dz * shear_rate(top() / o_.rho, l[o_.cells], o_.nu);
   return v;
 }
 
 std::vector<double> TransientColumn::face_mixing_length() const {
   std::vector<double> l;
-  face_lengths(o_, impl_->r_c, u_.data(), o_.cells, l);
+  face_lengths(o_, impl_->r_c, u_.data(), o_.cells, l, z_bed_);
   return l;
 }
 
@@ -332,8 +425,15 @@ std::vector<double> TransientColumn::face_stress() const {
     const double grad = j == 0 ? u_[0] / (0.5 * o_.dz) : (u_[j] - u_[j - 1]) / o_.dz;
     tau[j] = o_.rho * (o_.nu + l[j] * l[j] * std::fabs(grad)) * grad;
   }
-  tau[o_.cells] = o_.rho_ustar2;
+  tau[o_.cells] = top();
   return tau;
+}
+
+double TransientColumn::top() const { return std::isnan(o_.top_stress) ? o_.rho_ustar2 : o_.top_stress; }
+
+void TransientColumn::set_surface_bed(double z_bed) {
+  check_range("column surface bed", z_bed, 0.0, o_.cells * o_.dz, true, false);
+  z_bed_ = z_bed;
 }
 
 }  // namespace sed::fluid

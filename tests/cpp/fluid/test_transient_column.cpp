@@ -1,6 +1,9 @@
 // The transient column (method of lines on CVODE): its steady states against analytic solutions
 // and against the steady solver.
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "../catch_compat.hpp"
 #include "libsed/fluid/steady_column.hpp"
@@ -117,4 +120,44 @@ TEST_CASE("the steady solve reports non-convergence as a sentence", "[fluid][tra
   TransientColumn c(t);
   CHECK_THROWS_WITH(c.solve_steady(1e-12, 2), Catch::Matchers::Contains("not converged after 2 iterations"));
   CHECK_THROWS_WITH(c.solve_steady(0.0), Catch::Matchers::Contains("tolerance"));
+}
+
+TEST_CASE("the steady solve converges at R = 1000 on a window of a real run", "[fluid][transient][steady]") {
+  // s = 2.65, R = 1000, Shields 0.3: the mixing length's dependence on u (outside the Newton
+  // Jacobian) made the plain iteration converge linearly with a ratio near 1 on this window of a
+  // run (captured: still 9.2e-7 u* of change after 200 iterations); the accelerated one converges,
+  // to a state the time march keeps.
+  std::ifstream in(std::string(SED_TEST_DATA) + "/fluid/data/steady-r1000-window.txt");
+  REQUIRE(in.good());
+  std::vector<double> phi, K, up, u;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    double a, b, c, d;
+    row >> a >> b >> c >> d;
+    phi.push_back(a), K.push_back(b), up.push_back(c), u.push_back(d);
+  }
+  REQUIRE(phi.size() == 240);
+  TransientColumnOptions t;
+  t.closure.closure = "duran";
+  t.nu = std::sqrt(1.65) / 1000.0;
+  t.rho = 6.0 / (M_PI * 2.65);
+  t.rho_ustar2 = t.rho * 0.3 * 1.65;
+  t.dz = 0.25;
+  t.cells = phi.size();
+  t.rtol = 1e-10;
+  t.atol = 1e-12;
+  TransientColumn solved(t);
+  solved.set_grains(phi, K, up);
+  solved.set_velocity(u);
+  const int iterations = solved.solve_steady(1e-10);
+  INFO("Newton iterations " << iterations);
+  CHECK(iterations < 100);
+  CHECK(solved.residual() < 1e-8 * t.rho_ustar2);
+  TransientColumn marched(t);
+  marched.set_grains(phi, K, up);
+  marched.set_velocity(solved.u());
+  marched.advance(100.0);  // the solved state is the march's fixed point: it stays there
+  for (std::size_t k = 0; k < t.cells; ++k) REQUIRE(marched.u()[k] == Approx(solved.u()[k]).epsilon(1e-6).margin(1e-9));
 }

@@ -29,6 +29,20 @@ struct FluidOptions {
   ClosureOptions closure;
   double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
   double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2
+  /// The top boundary: "shear" (default, the paper's: tau_f = rho_f u*^2 at `height`, a deep
+  /// flow driven from above) or "free-surface" (an open channel, a flume: tau_f = 0 at `height`,
+  /// the water surface; the flow is driven by its own weight down the slope, B = rho_f g
+  /// sin(slope) per unit fluid volume, and the mixing length is damped towards the surface as
+  /// l sqrt(1 - (z - z_b)/h), z_b the bed level (the highest layer with phi >= 0.3), h = height -
+  /// z_b: the parabolic eddy viscosity of open-channel flow, Nezu & Nakagawa 1993).
+  std::string top = "shear";
+  /// sin of the bed slope, allowed [0, 0.5]: the fluid's driving weight B (any top). A scene also
+  /// tilts the grains' gravity by it. For "free-surface" it must be > 0.
+  double slope = 0.0;
+  /// For a scene with top "free-surface" [d], allowed > 0: the water depth above the bed surface;
+  /// the scene sets height = bed surface + water_depth and shields = slope water_depth / (s - 1)
+  /// (the bed stress rho_f g S h over (rho_p - rho_f) g d). 0 = use height as given.
+  double water_depth = 0.0;
   std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
   /// The paper's ensemble average <.> of the grains' drag (Eq. 7-8) [sqrt(d/g)], allowed
   /// [0, 1e6]. 0 (default): each update uses its own window of update_interval steps. T > 0: the

@@ -1,7 +1,9 @@
 #pragma once
 // The transient fluid column (method of lines, SUNDIALS CVODE, banded Jacobian):
 //   rho_f (1 - phi) du/dt = dtau_f/dz - K (u - u_p),   tau_f = rho_f (nu + l^2 |du/dz|) du/dz,
-// on cells of height dz from z = 0 (no slip) to the top, where tau_f = rho_f u*^2. The grains'
+// on cells of height dz from z = 0 (no slip) to the top, where tau_f = rho_f u*^2 (or, for an
+// open channel, + B (1 - phi) on the right, B = rho_f g sin(slope), and tau_f = 0 at the free
+// surface on top, with the mixing length damped towards it). The grains'
 // drag is linearised in u (K, u_p from the coupling window) and implicit, so the coupling needs
 // no cap or relaxation factor. The mixing length at the faces follows the closure; for "duran"
 // it is marched upward in m = l^(1 - gamma), for which Eq. 11 reads
@@ -12,6 +14,7 @@
 // exactly on the linear reconstruction of u), so the transient's steady state converges to the
 // steady solver's profile as dz^2 (tested with a Richardson limit to 1e-6).
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,7 +29,18 @@ struct TransientColumnOptions {
   double nu = 1.0;
   double dz = 0.25;           ///< cell height
   std::size_t cells = 400;
-  double rho_ustar2 = 1.0;    ///< imposed stress at the top
+  double rho_ustar2 = 1.0;    ///< imposed stress at the top (and the stress scale), > 0
+  /// Open channel (a free surface at the top): the stress at the top, allowed >= 0 (0 for a free
+  /// surface); NaN (default) = rho_ustar2, the paper's shear-driven column.
+  double top_stress = std::numeric_limits<double>::quiet_NaN();
+  /// Driving force per unit volume of fluid along x, allowed >= 0: rho_f g sin(slope) for flow
+  /// down a slope; it acts on the fluid fraction (1 - phi) of each cell.
+  double body_force = 0.0;
+  /// Damp the mixing length towards the free surface: l -> l sqrt(1 - (z - z_b)/(H - z_b)) above
+  /// the bed level z_b (set_surface_bed), H the top. With tau = tau_b (1 - (z - z_b)/h) this keeps
+  /// the log law up to the surface, the parabolic eddy viscosity kappa u* z (1 - z/h) of open-
+  /// channel flow (Nezu & Nakagawa 1993, Turbulence in Open-Channel Flows, Ch. 4).
+  bool free_surface_damping = false;
   double rtol = 1e-6;
   double atol = 1e-10;        ///< on u
   long max_steps = 100000;
@@ -51,6 +65,11 @@ class TransientColumn {
 
   /// The grains per cell: volume fraction, drag conductance K, conductance-weighted velocity.
   void set_grains(const std::vector<double>& phi, const std::vector<double>& K, const std::vector<double>& up);
+  /// The bed level z_b for free_surface_damping (default 0: the bottom).
+  void set_surface_bed(double z_bed);
+  double surface_bed() const { return z_bed_; }
+  /// The stress at the top face: top_stress, or rho_ustar2 when that is NaN.
+  double top() const;
   /// Sets the velocity at the cell centres (e.g. a steady solution to start from).
   void set_velocity(const std::vector<double>& u);
   /// Advances the fluid by dt (throws SolverError with a sentence if CVODE fails).
@@ -60,8 +79,11 @@ class TransientColumn {
   /// with the grains of set_grains): Newton on the tridiagonal momentum balance with the mixing
   /// length frozen, the mixing length updated after each Newton step (it depends on all the
   /// cells below, which is why it is not in the Jacobian), from the current profile (a warm
-  /// start). Stops when no velocity changes by more than `tolerance` u* (u* from rho_ustar2);
-  /// throws SolverError with the last change after `max_iterations`. Returns the iterations used.
+  /// start). Stops when no velocity changes by more than `tolerance` times the largest velocity
+  /// (at least u*, from rho_ustar2), or when Newton has stalled at round-off (the change no
+  /// longer halves) within 100 times that: at R = 1000 the top velocity is ~28 u* and the change
+  /// stalls near 1e-10 u* (measured). Throws SolverError with the last change after
+  /// `max_iterations`. Returns the iterations used.
   int solve_steady(double tolerance = 1e-10, int max_iterations = 200);
   /// max |du/dt| over the cells at the current state.
   double residual() const;
@@ -89,6 +111,7 @@ class TransientColumn {
   std::vector<double> u_, phi_, K_, up_;
   double time_ = 0.0;
   double restored_step_ = 0.0;  // > 0 after restore(), until the next set_grains uses it
+  double z_bed_ = 0.0;
   std::unique_ptr<Impl> impl_;
 };
 

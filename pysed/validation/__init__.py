@@ -1,0 +1,200 @@
+"""The validation suite: cases (``validation/cases/*.toml``), data sets with provenance
+(``validation/data/*.csv``, format in :mod:`pysed.validation.data`), and the report.
+
+A case file::
+
+    title = "Saturated flux, water-like (s = 2, R = 10)"
+    reference = "Duran et al. 2014, Fig. 2a: Q ~ Theta^1.5, Theta_d ~ 0.12"
+    analysis = "flux-curve"            # pysed.validation.analyses.names()
+    [analysis_options]                 # passed to the analysis (exponent, laws, ...)
+    exponent = 1.5
+    [quick]                            # a sweep (pysed.sweep): scene, grid / points, run
+    [full]
+    [[checks]]                         # each: a measured quantity against a stated tolerance
+    name = "dynamical threshold Theta_d"
+    quantity = "threshold"             # a key of what the analysis measures
+    expected = 0.12
+    tolerance = 0.04                   # |measured - expected| <= tolerance; or range = [lo, hi]
+    modes = ["full"]                   # default: both
+
+``pysed validate --quick | --full -o report/`` runs every case through :func:`pysed.sweep` into
+``report/runs/<case>-<mode>/`` (cached: a point already finished for the same scene is not rerun,
+an interrupted one resumes), then writes ``report/index.html``, its figures and
+``report/checks.json`` (name, measured, expected, tolerance, passed per check).
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import time as _time
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from .. import _core
+from . import analyses, data
+
+MODES = ("quick", "full")
+
+
+@dataclass
+class Case:
+    name: str
+    path: str
+    spec: dict
+    title: str = ""
+    reference: str = ""
+    analysis_name: str = "flux-curve"
+    analysis: dict = field(default_factory=dict)
+    checks: list = field(default_factory=list)
+
+    def sweep_spec(self, mode: str) -> dict:
+        if mode not in self.spec:
+            raise _core.ParameterError(f"case {self.name}: no [{mode}] table in {self.path}")
+        return self.spec[mode]
+
+    def scene_value(self, section: str, key: str, mode: str = "quick"):
+        """A field of the case's base scene (the preset's value when the case does not set it)."""
+        from .. import scenes
+        spec = dict(self.sweep_spec(mode if mode in self.spec else "full").get("scene", {}))
+        spec.setdefault("shields", 0.1)
+        scene = scenes.from_spec(spec)
+        return getattr(getattr(scene, section), key)
+
+
+def load_case(path: str) -> Case:
+    from ..sweeps import load_spec
+    spec = load_spec(path)
+    name = os.path.splitext(os.path.basename(path))[0]
+    known = {"title", "reference", "analysis", "analysis_options", "quick", "full", "checks", "notes"}
+    unknown = set(spec) - known
+    if unknown:
+        raise _core.ParameterError(f"{path}: unknown key(s) {', '.join(sorted(unknown))}; valid: {', '.join(sorted(known))}")
+    analysis = spec.get("analysis", "flux-curve")
+    if analysis not in analyses.ANALYSES:
+        raise _core.ParameterError(f"{path}: analysis = {analysis!r} is unknown; valid: {', '.join(analyses.names())}")
+    checks = list(spec.get("checks", []))
+    for c in checks:
+        missing = [k for k in ("name", "quantity") if k not in c]
+        if missing or not (("expected" in c and "tolerance" in c) or "range" in c):
+            raise _core.ParameterError(f"{path}: check {c.get('name', c)!r} needs name, quantity and expected + "
+                                       "tolerance or range = [lo, hi]")
+    return Case(name=name, path=path, spec=spec, title=spec.get("title", name), reference=spec.get("reference", ""),
+                analysis_name=analysis, analysis=dict(spec.get("analysis_options", {})), checks=checks)
+
+
+def load_cases(suite: str, names: Optional[list] = None) -> list[Case]:
+    folder = os.path.join(suite, "cases")
+    if not os.path.isdir(folder):
+        raise _core.ParameterError(f"validation suite {suite!r}: no cases/ folder (give --suite PATH)")
+    cases = [load_case(os.path.join(folder, f)) for f in sorted(os.listdir(folder)) if f.endswith(".toml")]
+    if names:
+        valid = [c.name for c in cases]
+        bad = [n for n in names if n not in valid]
+        if bad:
+            raise _core.ParameterError(f"case(s) {', '.join(bad)} unknown; valid: {', '.join(valid)}")
+        cases = [c for c in cases if c.name in names]
+    return cases
+
+
+def evaluate(check: dict, measured: dict, mode: str) -> Optional[dict]:
+    """One check's record (None when it does not apply to this mode)."""
+    if mode not in check.get("modes", MODES):
+        return None
+    value = measured.get(check["quantity"], math.nan)
+    value = float(value) if value is not None else math.nan
+    if "range" in check:
+        lo, hi = (float(v) for v in check["range"])
+        expected, tolerance = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        passed = math.isfinite(value) and lo <= value <= hi
+        expected_text = f"in [{lo:g}, {hi:g}]"
+    else:
+        expected, tolerance = float(check["expected"]), float(check["tolerance"])
+        passed = math.isfinite(value) and abs(value - expected) <= tolerance
+        expected_text = f"{expected:g} +- {tolerance:g}"
+    rec = {"name": check["name"], "quantity": check["quantity"], "measured": value if math.isfinite(value) else None,
+           "expected": expected, "tolerance": tolerance, "expected_text": expected_text, "passed": bool(passed),
+           "source": check.get("source", "")}
+    if check.get("known_deviation"):
+        rec["known_deviation"] = check["known_deviation"]
+    return rec
+
+
+def _results(ds, folder):
+    from ..runfile import Result
+    out = {}
+    for name, status in zip(ds["file"].values.ravel(), ds["status"].values.ravel()):
+        if str(status) == "finished":
+            out[str(name)] = Result(os.path.join(folder, str(name)))
+    return out
+
+
+def _cost(results: dict) -> dict:
+    import h5py
+    wall = cpu = 0.0
+    for r in results.values():
+        wall += float(r.attrs.get("wall_seconds", 0.0))
+        with h5py.File(r.path, "r", locking=False) as h5:
+            cpu += float(h5.attrs.get("cpu_seconds", math.nan))
+    return {"wall_seconds": wall, "cpu_seconds": cpu, "points": len(results)}
+
+
+def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases: Optional[list] = None,
+              scheduler: Any = None, workers: Optional[int] = None, progress: bool = True, render_only: bool = False):
+    """Runs (or reuses) every case, evaluates the checks, writes the report; returns the checks."""
+    from ..sweeps import _Connection, open_sweep, sweep
+    if mode not in MODES:
+        raise _core.ParameterError(f"mode = {mode!r} is invalid; valid: {', '.join(MODES)}")
+    suite = os.path.abspath(suite)
+    all_cases = load_cases(suite, cases)
+    datasets = data.discover(os.path.join(suite, "data"))
+    valid_cases = {c.name for c in load_cases(suite)}
+    for d in datasets:
+        if d.case not in valid_cases:
+            raise data.DataFormatError(f"{d.path}: case = {d.case!r} is not a case of the suite; valid: "
+                                       f"{', '.join(sorted(valid_cases))}")
+        if d.panel not in analyses.PANELS:
+            raise data.DataFormatError(f"{d.path}: panel = {d.panel!r} is unknown; valid: {', '.join(analyses.PANELS)}")
+    os.makedirs(output, exist_ok=True)
+    conn = None if render_only else _Connection(scheduler, workers)
+    sections = []
+    checks = []
+    try:
+        for case in all_cases:
+            t0 = _time.perf_counter()
+            runs = os.path.join(output, "runs", f"{case.name}-{mode}")
+            if render_only:
+                ds = open_sweep(runs)
+            else:
+                ds = sweep(case.sweep_spec(mode), output=runs, scheduler=conn.client, progress=progress)
+            elapsed = _time.perf_counter() - t0
+            results = _results(ds, runs)
+            figdir = os.path.join(output, "figures", case.name)
+            os.makedirs(figdir, exist_ok=True)
+            mine = [d for d in datasets if d.case == case.name]
+            try:
+                measured, figures = analyses.ANALYSES[case.analysis_name](case, ds, results, mine, figdir)
+                error = None
+            except Exception as err:  # noqa: BLE001 - an analysis that fails is reported, not hidden
+                import traceback
+                measured, figures, error = {}, [], f"{type(err).__name__}: {err}\n{traceback.format_exc()}"
+            case_checks = [r for r in (evaluate(c, measured, mode) for c in case.checks) if r is not None]
+            for r in case_checks:
+                r["case"] = case.name
+            checks += case_checks
+            failed_points = [(str(n), str(e)) for n, st, e in zip(ds["file"].values.ravel(), ds["status"].values.ravel(),
+                                                                   ds["error"].values.ravel()) if str(st) != "finished"]
+            sections.append({"case": case, "ds": ds, "measured": measured, "figures": figures, "checks": case_checks,
+                             "cost": {**_cost(results), "elapsed_this_call": elapsed}, "datasets": mine,
+                             "error": error, "failed_points": failed_points})
+    finally:
+        if conn is not None:
+            conn.close()
+    from .report import write_report
+    write_report(output, mode, sections, checks, datasets)
+    return checks
+
+
+__all__ = ["Case", "MODES", "evaluate", "load_case", "load_cases", "run_suite"]

@@ -1,0 +1,390 @@
+"""What a validation case measures from its runs, and its figures (registry: :data:`ANALYSES`).
+
+An analysis gets the case (its TOML, :class:`pysed.validation.Case`), the sweep's gathered Dataset,
+the run files of its points, and the data sets that name the case; it returns the measured
+quantities (name -> value, checked against the case's ``[[checks]]``) and the figures it drew.
+Every panel a data set may name (``panel`` in its header) is listed in :data:`PANELS`.
+"""
+from __future__ import annotations
+
+import math
+import os
+from typing import Callable
+
+import numpy as np
+
+PANELS = {
+    "flux": "Q against Shields (or Theta^p), the fitted threshold law, laws and data",
+    "moving-grains": "n and ubar against Shields (paper's Fig. 4)",
+    "profiles": "phi/phi_b, u+, l+ and the stress partition against z (paper's Fig. 1)",
+    "stress": "tau_f / tau_d against z for each Shields number (paper's Fig. 3)",
+    "flux-density": "flux density against z, log scale (saltation: exponential decay)",
+    "velocity-profiles": "fluid and grain velocity profiles (paper's Fig. 6)",
+}
+
+
+# --- laws drawn beside the runs -----------------------------------------------------------------
+
+def mpm_law(theta):
+    """Meyer-Peter & Mueller 1948: Q = 8 (Theta - 0.047)^1.5."""
+    return 8.0 * np.clip(np.asarray(theta) - 0.047, 0, None) ** 1.5
+
+
+def wong_parker_law(theta):
+    """Wong & Parker 2006's correction of MPM: Q = 3.97 (Theta - 0.0495)^1.5."""
+    return 3.97 * np.clip(np.asarray(theta) - 0.0495, 0, None) ** 1.5
+
+
+def charru_model(theta, galileo_number, c_e=0.055, c_u=3.3, c_d=0.067, theta_t=0.040):
+    """Charru, Mouilleron & Eiff 2004's erosion-deposition model, coefficients SECOND-HAND
+    (``validation/data/charru-2004-model.md``): Q = (pi/6) c_e c_u c_d (R/18) (T/T_t - 1)(T/T_t)."""
+    t = np.asarray(theta) / theta_t
+    return math.pi / 6 * c_e * c_u * c_d * (galileo_number / 18.0) * np.clip(t - 1.0, 0, None) * t
+
+
+LAWS: dict[str, tuple[str, Callable]] = {
+    "mpm": ("Meyer-Peter & Mueller 1948: 8 (Theta - 0.047)^1.5", lambda th, case: mpm_law(th)),
+    "wong-parker": ("Wong & Parker 2006: 3.97 (Theta - 0.0495)^1.5", lambda th, case: wong_parker_law(th)),
+    "charru-2004": ("Charru et al. 2004 model, coefficients second-hand",
+                    lambda th, case: charru_model(th, case.scene_value("fluid", "galileo_number"))),
+}
+
+
+# --- helpers --------------------------------------------------------------------------------
+
+def per_shields(ds, name: str):
+    """Mean over seeds (and any other dimension but shields) of ``name``, with its standard error
+    (the runs' own errors and the spread between seeds, whichever is larger)."""
+    v = ds[name]
+    e = ds[f"{name}_stderr"] if f"{name}_stderr" in ds else v * 0
+    others = [d for d in v.dims if d != "shields"]
+    if not others:
+        return ds["shields"].values.astype(float), v.values.astype(float), e.values.astype(float)
+    mean = v.mean(dim=others, skipna=True)
+    count = v.notnull().sum(dim=others)
+    own = np.sqrt((e ** 2).sum(dim=others, skipna=True)) / count
+    spread = v.std(dim=others, skipna=True, ddof=1) / np.sqrt(count) if v.sizes[others[0]] > 1 else own * 0
+    err = np.maximum(own.values, np.nan_to_num(spread.values))
+    return ds["shields"].values.astype(float), mean.values.astype(float), err
+
+
+def fit_threshold(theta, value, exponent: float, error=None):
+    """Fits value = a (Theta - Theta_0)^exponent on the points with value > 0: a straight line
+    through value^(1/exponent) against Theta (weighted by the errors). Returns (Theta_0, a)."""
+    theta, value = np.asarray(theta, float), np.asarray(value, float)
+    ok = np.isfinite(value) & (value > 0)
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    y = value[ok] ** (1.0 / exponent)
+    w = None
+    if error is not None:
+        err = np.asarray(error, float)[ok]
+        dy = y / exponent * np.where(value[ok] > 0, err / value[ok], 0)  # error of value^(1/p)
+        if np.all(dy > 0):
+            w = 1.0 / dy
+    slope, intercept = np.polyfit(theta[ok], y, 1, w=w)
+    if slope <= 0:
+        return math.nan, math.nan
+    return -intercept / slope, slope ** exponent
+
+
+def steady_profiles(result):
+    """Time-averaged profiles over the steady part of a run (z from the mean bed surface), or None."""
+    pr = result.profiles
+    if "time" not in pr or len(pr["time"]) == 0:
+        return None
+    est = result.estimate("q_sat")
+    t0 = result.timeseries["time"][est.start] if len(result.timeseries["time"]) else 0.0
+    sel = pr["time"] >= t0
+    if not sel.any():
+        sel[:] = True
+    mean = {k: pr[k][sel].mean(axis=0) for k in pr if k not in ("z", "time")}
+    ts = result.timeseries
+    surface = float(np.nanmean(ts["bed_surface"][ts["time"] >= t0])) if len(ts["time"]) else 0.0
+    mean["z"] = pr["z"] - surface
+    return mean
+
+
+def _crossing(z, f, level, z_min):
+    """Lowest z >= z_min where f rises through level (linear interpolation), else nan."""
+    for k in range(len(z) - 1):
+        if z[k] >= z_min and f[k] < level <= f[k + 1]:
+            return z[k] + (level - f[k]) / (f[k + 1] - f[k]) * (z[k + 1] - z[k])
+    return math.nan
+
+
+def _decay_length(z, q, lo_frac=1e-3):
+    """Decay length of an exponential fit of q(z) above its peak, down to lo_frac of the peak."""
+    if q.max() <= 0:
+        return math.nan
+    k0 = int(np.argmax(q))
+    sel = (np.arange(len(z)) > k0) & (q > lo_frac * q.max()) & (z > z[k0] + 2.0)
+    if sel.sum() < 5:
+        return math.nan
+    slope = np.polyfit(z[sel], np.log(q[sel]), 1)[0]
+    return -1.0 / slope if slope < 0 else math.nan
+
+
+def _overlay(ax, case, panel, datasets, xscale=lambda x: x):
+    for d in datasets:
+        if d.panel != panel:
+            continue
+        ax.errorbar(xscale(d.x), d.y, xerr=None, yerr=d.errors("y"), ls="none", marker="s", ms=4, mfc="none",
+                    capsize=2, label=d.label + f" [{d.meta['status']}]")
+
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return path
+
+
+# --- the analyses -----------------------------------------------------------------------------
+
+def flux_curve(case, ds, results, datasets, folder):
+    """A flux curve Q(Theta) over seeds: the threshold fit with the case's exponent (Fig. 2), n and
+    ubar (Fig. 4), the profiles of one point (Fig. 1), tau_f / tau_d (Fig. 3), the flux density's
+    decay (saltation), laws and data."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    opts = case.analysis
+    p = float(opts.get("exponent", 1.5))
+    s = float(case.scene_value("fluid", "density_ratio"))
+    theta, q, q_err = per_shields(ds, "q_sat")
+    _, n, n_err = per_shields(ds, "n")
+    _, ubar, ubar_err = per_shields(ds, "ubar")
+    theta_d, a = fit_threshold(theta, q, p, q_err)
+    theta_n, _ = fit_threshold(theta, n, 1.0, n_err)
+    measured = {"threshold": theta_d, "n_threshold": theta_n}
+    # log-slopes over the points at or above slope_min_shields (the paper's scalings are asymptotic)
+    upper = theta >= float(opts.get("slope_min_shields", 0.0)) - 1e-12
+    ok = np.isfinite(ubar) & (ubar > 0)
+    if ok.sum() >= 2:
+        measured["ubar_relative_range"] = float((ubar[ok].max() - ubar[ok].min()) / ubar[ok].mean())
+    if (ok & upper).sum() >= 2:
+        measured["ubar_log_slope"] = float(np.polyfit(np.log(theta[ok & upper]), np.log(ubar[ok & upper]), 1)[0])
+    ok = np.isfinite(q) & (q > 0)
+    if (ok & upper).sum() >= 2:
+        measured["flux_log_slope"] = float(np.polyfit(np.log(theta[ok & upper]), np.log(q[ok & upper]), 1)[0])
+    figures = []
+    # Fig. 2: Q against Theta^p, with the fit and laws/data
+    fig, ax = plt.subplots(figsize=(6, 4.3))
+    xs = theta ** p if opts.get("plot_power", False) else theta
+    ax.errorbar(xs, q, yerr=q_err, marker="o", capsize=3, label="pysed")
+    fine = np.linspace(0, theta.max() * 1.1, 200)
+    if math.isfinite(theta_d):
+        ax.plot(fine ** p if opts.get("plot_power", False) else fine, a * np.clip(fine - theta_d, 0, None) ** p, "k--",
+                lw=1, label=f"fit: Q = {a:.3g} (Theta - {theta_d:.3g})^{p:g}")
+    for law in opts.get("laws", []):
+        label, fn = LAWS[law]
+        ax.plot(fine ** p if opts.get("plot_power", False) else fine, fn(fine, case), lw=1, label=label)
+    _overlay(ax, case, "flux", datasets, (lambda x: x ** p) if opts.get("plot_power", False) else (lambda x: x))
+    ratios = []
+    for d in datasets:
+        if d.panel == "flux" and len(d.x):
+            inside = (d.x >= theta[ok].min()) & (d.x <= theta[ok].max()) if ok.any() else np.zeros(len(d.x), bool)
+            if inside.any():
+                model = np.interp(d.x[inside], theta[ok], q[ok])
+                good = (model > 0) & (d.y[inside] > 0)
+                if good.any():
+                    ratios.append(np.exp(np.mean(np.log(model[good] / d.y[inside][good]))))
+    if ratios:
+        measured["ratio_to_data"] = float(np.exp(np.mean(np.log(ratios))))
+    for law in opts.get("laws", []):
+        ref = LAWS[law][1](theta, case)
+        good = ok & (ref > 0)
+        if good.any():
+            measured[f"ratio_to_{law}"] = float(np.exp(np.mean(np.log(q[good] / ref[good]))))
+    ax.set(xlabel="Theta^%g" % p if opts.get("plot_power", False) else "Theta (Shields number)",
+           ylabel="Q = q_sat / sqrt((s-1) g d^3)", title=f"saturated flux, s = {s:g}")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=7)
+    figures.append((_save(fig, os.path.join(folder, "flux.png")), "Saturated flux against the Shields number "
+                    "(paper's Fig. 2), with the threshold fit; laws and measured data where the case has them."))
+    # Fig. 4: n and ubar
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.8))
+    ax1.errorbar(theta, n, yerr=n_err, marker="o", capsize=3)
+    if math.isfinite(theta_n):
+        ax1.axvline(theta_n, color="0.5", ls=":", label=f"n = 0 at Theta = {theta_n:.3g}")
+    if math.isfinite(theta_d):
+        ax1.axvline(theta_d, color="k", ls="--", lw=1, label=f"Theta_d (flux fit) = {theta_d:.3g}")
+    ax1.set(xlabel="Theta", ylabel="n [1/d^2]", title="moving grains (Eq. 14)")
+    ax1.legend(fontsize=7)
+    ax2.errorbar(np.sqrt(theta * (s - 1)), ubar, yerr=ubar_err, marker="o", capsize=3)
+    ax2.set(xlabel="u* [sqrt(g d)]", ylabel="ubar [sqrt(g d)]", title="mean grain velocity (Eq. 14)")
+    _overlay(ax1, case, "moving-grains", datasets)
+    figures.append((_save(fig, os.path.join(folder, "moving-grains.png")),
+                    "Moving-grain density n and mean velocity ubar (paper's Fig. 4)."))
+    # profiles of every point
+    profiles = {}
+    for name, r in results.items():
+        prof = steady_profiles(r)
+        if prof is not None:
+            profiles[float(r.scene.fluid.shields)] = profiles.get(float(r.scene.fluid.shields), []) + [prof]
+    if profiles:
+        mean_prof = {th: {k: np.mean([pp[k] for pp in ps], axis=0) for k in ps[0]} for th, ps in profiles.items()}
+        measured.update(_profile_measures(case, mean_prof, theta_d, opts))
+        figures += _profile_figures(case, mean_prof, theta_d, datasets, folder, opts)
+    return measured, figures
+
+
+def _profile_measures(case, prof, theta_d, opts):
+    m = {}
+    th_ref = float(opts.get("profile_shields", max(prof)))
+    th_ref = min(prof, key=lambda t: abs(t - th_ref))
+    pr = prof[th_ref]
+    z = pr["z"]
+    above = z > 1.0
+    m["stress_partition_error"] = float(np.max(np.abs(pr["tau_f"] - pr["tau_viscous"] - pr["tau_turbulent"])[above]))
+    lo, hi = opts.get("mixing_length_fit", [20.0, 40.0])
+    sel = (z >= lo) & (z <= hi)
+    if sel.sum() >= 3:
+        m["mixing_length_slope"] = float(np.polyfit(z[sel], pr["mixing_length"][sel], 1)[0])
+    deep = (z >= -4.0) & (z <= -2.0)
+    if deep.any():
+        m["phi_bed"] = float(np.mean(pr["phi"][deep]))
+    high = z > float(opts.get("clear_above", 10.0))
+    if high.any():
+        m["phi_above"] = float(np.max(pr["phi"][high]))
+    if math.isfinite(theta_d) and theta_d > 0:
+        heights = []
+        for th, p in prof.items():
+            ratio = p["tau_f"] * th / theta_d
+            heights.append(_crossing(p["z"], ratio, 1.0, -3.0))
+        heights = [h for h in heights if math.isfinite(h)]
+        if heights:
+            m["threshold_height"] = float(np.median(heights))
+    lengths = [_decay_length(p["z"], p["flux_density"]) for p in prof.values()]
+    lengths = [x for x in lengths if math.isfinite(x)]
+    if lengths:
+        m["flux_decay_length"] = float(np.mean(lengths))
+        if len(lengths) > 1:
+            m["flux_decay_length_relative_range"] = float((max(lengths) - min(lengths)) / np.mean(lengths))
+    return m
+
+
+def _profile_figures(case, prof, theta_d, datasets, folder, opts):
+    import matplotlib.pyplot as plt
+    figs = []
+    th_ref = float(opts.get("profile_shields", max(prof)))
+    th_ref = min(prof, key=lambda t: abs(t - th_ref))
+    pr = prof[th_ref]
+    z = pr["z"]
+    zmax = float(opts.get("profile_zmax", 20.0))
+    sel = (z > -8) & (z < zmax)
+    fig, ax = plt.subplots(1, 3, figsize=(11, 4), sharey=True)
+    ax[0].plot(pr["phi"][sel], z[sel], label="phi/phi_b")
+    ax[0].plot(pr["u"][sel] / max(pr["u"][sel].max(), 1e-12), z[sel], label="u+/max")
+    ax[0].set(xlabel="phi/phi_b, u+ (scaled)", ylabel="z [d] (0: phi = phi_b/2)")
+    ax[0].legend(fontsize=7)
+    ax[1].plot(pr["mixing_length"][sel], z[sel], label="l+ = l/d")
+    ax[1].plot(0.4 * np.clip(z[sel], 0, None), z[sel], "k:", lw=1, label="kappa z")
+    ax[1].set(xlabel="l / d")
+    ax[1].legend(fontsize=7)
+    ax[2].plot(pr["tau_f"][sel], z[sel], label="tau_f+")
+    ax[2].plot(pr["tau_viscous"][sel], z[sel], label="viscous")
+    ax[2].plot(pr["tau_turbulent"][sel], z[sel], label="turbulent")
+    ax[2].set(xlabel="stress / (rho_f u*^2)")
+    ax[2].legend(fontsize=7)
+    fig.suptitle(f"steady profiles at Shields {th_ref:g}")
+    figs.append((_save(fig, os.path.join(folder, "profiles.png")),
+                 f"Profiles at Shields {th_ref:g} (paper's Fig. 1): volume fraction, velocity, mixing length, "
+                 "fluid stress and its viscous and turbulent parts."))
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 4))
+    for th in sorted(prof):
+        p = prof[th]
+        s2 = (p["z"] > -8) & (p["z"] < zmax * 2)
+        if math.isfinite(theta_d) and theta_d > 0:
+            ax1.plot(p["tau_f"][s2] * th / theta_d, p["z"][s2], label=f"Theta = {th:g}")
+        fd = p["flux_density"]
+        s3 = p["z"] > -3
+        ax2.semilogx(np.clip(fd[s3], 1e-8, None), p["z"][s3], label=f"Theta = {th:g}")
+    ax1.axvline(1.0, color="k", lw=0.8, ls=":")
+    ax1.set(xlabel="tau_f / tau_d", ylabel="z [d]", title="fluid stress over its threshold (Fig. 3)")
+    ax1.legend(fontsize=7)
+    ax2.set(xlabel="flux density phi u_p / phi_b [sqrt(g d)]", ylabel="z [d]", title="flux density")
+    ax2.set_xlim(left=1e-6)
+    ax2.legend(fontsize=7)
+    _overlay(ax1, case, "stress", datasets)
+    figs.append((_save(fig, os.path.join(folder, "stress.png")),
+                 "Fluid shear stress rescaled by the threshold stress (paper's Fig. 3) and the flux density "
+                 "against height (log scale: an exponential decay is a straight line)."))
+    if opts.get("velocity_profiles"):
+        fig, ax = plt.subplots(figsize=(6, 4.3))
+        for th in sorted(prof):
+            p = prof[th]
+            s4 = (p["z"] > -4) & (p["z"] < zmax)
+            ustar = math.sqrt(th * (float(case.scene_value("fluid", "density_ratio")) - 1))
+            line = ax.plot(p["u"][s4] * ustar, p["z"][s4], label=f"fluid, Theta = {th:g}")[0]
+            up = np.where(p["phi"][s4] > 1e-4, p["grain_velocity"][s4], np.nan)
+            ax.plot(up, p["z"][s4], "--", color=line.get_color(), label=f"grains, Theta = {th:g}")
+        _overlay(ax, case, "velocity-profiles", datasets)
+        ax.set(xlabel="velocity [sqrt(g d)]", ylabel="z [d]", title="fluid and grain velocity (Fig. 6)")
+        ax.legend(fontsize=7)
+        figs.append((_save(fig, os.path.join(folder, "velocity-profiles.png")),
+                     "Fluid (solid) and grain (dashed) velocity profiles (paper's Fig. 6)."))
+    return figs
+
+
+def density_ratio(case, ds, results, datasets, folder):
+    """Fig. 4 across density ratios: per s, the threshold of n (n ~ Theta - Theta_d), how ubar grows
+    with u* (log-slope), ubar near threshold; the crossover from bedload to saltation."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    key = "fluid.density_ratio"
+    s_all = np.asarray(ds[key].values, float)
+    theta_all = np.asarray(ds["shields"].values, float)
+    measured = {}
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    slopes, near = {}, {}
+    for s in sorted(set(s_all)):
+        sel = s_all == s
+        th, n, ub = theta_all[sel], ds["n"].values[sel], ds["ubar"].values[sel]
+        order = np.argsort(th)
+        th, n, ub = th[order], n[order], ub[order]
+        theta_n, _ = fit_threshold(th, n, 1.0)
+        ok = np.isfinite(ub) & (ub > 0)
+        if ok.sum() >= 2:
+            slopes[s] = float(np.polyfit(np.log(np.sqrt(th[ok] * (s - 1))), np.log(ub[ok]), 1)[0])
+            measured[f"ubar_log_slope_s{s:g}"] = slopes[s]
+            near[s] = float(ub[ok][0] / math.sqrt(s - 1))  # ubar / sqrt((s-1) g d) at the lowest Shields
+        measured[f"n_threshold_s{s:g}"] = theta_n
+        if math.isfinite(theta_n):
+            ax1.plot(th / theta_n - 1, n, marker="o", label=f"s = {s:g} (Theta_d from n: {theta_n:.3g})")
+        ax2.plot(np.sqrt(th * (s - 1)), ub, marker="o", label=f"s = {s:g}")
+    ax1.set(xscale="log", yscale="log", xlabel="Theta / Theta_d - 1", ylabel="n [1/d^2]",
+            title="n ~ Theta - Theta_d (Fig. 4a)")
+    ax1.legend(fontsize=7)
+    ax2.set(xscale="log", yscale="log", xlabel="u* [sqrt(g d)]", ylabel="ubar [sqrt(g d)]",
+            title="mean grain velocity (Fig. 4b)")
+    ax2.legend(fontsize=7)
+    figs = [(_save(fig, os.path.join(folder, "density-ratio.png")),
+             "Moving-grain density against the excess Shields number and mean grain velocity against u*, for "
+             "several density ratios (paper's Fig. 4).")]
+    if slopes:
+        ss = sorted(slopes)
+        measured["ubar_slope_small_s"] = slopes[ss[0]]
+        measured["ubar_slope_large_s"] = slopes[ss[-1]]
+        # the crossover: the first s (in log) where the slope falls below half of the smallest s's
+        half = 0.5 * slopes[ss[0]]
+        cross = next((s for s in ss if slopes[s] < half), math.nan)
+        measured["crossover_density_ratio"] = float(cross)
+    return measured, figs
+
+
+ANALYSES: dict[str, Callable] = {"flux-curve": flux_curve, "density-ratio": density_ratio}
+
+
+def names() -> list[str]:
+    return sorted(ANALYSES)
+
+
+__all__ = ["ANALYSES", "LAWS", "PANELS", "charru_model", "fit_threshold", "flux_curve", "mpm_law", "names",
+           "per_shields", "steady_profiles", "wong_parker_law"]

@@ -1,0 +1,113 @@
+"""The validation suite: the quick run (inside make test), its report in a real browser (headless
+Chromium), the data format, and a digitised data set dropped in without code changes."""
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+import pysed
+from pysed.validation import data, evaluate, load_cases
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+@pytest.fixture(scope="session")
+def quick_report(tmp_path_factory):
+    """`pysed validate --quick` once for the session (it runs every case's small scenes)."""
+    out = tmp_path_factory.mktemp("validation") / "report"
+    exe = os.path.join(os.path.dirname(sys.executable), "pysed")
+    done = subprocess.run([exe, "validate", "--quick", "-o", str(out), "--suite", os.path.join(ROOT, "validation"),
+                           "-q"], capture_output=True, text=True, timeout=1200, cwd=str(out.parent))
+    return out, done
+
+
+def test_quick_validation_passes_its_checks(quick_report):
+    out, done = quick_report
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    checks = json.loads((out / "checks.json").read_text())
+    assert len(checks) >= 15
+    for c in checks:
+        assert set(c) >= {"name", "measured", "expected", "tolerance", "passed"}
+        assert c["passed"] or c.get("known_deviation"), c
+    # the physics the quick suite must get right, by name
+    by = {(c["case"], c["quantity"]): c for c in checks}
+    assert by[("water-flux", "threshold")]["passed"]
+    assert by[("water-flux", "mixing_length_slope")]["passed"]
+    assert by[("viscous", "ratio_to_charru-2004")]["passed"]
+
+
+def test_the_report_renders_in_a_real_browser(quick_report):
+    if CHROMIUM is None:
+        pytest.fail("chromium is not installed (make test installs Debian's chromium package)")
+    out, _ = quick_report
+    index = out / "index.html"
+    dom = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=10000",
+                          "--dump-dom", index.as_uri()], capture_output=True, text=True, timeout=120).stdout
+    total = re.search(r'data-images-total="(\d+)"', dom)
+    loaded = re.search(r'data-images-loaded="(\d+)"', dom)
+    assert total and loaded, dom[:2000]
+    html = index.read_text()
+    assert int(total.group(1)) == html.count("<img ") >= 10
+    assert loaded.group(1) == total.group(1), "some figures did not load"
+    assert 'id="checks"' in dom and "<th>measured</th>" in dom
+    assert pysed.__version__ in dom and "git commit" in dom and "cost" in dom
+    assert "Creyssels" in dom and "Meyer-Peter" in dom and "second-hand" in dom
+
+
+def test_re_rendering_reuses_the_cached_runs_and_picks_up_a_new_data_set(quick_report, tmp_path, repo_root):
+    out, _ = quick_report
+    suite = tmp_path / "suite"
+    shutil.copytree(os.path.join(repo_root, "validation"), suite)
+    (suite / "data" / "charru-2004-flux.csv").write_text(
+        "# pysed-data: 1\n# title: a test data set\n# source: made up for this test, not data\n# figure: none\n"
+        "# digitised: no\n# uncertainty: none\n# status: test\n# case: viscous\n# panel: flux\n# x: Theta\n# y: Q\n"
+        "# label: TEST-DATASET-LABEL\nTheta,Q\n0.2,0.001\n0.3,0.002\n")
+    report = tmp_path / "report"
+    shutil.copytree(out / "runs", report / "runs")
+    mtimes = {p: p.stat().st_mtime_ns for p in (report / "runs").rglob("*.h5")}
+    checks = pysed.validation.run_suite(str(suite), "quick", str(report), render_only=True, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in (report / "runs").rglob("*.h5")} == mtimes  # nothing rerun
+    assert "TEST-DATASET-LABEL" in (report / "index.html").read_text()
+    ratio = [c for c in checks if c["case"] == "viscous" and c["quantity"] == "ratio_to_charru-2004"]
+    assert ratio and ratio[0]["passed"]
+
+
+def test_data_sets_carry_their_provenance(repo_root):
+    sets = data.discover(os.path.join(repo_root, "validation", "data"))
+    names = {os.path.basename(d.path) for d in sets}
+    assert {"meyer-peter-mueller-1948.csv", "creyssels-2009-aeolian-flux.csv"} <= names
+    cases = {c.name for c in load_cases(os.path.join(repo_root, "validation"))}
+    for d in sets:
+        for key in data.REQUIRED:
+            assert d.meta.get(key), (d.path, key)
+        assert d.case in cases and len(d.x) == len(d.y) > 0
+    mpm = next(d for d in sets if "meyer" in d.path)
+    assert len(mpm.x) == 96  # the s = 2.68 runs (select), not the 8 runs with rho_s = 1250
+    creyssels = next(d for d in sets if "creyssels" in d.path)
+    assert creyssels.errors("y").shape == (2, 6) and (creyssels.errors("y") >= 0).all()
+
+
+def test_bad_data_files_are_refused_with_the_reason(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("# pysed-data: 1\n# title: t\nx,y\n1,2\n")
+    with pytest.raises(data.DataFormatError, match="missing header key"):
+        data.load(str(bad))
+    bad.write_text("# pysed-data: 1\n# title: t\n# source: s\n# figure: f\n# digitised: no\n# uncertainty: u\n"
+                   "# status: s\n# case: c\n# panel: flux\n# x: theta\n# y: Q\nx,y\n1,2\n")
+    with pytest.raises(data.DataFormatError, match="x = 'theta' is not a column"):
+        data.load(str(bad))
+
+
+def test_a_check_states_its_tolerance_and_can_fail():
+    check = {"name": "threshold", "quantity": "threshold", "expected": 0.12, "tolerance": 0.04}
+    assert evaluate(check, {"threshold": 0.15}, "quick")["passed"]
+    assert not evaluate(check, {"threshold": 0.2}, "quick")["passed"]
+    assert not evaluate(check, {}, "quick")["passed"]  # not measured: failed, never silently passed
+    ranged = {"name": "r", "quantity": "q", "range": [1.0, 2.0], "modes": ["full"]}
+    assert evaluate(ranged, {"q": 1.5}, "quick") is None
+    assert evaluate(ranged, {"q": 2.5}, "full")["passed"] is False
