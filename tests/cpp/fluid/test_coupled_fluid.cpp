@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "../catch_compat.hpp"
+#include "../helpers.hpp"
 #include "libsed/bed.hpp"
 #include "libsed/fluid/coupled_fluid.hpp"
 #include "libsed/geometry.hpp"
@@ -12,15 +13,8 @@
 using namespace sed;
 
 TEST_CASE("duran over a fixed rough bed: log law with kappa = 0.4 above the bed", "[fluid][coupled]") {
-  BedOptions b;
-  b.domain.length_x = 20;
-  b.domain.height_z = 60;
-  b.thickness = 5;
-  b.seed = 2;
-  const Bed bed = prepare_bed(b);
-  Grains fixed_bed;
-  for (std::size_t i = 0; i < bed.grains.size(); ++i)
-    fixed_bed.add(bed.grains.x[i], bed.grains.y[i], bed.grains.z[i], bed.grains.diameter[i], true);
+  Bed bed;
+  const Grains fixed_bed = sedtest::fixed_rough_bed(bed, 5.0, 2);
 
   fluid::FluidOptions f;  // paper-water: s = 2, R = 10
   f.shields = 0.3;

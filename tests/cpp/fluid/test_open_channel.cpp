@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "../catch_compat.hpp"
+#include "../helpers.hpp"
 #include "libsed/bed.hpp"
 #include "libsed/fluid/coupled_fluid.hpp"
 #include "libsed/fluid/transient_column.hpp"
@@ -73,15 +74,8 @@ TEST_CASE("turbulent open channel: the damped mixing length keeps the log law up
 }
 
 TEST_CASE("open channel over a fixed rough bed: the bed takes the water's weight along the slope", "[fluid][open-channel]") {
-  BedOptions b;
-  b.domain.length_x = 20;
-  b.domain.height_z = 60;
-  b.thickness = 5;
-  b.seed = 3;
-  const Bed bed = prepare_bed(b);
-  Grains fixed_bed;
-  for (std::size_t i = 0; i < bed.grains.size(); ++i)
-    fixed_bed.add(bed.grains.x[i], bed.grains.y[i], bed.grains.z[i], bed.grains.diameter[i], true);
+  Bed bed;
+  const Grains fixed_bed = sedtest::fixed_rough_bed(bed, 5.0, 3);
   FluidOptions f;  // s = 2, R = 10
   f.top = "free-surface";
   f.slope = 0.01;
