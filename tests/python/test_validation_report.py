@@ -111,3 +111,61 @@ def test_a_check_states_its_tolerance_and_can_fail():
     ranged = {"name": "r", "quantity": "q", "range": [1.0, 2.0], "modes": ["full"]}
     assert evaluate(ranged, {"q": 1.5}, "quick") is None
     assert evaluate(ranged, {"q": 2.5}, "full")["passed"] is False
+
+
+def test_a_full_run_resumes_where_it_stopped(tmp_path):
+    """`pysed validate --full` interrupted (Ctrl-C) and run again: finished points are kept, the one
+    in flight continues from its checkpoint (here a suite whose full run is tiny)."""
+    import signal
+    import time
+
+    import h5py
+    suite = tmp_path / "suite"
+    (suite / "cases").mkdir(parents=True)
+    (suite / "data").mkdir()
+    (suite / "cases" / "tiny.toml").write_text("""
+title = "tiny"
+analysis = "flux-curve"
+[quick]
+scene = { preset = "paper-water", size = "small", bed = { thickness = 3.0 }, domain = { length_x = 8.0 } }
+grid = { shields = [0.4] }
+run = { until = 2.0 }
+[full]
+scene = { preset = "paper-water", size = "small", bed = { thickness = 3.0 } }
+grid = { shields = [0.3, 0.5] }
+run = { until = 40.0, sample_interval = 0.5, checkpoint_interval = 2.0 }
+[[checks]]
+name = "threshold"
+quantity = "threshold"
+range = [0.0, 1.0]
+""")
+    exe = os.path.join(os.path.dirname(sys.executable), "pysed")
+    out = tmp_path / "report"
+    cmd = [exe, "validate", "--full", "-o", str(out), "--suite", str(suite), "--workers", "1", "-q"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    first = out / "runs" / "tiny-full" / "points" / "shields-0.3.h5"
+    second = out / "runs" / "tiny-full" / "points" / "shields-0.5.h5"
+    deadline = time.time() + 180
+    while time.time() < deadline:
+        try:
+            with h5py.File(first, "r", locking=False) as a, h5py.File(second, "r", locking=False) as b:
+                if a.attrs["status"] == "finished" and "checkpoint" in b and b["checkpoint"].attrs["time"] >= 4.0:
+                    break
+        except (OSError, KeyError):
+            pass
+        time.sleep(0.05)
+    else:
+        proc.kill()
+        pytest.fail("the full run never had one finished and one checkpointed point")
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    assert proc.returncode != 0
+    kept = first.stat().st_mtime_ns
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert first.stat().st_mtime_ns == kept
+    manifest = {p["name"]: p for p in json.loads((out / "runs" / "tiny-full" / "sweep.json").read_text())["points"]}
+    assert manifest["shields-0.3"]["action"] == "skipped"
+    assert manifest["shields-0.5"]["action"].startswith("resumed at t = ")
+    checks = json.loads((out / "checks.json").read_text())
+    assert checks[0]["passed"] and (out / "index.html").exists()
