@@ -20,7 +20,7 @@ PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3
 help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
 	@echo "make test   - the whole test suite (C++ ctest + pytest)"
-	@echo "make bench  - core throughput on the paper's reference bed (bench/throughput.py)"
+	@echo "make bench  - throughput: the bare kernel (bench/throughput.py), the reference scenes with the fluid (bench/scenes.py)"
 	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
 
 deps:
@@ -63,6 +63,7 @@ demo: python
 
 bench: python
 	$(PY) bench/throughput.py
+	$(PY) bench/scenes.py
 
 # The full validation suite (the quick one runs inside make test); rerun to resume.
 validate: python cpp

@@ -317,6 +317,8 @@ PYBIND11_MODULE(_core, m) {
   py::class_<ForceTerm, std::shared_ptr<ForceTerm>>(m, "ForceTerm").def("name", &ForceTerm::name);
   py::class_<fluid::CoupledFluid, ForceTerm, std::shared_ptr<fluid::CoupledFluid>>(m, "CoupledFluid")
       .def_property_readonly("updates", &fluid::CoupledFluid::updates)
+      .def_property_readonly("solve_seconds", &fluid::CoupledFluid::solve_seconds)
+      .def("reset_times", &fluid::CoupledFluid::reset_times)
       .def_property_readonly("z", &fluid::CoupledFluid::z)
       .def_property_readonly("u", &fluid::CoupledFluid::u)
       .def_property_readonly("fluid_stress", &fluid::CoupledFluid::fluid_stress)

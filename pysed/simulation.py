@@ -150,13 +150,21 @@ class Simulation:
         return self._sim.potential_energy()
 
     def phase_times(self) -> dict[str, float]:
-        """Wall seconds per phase since the last :meth:`reset_phase_times`."""
+        """Wall seconds per phase since the last :meth:`reset_phase_times`: neighbours, contacts,
+        integration, external (all force terms); with a fluid, external splits into fluid_forces
+        (drag, Archimedes shear and the coupling sums, per grain) and fluid_solve (the column)."""
         p = self._sim.phase_times
-        return {"neighbours": p.neighbours, "contacts": p.contacts,
-                "integration": p.integration, "external": p.external}
+        out = {"neighbours": p.neighbours, "contacts": p.contacts,
+               "integration": p.integration, "external": p.external}
+        if self.fluid is not None:
+            out["fluid_solve"] = self.fluid.solve_seconds
+            out["fluid_forces"] = max(p.external - self.fluid.solve_seconds, 0.0)
+        return out
 
     def reset_phase_times(self) -> None:
         self._sim.reset_phase_times()
+        if self.fluid is not None:
+            self.fluid.reset_times()
 
     @property
     def pair_count(self) -> int:

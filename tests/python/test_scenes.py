@@ -114,3 +114,19 @@ def test_scene_from_keywords():
         pysed.Scene(preset="paper-water")
     with pytest.raises(pysed.ParameterError, match="fluid.density_ratio = 0.5"):
         pysed.Scene(shields=0.2, fluid={"density_ratio": 0.5})
+
+
+def test_phase_times_split_the_fluid_into_forces_and_solve():
+    import time
+    sim = pysed.Simulation(scenes.paper_water(0.4, bed={"thickness": 3.0}, domain={"length_x": 10.0}))
+    sim.run_until(0.5)
+    sim.reset_phase_times()
+    t0 = time.perf_counter()
+    sim.run_until(2.0)
+    wall = time.perf_counter() - t0
+    p = sim.phase_times()
+    assert p["fluid_solve"] > 0 and p["fluid_forces"] > 0
+    assert p["fluid_solve"] + p["fluid_forces"] == pytest.approx(p["external"])
+    assert p["neighbours"] + p["contacts"] + p["integration"] + p["external"] <= wall
+    sim.reset_phase_times()
+    assert sim.phase_times()["fluid_solve"] == 0.0

@@ -1,6 +1,7 @@
 #include "libsed/fluid/coupled_fluid.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "libsed/error.hpp"
@@ -187,6 +188,7 @@ void CoupledFluid::update() {
     while (q > 0 && phi_[q - 1] < 0.3) --q;
     column_->set_surface_bed(std::min(q * dz, (layers_ - 1) * dz));
   }
+  const auto solve_start = std::chrono::steady_clock::now();
   if (updates_ == 0 || options_.column == "steady") {
     // The steady column of these grains on the grid, warm-started from the last solution. A
     // transient column starts from it too, rather than from a fluid at rest, whose spin-up over
@@ -197,6 +199,7 @@ void CoupledFluid::update() {
   }
   last_update_time_ = time_;
   u_ = column_->face_velocity();
+  solve_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   tau_ = column_->face_stress();
   l_ = column_->face_mixing_length();
   for (std::size_t q = 0; q < layers_; ++q) dtau_dz_[q] = (tau_[q + 1] - tau_[q]) / dz;

@@ -102,6 +102,10 @@ class CoupledFluid final : public ForceTerm {
   /// Solves the column now from the current window (called automatically).
   void update();
   std::size_t updates() const { return updates_; }
+  /// Wall seconds spent solving the column (inside the simulation's "external" phase, which also
+  /// holds the per-grain fluid forces and the coupling sums) since the last reset_times().
+  double solve_seconds() const { return solve_seconds_; }
+  void reset_times() { solve_seconds_ = 0.0; }
   // The last solution, at the layer edges z_k = k dz (k = 0 .. layers).
   const std::vector<double>& z() const { return z_edges_; }
   const std::vector<double>& u() const { return u_; }
@@ -128,6 +132,7 @@ class CoupledFluid final : public ForceTerm {
   std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
   std::unique_ptr<TransientColumn> column_;
   double last_update_time_ = 0.0, time_ = 0.0;
+  double solve_seconds_ = 0.0;
 };
 
 }  // namespace sed::fluid

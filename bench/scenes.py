@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Throughput of whole scenes, fluid coupling and output included (issue 6's benchmark 1; not a test).
+
+Runs a preset (default: the two reference scenes, paper-water at Shields 0.3 and paper-air at 0.01,
+at the paper's size, ~15000 grains) for a stretch of simulated time after a warm-up, for each
+thread count, writing a run file as a real run does, and prints particle-steps per second and the
+share of wall time per phase: neighbours, contacts, fluid_forces (drag, Archimedes shear, coupling
+sums), fluid_solve (the column), integration, output (measurements, run file, checkpoints: the
+rest of the wall time).
+    python bench/scenes.py --json --threads 1 2
+    python bench/scenes.py --preset paper-water --shields 0.3 --size small --time 20
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+
+import pysed
+
+REFERENCE = [("paper-water", 0.3), ("paper-air", 0.01)]
+PHASES = ("neighbours", "contacts", "fluid_forces", "fluid_solve", "integration", "output")
+
+
+def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
+    scene = pysed.scenes.preset(preset, shields=shields, size=size)
+    sim = pysed.Simulation(scene, threads=threads)
+    sim.run_until(warmup)
+    sim.reset_phase_times()
+    steps0, t0 = sim.steps, sim.time
+    with tempfile.TemporaryDirectory() as tmp:
+        wall0 = time.perf_counter()
+        sim.run(warmup + duration, output=os.path.join(tmp, "run.h5"), sample_interval=0.5,
+                checkpoint_interval=max(duration / 2, 0.5))
+        wall = time.perf_counter() - wall0
+    p = sim.phase_times()
+    core = p["neighbours"] + p["contacts"] + p["integration"] + p["external"]
+    times = {"neighbours": p["neighbours"], "contacts": p["contacts"], "fluid_forces": p["fluid_forces"],
+             "fluid_solve": p["fluid_solve"], "integration": p["integration"], "output": max(wall - core, 0.0)}
+    steps = sim.steps - steps0
+    grains = len(sim.grains)
+    return {"preset": preset, "shields": shields, "size": size, "threads": threads, "grains": grains,
+            "simulated_time": sim.time - t0, "steps": steps, "wall_seconds": wall,
+            "particle_steps_per_second": grains * steps / wall, "fluid_updates": sim.fluid.updates,
+            "phase_seconds": times, "phase_share": {k: v / wall for k, v in times.items()},
+            "time_step": sim.time_step}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--preset", help="one preset instead of the two reference scenes")
+    ap.add_argument("--shields", type=float, default=None)
+    ap.add_argument("--size", default="paper", help="paper | small")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--warmup", type=float, default=2.0, help="simulated time before measuring [sqrt(d/g)]")
+    ap.add_argument("--time", type=float, default=4.0, help="simulated time measured [sqrt(d/g)]")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    cases = [(args.preset, args.shields if args.shields is not None else 0.3)] if args.preset else REFERENCE
+    results = []
+    for preset, shields in cases:
+        for threads in args.threads:
+            r = measure(preset, shields, args.size, threads, args.warmup, args.time)
+            results.append(r)
+            if not args.json:
+                shares = "  ".join(f"{k} {100 * r['phase_share'][k]:.0f}%" for k in PHASES)
+                print(f"{preset} Shields {shields:g} ({r['grains']} grains), {threads} thread(s): "
+                      f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['wall_seconds']:.1f} s for "
+                      f"{r['simulated_time']:.1f} sqrt(d/g)  |  {shares}", flush=True)
+    if args.json:
+        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
+                          "results": results}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
