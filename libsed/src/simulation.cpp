@@ -180,6 +180,7 @@ void Simulation::restore(const Grains& grains, double time, std::size_t steps, c
 
 void Simulation::add_force_term(std::shared_ptr<ForceTerm> term) {
   if (!term) throw ParameterError("force term: null");
+  term->set_threads(options_.threads);
   terms_.push_back(std::move(term));
   std::visit([&](const auto& law) { compute_loads(law, 0.0); }, model_);
 }

@@ -17,6 +17,13 @@ class ForceTerm {
   /// Adds this term's force [m g] (and torque [m g d]) to grains.f*, grains.t* for the current
   /// state at simulated time `time`. Must not change positions or velocities.
   virtual void add(Grains& grains, double time) = 0;
+  /// OpenMP threads the term may use (set by Simulation::add_force_term to the simulation's).
+  /// A term must give the same result for any thread count.
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+  int threads() const { return threads_; }
+
+ private:
+  int threads_ = 1;
 };
 
 /// A horizontal force per unit mass (an acceleration [g]) on every mobile grain whose centre is

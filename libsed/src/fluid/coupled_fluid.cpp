@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <type_traits>
 #include <cmath>
 
 #include "libsed/error.hpp"
@@ -115,14 +116,28 @@ void CoupledFluid::add(Grains& g, double time) {
   profile.z0 = 0.0;
   profile.dz = dz;
   profile.u = u_;
+  // A grain of diameter D spans at most floor(D/dz) + 2 layers.
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, g.diameter[i]);
+  span_ = static_cast<std::size_t>(std::floor(largest / dz)) + 2;
+  first_layer_.resize(n);
+  layer_count_.resize(n);
+  shares_.resize(n * span_);
+  // Per grain (in parallel): the drag conductance, the fluid velocity, the Archimedes shear force
+  // and the grain's layer shares. No grain writes another's data.
+  std::size_t outside = n;  // the first grain outside the fluid grid, if any
+  // One thread, or a drag law written in Python (it takes the GIL and may throw): a single serial
+  // pass. Otherwise a parallel pass, then the sums in grain order: the same additions either way.
+  const bool direct = threads() == 1 || std::holds_alternative<drag::UserDefined>(drag_.model);
   std::visit(
       [&](const auto& law) {
-        for (std::size_t i = 0; i < n; ++i) {
+        auto grain = [&](std::size_t i, std::size_t& first_outside) {
           const double r = 0.5 * g.diameter[i], zc = g.z[i];
-          if (zc + r > top || zc - r < 0.0)
-            throw ParameterError("fluid: grain " + std::to_string(i) + " at z = " + detail::format_value(zc) +
-                                 " is outside the fluid grid [0, " + detail::format_value(top) +
-                                 "] d: raise fluid.height");
+          if (zc + r > top || zc - r < 0.0) {
+            first_outside = std::min(first_outside, i);
+            layer_count_[i] = 0;
+            return;
+          }
           const double uf = profile.at(zc);
           const double wx = uf - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
           double k = drag::DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i],
@@ -139,18 +154,52 @@ void CoupledFluid::add(Grains& g, double time) {
           }
           g.drag_k[i] = k;
           g.drag_ux[i] = uf;
-          const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
           double archimedes = 0.0;
-          for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
-            sum_volume_[q] += v;
-            sum_k_[q] += k * (v / volume);
-            sum_kv_[q] += k * (v / volume) * g.vx[i];
-            archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
-          });
+          if (direct) {  // one thread: the coupling sums at once, in grain order
+            const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
+            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
+              sum_volume_[q] += v;
+              sum_k_[q] += k * (v / volume);
+              sum_kv_[q] += k * (v / volume) * g.vx[i];
+              archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
+            });
+            layer_count_[i] = 0;
+          } else {
+            std::size_t count = 0;
+            double* share = &shares_[i * span_];
+            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
+              if (count == 0) first_layer_[i] = static_cast<std::uint32_t>(q);
+              share[count++] = v;
+              archimedes += v * dtau_dz_[q];
+            });
+            layer_count_[i] = static_cast<std::uint8_t>(count);
+          }
           if (options_.archimedes_shear && !g.fixed[i]) g.fx[i] += archimedes;
+        };
+        using Law = std::decay_t<decltype(law)>;
+        if (direct) {
+          for (std::size_t i = 0; i < n; ++i) grain(i, outside);
+        } else if constexpr (!std::is_same_v<Law, drag::UserDefined>) {
+#pragma omp parallel for num_threads(threads()) schedule(static) reduction(min : outside)
+          for (std::size_t i = 0; i < n; ++i) grain(i, outside);
         }
       },
       drag_.model);
+  if (outside < n)
+    throw ParameterError("fluid: grain " + std::to_string(outside) + " at z = " + detail::format_value(g.z[outside]) +
+                         " is outside the fluid grid [0, " + detail::format_value(top) + "] d: raise fluid.height");
+  // The coupling sums, in grain order (the same additions as the serial pass, for any thread count).
+  for (std::size_t i = 0; i < n && !direct; ++i) {
+    const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
+    const double k = g.drag_k[i], kv = g.vx[i];
+    const double* share = &shares_[i * span_];
+    for (std::size_t c = 0, q = first_layer_[i]; c < layer_count_[i]; ++c, ++q) {
+      const double v = share[c];
+      sum_volume_[q] += v;
+      sum_k_[q] += k * (v / volume);
+      sum_kv_[q] += k * (v / volume) * kv;
+    }
+  }
   ++samples_;
   ++calls_;
   if (updates_ == 0 || samples_ >= options_.update_interval) update();

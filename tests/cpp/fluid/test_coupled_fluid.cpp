@@ -149,3 +149,39 @@ TEST_CASE("averaging_time: the fluid sees an exponential moving average of the w
   f.averaging_time = -1.0;
   REQUIRE_THROWS_WITH(f.validate(), Catch::Matchers::Contains("fluid.averaging_time"));
 }
+
+TEST_CASE("the coupled fluid gives the same forces and sums for any thread count", "[fluid][coupled][determinism]") {
+  sed::BedOptions b;
+  b.domain.length_x = 30;
+  b.domain.height_z = 40;
+  b.thickness = 4;
+  const auto bed = sed::prepare_bed(b);
+  sed::Grains grains = bed.grains;
+  for (std::size_t i = 0; i < grains.size(); ++i) {  // a moving top: varied drag
+    grains.vx[i] = 0.3 * std::sin(0.7 * i);
+    grains.vz[i] = 0.1 * std::cos(1.3 * i);
+  }
+  sed::fluid::FluidOptions f;
+  f.height = 30.0;
+  f.update_interval = 2;
+  f.drag.hindrance_exponent = 2.0;
+  sed::fluid::CoupledFluid one(f, bed.domain.area()), two(f, bed.domain.area());
+  one.set_threads(1);
+  two.set_threads(2);
+  for (int call = 0; call < 5; ++call) {
+    sed::Grains a = grains, c = grains;
+    one.add(a, 0.1 * call);
+    two.add(c, 0.1 * call);
+    REQUIRE(a.drag_k == c.drag_k);
+    REQUIRE(a.fx == c.fx);
+    REQUIRE(one.phi() == two.phi());
+    REQUIRE(one.conductance() == two.conductance());
+    REQUIRE(one.grain_velocity() == two.grain_velocity());
+    REQUIRE(one.u() == two.u());
+  }
+  grains.z[3] = 35.0;  // above the fluid: refused with the grain named, on either path
+  for (auto* fluid : {&one, &two}) {
+    sed::Grains a = grains;
+    CHECK_THROWS_WITH(fluid->add(a, 1.0), Catch::Matchers::Contains("grain 3 at z = 35"));
+  }
+}
