@@ -17,3 +17,24 @@ def small_bed():
 @pytest.fixture
 def repo_root():
     return ROOT
+
+
+def one_finished_one_in_flight(finished, in_flight, proc, timeout, min_checkpoint_time=0.0):
+    """Polls two run files (read while they are written) until the first is finished and the second
+    has a checkpoint at or after ``min_checkpoint_time`` and is still running; kills ``proc`` and
+    fails the test if that does not happen within ``timeout`` seconds."""
+    import time
+
+    import h5py
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            with h5py.File(finished, "r", locking=False) as a, h5py.File(in_flight, "r", locking=False) as b:
+                if (a.attrs["status"] == "finished" and "checkpoint" in b and b.attrs["status"] == "running"
+                        and b["checkpoint"].attrs["time"] >= min_checkpoint_time):
+                    return
+        except (OSError, KeyError):
+            pass
+        time.sleep(0.05)
+    proc.kill()
+    pytest.fail("the run never had one finished and one checkpointed point in flight")

@@ -11,6 +11,7 @@ import time
 import h5py
 import numpy as np
 import pytest
+from conftest import one_finished_one_in_flight
 
 import pysed
 from pysed import scenes, sweeps
@@ -168,18 +169,7 @@ checkpoint_interval = 2.0
     cmd = [exe, "sweep", str(toml), "-o", str(out), "--workers", "2", "-q"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     short, long_ = out / "points" / "domain.length_x-8.0__shields-0.4.h5", out / "points" / "domain.length_x-120.0__shields-0.4.h5"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        try:
-            with h5py.File(short, "r", locking=False) as a, h5py.File(long_, "r", locking=False) as b:
-                if a.attrs["status"] == "finished" and "checkpoint" in b and b.attrs["status"] == "running":
-                    break
-        except (OSError, KeyError):
-            pass
-        time.sleep(0.05)
-    else:
-        proc.kill()
-        pytest.fail("the sweep never had one finished and one running point")
+    one_finished_one_in_flight(short, long_, proc, timeout=120)
     proc.send_signal(signal.SIGINT)
     t0 = time.time()
     proc.communicate(timeout=60)

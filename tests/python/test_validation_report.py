@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import one_finished_one_in_flight
 
 import pysed
 from pysed.validation import data, evaluate, load_cases
@@ -145,18 +146,7 @@ range = [0.0, 1.0]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     first = out / "runs" / "tiny-full" / "points" / "shields-0.3.h5"
     second = out / "runs" / "tiny-full" / "points" / "shields-0.5.h5"
-    deadline = time.time() + 180
-    while time.time() < deadline:
-        try:
-            with h5py.File(first, "r", locking=False) as a, h5py.File(second, "r", locking=False) as b:
-                if a.attrs["status"] == "finished" and "checkpoint" in b and b["checkpoint"].attrs["time"] >= 4.0:
-                    break
-        except (OSError, KeyError):
-            pass
-        time.sleep(0.05)
-    else:
-        proc.kill()
-        pytest.fail("the full run never had one finished and one checkpointed point")
+    one_finished_one_in_flight(first, second, proc, timeout=180, min_checkpoint_time=4.0)
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)
     assert proc.returncode != 0
