@@ -176,6 +176,15 @@ def _stop_poller(event_name: Optional[str]):
     return stop
 
 
+def _point_scene(scene_spec: Mapping[str, Any], threads: int):
+    """The scene of a point, run with ``threads`` OpenMP threads unless its spec sets them."""
+    from . import scenes
+    spec = dict(scene_spec)
+    spec["simulation"] = {"threads": threads, **dict(spec.get("simulation") or {})}
+    spec["bed"] = {"threads": threads, **dict(spec.get("bed") or {})}
+    return scenes.from_spec(spec)
+
+
 def _add_cpu_seconds(path: str, seconds: float) -> None:
     """Adds to the run file's ``cpu_seconds`` attribute (the worker process's CPU time, all threads,
     summed over the calls that ran or resumed the point)."""
@@ -188,7 +197,6 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
     """Runs (or resumes, or skips) one point into ``folder/<name>.h5``; never raises: a failure is
     returned (and written to ``<name>.error.json``) with its message and traceback. With
     ``stop_event`` (the name of a Dask Event) the run checkpoints and stops when it is set."""
-    from . import scenes
     from .runfile import Result, scene_to_json
     from .simulation import Simulation, resume
     path = os.path.join(folder, name + ".h5")
@@ -201,14 +209,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         return record
     try:
         run = dict(run)
-        threads = int(run.pop("threads", 1))
-        spec = dict(scene_spec)
-        sim_fields = dict(spec.get("simulation") or {})
-        sim_fields.setdefault("threads", threads)
-        bed_fields = dict(spec.get("bed") or {})
-        bed_fields.setdefault("threads", threads)
-        spec["simulation"], spec["bed"] = sim_fields, bed_fields
-        scene = scenes.from_spec(spec)
+        scene = _point_scene(scene_spec, int(run.pop("threads", 1)))
         scene_json = scene_to_json(scene)
         until = run.pop("until", "converged")
         done = _finished_summary(path, scene_json) if os.path.exists(path) else None
@@ -400,14 +401,9 @@ def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Op
     path = os.path.join(folder, name + ".h5")
     if not os.path.exists(path):
         return None
-    from . import scenes
     from .runfile import scene_to_json
     try:
-        threads = int(run.get("threads", 1))
-        spec = dict(scene_spec)
-        spec["simulation"] = {"threads": threads, **dict(spec.get("simulation") or {})}
-        spec["bed"] = {"threads": threads, **dict(spec.get("bed") or {})}
-        scene_json = scene_to_json(scenes.from_spec(spec))
+        scene_json = scene_to_json(_point_scene(scene_spec, int(run.get("threads", 1))))
     except Exception:  # noqa: BLE001 - an invalid point: let the worker report it
         return None
     done = _finished_summary(path, scene_json)

@@ -116,26 +116,27 @@ void CoupledFluid::add(Grains& g, double time) {
   profile.z0 = 0.0;
   profile.dz = dz;
   profile.u = u_;
-  // A grain of diameter D spans at most floor(D/dz) + 2 layers.
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, g.diameter[i]);
-  span_ = static_cast<std::size_t>(std::floor(largest / dz)) + 2;
-  first_layer_.resize(n);
-  layer_count_.resize(n);
-  shares_.resize(n * span_);
-  // Per grain (in parallel): the drag conductance, the fluid velocity, the Archimedes shear force
-  // and the grain's layer shares. No grain writes another's data.
   std::size_t outside = n;  // the first grain outside the fluid grid, if any
   // One thread, or a drag law written in Python (it takes the GIL and may throw): a single serial
-  // pass. Otherwise a parallel pass, then the sums in grain order: the same additions either way.
+  // pass. Otherwise a parallel pass (per grain: drag conductance, fluid velocity, Archimedes shear
+  // and its layer shares, no grain writing another's data), then the sums in grain order: the
+  // same additions either way.
   const bool direct = threads() == 1 || std::holds_alternative<drag::UserDefined>(drag_.model);
+  if (!direct) {  // buffers for the layer shares: a grain of diameter D spans <= floor(D/dz) + 2 layers
+    double largest = 0.0;
+    for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, g.diameter[i]);
+    span_ = static_cast<std::size_t>(std::floor(largest / dz)) + 2;
+    first_layer_.resize(n);
+    layer_count_.resize(n);
+    shares_.resize(n * span_);
+  }
   std::visit(
       [&](const auto& law) {
         auto grain = [&](std::size_t i, std::size_t& first_outside) {
           const double r = 0.5 * g.diameter[i], zc = g.z[i];
           if (zc + r > top || zc - r < 0.0) {
             first_outside = std::min(first_outside, i);
-            layer_count_[i] = 0;
+            if (!direct) layer_count_[i] = 0;
             return;
           }
           const double uf = profile.at(zc);
@@ -163,7 +164,6 @@ void CoupledFluid::add(Grains& g, double time) {
               sum_kv_[q] += k * (v / volume) * g.vx[i];
               archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
             });
-            layer_count_[i] = 0;
           } else {
             std::size_t count = 0;
             double* share = &shares_[i * span_];
@@ -188,7 +188,7 @@ void CoupledFluid::add(Grains& g, double time) {
   if (outside < n)
     throw ParameterError("fluid: grain " + std::to_string(outside) + " at z = " + detail::format_value(g.z[outside]) +
                          " is outside the fluid grid [0, " + detail::format_value(top) + "] d: raise fluid.height");
-  // The coupling sums, in grain order (the same additions as the serial pass, for any thread count).
+  // The coupling sums of the parallel pass, in grain order (the same additions as the serial pass).
   for (std::size_t i = 0; i < n && !direct; ++i) {
     const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
     const double k = g.drag_k[i], kv = g.vx[i];
