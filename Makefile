@@ -15,12 +15,13 @@ PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3
                "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7" \
                "dask[distributed]>=2023.1" "h5netcdf>=1.1"
 
-.PHONY: help deps venv cpp python test test-cpp test-python demo bench validate stubs clean
+.PHONY: help deps venv cpp python test test-cpp test-python demo bench bench-accuracy validate stubs clean
 
 help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
 	@echo "make test   - the whole test suite (C++ ctest + pytest)"
-	@echo "make bench  - throughput: the bare kernel (bench/throughput.py), the reference scenes with the fluid (bench/scenes.py)"
+	@echo "make bench  - throughput (bare kernel, reference scenes), scaling, the cost of each physics, time to solution (bench/)"
+	@echo "make bench-accuracy - accuracy against cost of the numerical settings (hours; resumable) into bench/report/"
 	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
 
 deps:
@@ -64,6 +65,15 @@ demo: python
 bench: python
 	$(PY) bench/throughput.py
 	$(PY) bench/scenes.py
+	$(PY) bench/scaling.py
+	$(PY) bench/switches.py
+	$(PY) bench/time_to_solution.py --preset paper-water --shields 0.3 --size paper --rtol 0.05
+	$(PY) bench/time_to_solution.py --preset paper-air --shields 0.01 --size paper --rtol 0.05
+
+# Accuracy against cost (hours on 2 cores; rerun to resume): bench/report/accuracy*/
+bench-accuracy: python
+	$(PY) bench/accuracy.py -o bench/report/accuracy
+	$(PY) bench/accuracy.py --preset paper-air --shields 0.05 -o bench/report/accuracy-air
 
 # The full validation suite (the quick one runs inside make test); rerun to resume.
 validate: python cpp

@@ -26,9 +26,9 @@ REFERENCE = [("paper-water", 0.3), ("paper-air", 0.01)]
 PHASES = ("neighbours", "contacts", "fluid_forces", "fluid_solve", "integration", "output")
 
 
-def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
-    scene = pysed.scenes.preset(preset, shields=shields, size=size)
-    sim = pysed.Simulation(scene, threads=threads)
+def measure_simulation(sim: pysed.Simulation, warmup: float, duration: float) -> dict:
+    """Runs ``sim`` to ``warmup``, then for ``duration`` more into a run file as a real run does, and
+    returns particle-steps per second and the wall time per phase."""
     sim.run_until(warmup)
     sim.reset_phase_times()
     steps0, t0 = sim.steps, sim.time
@@ -39,15 +39,23 @@ def measure(preset: str, shields: float, size: str, threads: int, warmup: float,
         wall = time.perf_counter() - wall0
     p = sim.phase_times()
     core = p["neighbours"] + p["contacts"] + p["integration"] + p["external"]
-    times = {"neighbours": p["neighbours"], "contacts": p["contacts"], "fluid_forces": p["fluid_forces"],
-             "fluid_solve": p["fluid_solve"], "integration": p["integration"], "output": max(wall - core, 0.0)}
+    times = {"neighbours": p["neighbours"], "contacts": p["contacts"],
+             "fluid_forces": p.get("fluid_forces", p["external"]), "fluid_solve": p.get("fluid_solve", 0.0),
+             "integration": p["integration"], "output": max(wall - core, 0.0)}
     steps = sim.steps - steps0
     grains = len(sim.grains)
-    return {"preset": preset, "shields": shields, "size": size, "threads": threads, "grains": grains,
-            "simulated_time": sim.time - t0, "steps": steps, "wall_seconds": wall,
-            "particle_steps_per_second": grains * steps / wall, "fluid_updates": sim.fluid.updates,
+    return {"grains": grains, "simulated_time": sim.time - t0, "steps": steps, "wall_seconds": wall,
+            "particle_steps_per_second": grains * steps / wall,
+            "fluid_updates": sim.fluid.updates if sim.fluid is not None else 0,
             "phase_seconds": times, "phase_share": {k: v / wall for k, v in times.items()},
             "time_step": sim.time_step}
+
+
+def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
+    scene = pysed.scenes.preset(preset, shields=shields, size=size)
+    sim = pysed.Simulation(scene, threads=threads)
+    return {"preset": preset, "shields": shields, "size": size, "threads": threads,
+            **measure_simulation(sim, warmup, duration)}
 
 
 def main(argv=None) -> int:

@@ -71,6 +71,10 @@ py::dict grains_state(const Grains& g) {
 #define X(name) d[#name] = copy_of(g.name);
   SED_GRAIN_ARRAYS(X)
 #undef X
+  if (!g.sleep_state.empty()) {  // only with sleeping on (a checkpoint without them: all awake)
+    d["sleep_state"] = copy_of(g.sleep_state);
+    d["sleep_clock"] = copy_of(g.sleep_clock);
+  }
   return d;
 }
 
@@ -79,6 +83,10 @@ Grains grains_from_state(const py::dict& d) {
 #define X(name) fill_from(g.name, d, #name);
   SED_GRAIN_ARRAYS(X)
 #undef X
+  if (d.contains("sleep_state") && d.contains("sleep_clock")) {
+    fill_from(g.sleep_state, d, "sleep_state");
+    fill_from(g.sleep_clock, d, "sleep_clock");
+  }
   return g;
 }
 
@@ -178,6 +186,18 @@ PYBIND11_MODULE(_core, m) {
       .def("min_diameter", &GrainSizeOptions::min_diameter)
       .def("mean_volume", &GrainSizeOptions::mean_volume);
 
+  py::class_<SleepOptions>(m, "SleepOptions",
+                           "Grain sleeping: grains slower than speed [sqrt(g d)] for duration [sqrt(d/g)] sleep "
+                           "(velocity 0, no contact work with other sleeping or fixed grains) until a grain touching "
+                           "them moves faster than speed or the fluid's drag at rest exceeds drag_fraction of their "
+                           "buoyant weight")
+      .def(py::init<>())
+      .def_readwrite("enabled", &SleepOptions::enabled)
+      .def_readwrite("speed", &SleepOptions::speed)
+      .def_readwrite("duration", &SleepOptions::duration)
+      .def_readwrite("drag_fraction", &SleepOptions::drag_fraction)
+      .def("validate", &SleepOptions::validate);
+
   py::class_<SimulationOptions>(m, "SimulationOptions")
       .def(py::init<>())
       .def_readwrite("domain", &SimulationOptions::domain)
@@ -190,7 +210,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("gravity_z", &SimulationOptions::gravity_z)
       .def_readwrite("density_ratio", &SimulationOptions::density_ratio)
       .def_readwrite("threads", &SimulationOptions::threads)
-      .def_readwrite("max_overlap_fraction", &SimulationOptions::max_overlap_fraction);
+      .def_readwrite("max_overlap_fraction", &SimulationOptions::max_overlap_fraction)
+      .def_readwrite("sleep", &SimulationOptions::sleep)
+      .def_readwrite("rotation", &SimulationOptions::rotation);
 
   py::class_<BedOptions>(m, "BedOptions")
       .def(py::init<>())
@@ -220,7 +242,7 @@ PYBIND11_MODULE(_core, m) {
 #define SED_READONLY_VIEW(name) \
   .def_property_readonly(#name, [](py::object self) { return view(self.cast<Grains&>().name, self, false); })
       SED_READONLY_VIEW(diameter) SED_READONLY_VIEW(mass) SED_READONLY_VIEW(inv_mass) SED_READONLY_VIEW(inv_inertia)
-      SED_READONLY_VIEW(fixed)
+      SED_READONLY_VIEW(fixed) SED_READONLY_VIEW(sleep_state)
 #undef SED_READONLY_VIEW
       .def_static("from_arrays", [](py::array_t<double> x, py::array_t<double> y, py::array_t<double> z,
                                     py::array_t<double> diameter, py::object fixed) {
@@ -382,6 +404,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("active_contacts", [](const Simulation& s) { return s.neighbours().active_contacts(); })
       .def_property_readonly("neighbour_builds", [](const Simulation& s) { return s.neighbours().builds(); })
       .def_property_readonly("strips", [](const Simulation& s) { return s.neighbours().strips(); })
+      .def_property_readonly("sleeping", &Simulation::sleeping_count,
+                             "Grains asleep now (0 with sleeping off; fixed grains not counted)")
       .def("kinetic_energy", &Simulation::kinetic_energy)
       .def("potential_energy", &Simulation::potential_energy)
       .def_property_readonly("phase_times", &Simulation::phase_times)

@@ -15,6 +15,7 @@ from ._core import (
     InstabilityError,
     IoError,
     ParameterError,
+    SleepOptions,
     SolverError,
     UnitSystem,
     __version__,
@@ -22,18 +23,20 @@ from ._core import (
 from . import closure, contact, drag, fluid, measure, scenes, statistics
 from .bed import load_bed, prepare_bed, save_bed
 from .scenes import Scene
-from .simulation import Simulation, resume
+from .simulation import BedErodedWarning, Simulation, resume
 from .runfile import open_run as open  # noqa: A001 - pysed.open("out.h5")
 from .sweeps import open_sweep, sweep
 
 __all__ = [
     "Bed",
+    "BedErodedWarning",
     "Grains",
     "InstabilityError",
     "IoError",
     "ParameterError",
     "Scene",
     "Simulation",
+    "SleepOptions",
     "SolverError",
     "UnitSystem",
     "__version__",

@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SleepOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -202,9 +202,38 @@ class GrainSizeOptions:
     @uniform_half_width.setter
     def uniform_half_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class SleepOptions:
+    """
+    Grain sleeping: grains slower than speed [sqrt(g d)] for duration [sqrt(d/g)] sleep (velocity 0, no contact work with other sleeping or fixed grains) until a grain touching them moves faster than speed or the fluid's drag at rest exceeds drag_fraction of their buoyant weight
+    """
+    enabled: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def drag_fraction(self) -> float:
+        ...
+    @drag_fraction.setter
+    def drag_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed(self) -> float:
+        ...
+    @speed.setter
+    def speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class SimulationOptions:
     contact: ContactOptions
     domain: DomainOptions
+    rotation: bool
+    sleep: SleepOptions
     def __init__(self) -> None:
         ...
     @property
@@ -355,6 +384,9 @@ class Grains:
         ...
     @property
     def mass(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def sleep_state(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
     def tx(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -590,6 +622,8 @@ class ForceTerm:
     def name(self) -> str:
         ...
 class CoupledFluid(ForceTerm):
+    def reset_times(self) -> None:
+        ...
     def restore(self, state: dict) -> None:
         ...
     def state(self) -> dict:
@@ -613,6 +647,9 @@ class CoupledFluid(ForceTerm):
         ...
     @property
     def phi(self) -> list[float]:
+        ...
+    @property
+    def solve_seconds(self) -> float:
         ...
     @property
     def u(self) -> list[float]:
@@ -690,6 +727,11 @@ class Simulation:
     @property
     def phase_times(self) -> PhaseTimes:
         ...
+    @property
+    def sleeping(self) -> int:
+        """
+        Grains asleep now (0 with sleeping off; fixed grains not counted)
+        """
     @property
     def stable_time_step(self) -> float:
         ...

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 import numpy as np
 
@@ -58,6 +59,15 @@ def bed_surface(sim, phi_b: float, dz: float = 0.25) -> float:
     return surface_height(phi, z, phi_b)
 
 
+def fixed_top(sim) -> Optional[float]:
+    """The top of the fixed bottom grains [d] (max of z + d/2), or None when no grain is fixed."""
+    g = sim.grains
+    fixed = np.asarray(g.fixed) > 0
+    if not fixed.any():
+        return None
+    return float(np.max(np.asarray(g.z)[fixed] + 0.5 * np.asarray(g.diameter)[fixed]))
+
+
 def profiles(fluid, phi_b: float) -> dict:
     """Profiles from the fluid's last window, on the layer centres (faces averaged)."""
     o = fluid.options
@@ -79,4 +89,4 @@ def profiles(fluid, phi_b: float) -> dict:
             "tau_p": 1.0 - tau_f, "grain_velocity": up, "flux_density": phi * up / phi_b}
 
 
-__all__ = ["PROFILES", "SCALARS", "profiles", "scalars", "surface_height"]
+__all__ = ["PROFILES", "SCALARS", "fixed_top", "profiles", "scalars", "surface_height"]

@@ -273,7 +273,8 @@ class Result:
                 "grain_reynolds": f.galileo_number, "time": float(t[-1]) if len(t) else 0.0,
                 "steps": int(steps[-1]) if len(steps) else 0, "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
                 "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
-                "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size}
+                "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
+                "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan))}
 
     def to_xarray(self):
         """Time series and profiles as an ``xarray.Dataset`` (coordinates ``time``, ``profile_time``, ``z``)."""

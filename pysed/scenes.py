@@ -117,27 +117,44 @@ def paper_viscous(shields: float = 0.5, size: str = "small", **fields: Any) -> _
 
 SECTIONS = ("bed", "domain", "fluid", "contact", "simulation")
 TOP_LEVEL = ("preset", "shields", "size", "launch_speed", "launch_fraction")
+#: The scene builders that ``from_spec`` knows besides the C++ presets, with their own top-level keys.
+BUILDERS = {"open-channel": ("slope", "water_depth")}
 
 
 def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     """A scene from a specification as written in a scene file (TOML) or a sweep point:
     ``{"preset": ..., "shields": ..., "size": ..., "launch_speed": ..., "launch_fraction": ...,
     "bed": {...}, "domain": {...}, "fluid": {...}, "contact": {...}, "simulation": {...}}``.
-    Unknown keys are refused with the list of valid ones."""
+    ``preset = "open-channel"`` builds :func:`open_channel` instead: ``slope`` and ``water_depth``
+    replace ``shields`` (which follows from them), ``fluid.density_ratio`` and
+    ``fluid.galileo_number`` are its arguments. Unknown keys are refused with the list of valid ones."""
     spec = dict(spec)
-    unknown = set(spec) - set(SECTIONS) - set(TOP_LEVEL)
+    name = spec.pop("preset", None)
+    extra = BUILDERS.get(str(name), ())
+    unknown = set(spec) - set(SECTIONS) - set(TOP_LEVEL) - set(extra)
     if unknown:
         raise _core.ParameterError(f"scene: unknown key(s) {', '.join(sorted(map(str, unknown)))}; valid: "
-                                   f"{', '.join(sorted(SECTIONS + TOP_LEVEL))}")
-    name = spec.pop("preset", None)
+                                   f"{', '.join(sorted(SECTIONS + TOP_LEVEL + extra))}")
     if name is None:
-        raise _core.ParameterError(f"scene: a preset is required (presets: {', '.join(names())})")
-    shields = spec.pop("shields", None)
-    if shields is None:
-        raise _core.ParameterError("shields: missing (a Shields number > 0)")
+        raise _core.ParameterError(f"scene: a preset is required (presets: {', '.join(names() + list(BUILDERS))})")
     for section in SECTIONS:
         if section in spec and not isinstance(spec[section], Mapping):
             raise _core.ParameterError(f"scene: {section} must be a table of fields, got {spec[section]!r}")
+    if name == "open-channel":
+        if "shields" in spec:
+            raise _core.ParameterError("shields: not a field of the open-channel scene (it follows from slope and "
+                                       "water_depth: shields = slope * water_depth / (s - 1)); give slope and water_depth")
+        missing = [k for k in extra if k not in spec]
+        if missing:
+            raise _core.ParameterError(f"open-channel scene: {', '.join(missing)} missing (slope: sin of the bed's "
+                                       "angle, > 0; water_depth: the free surface's height above the bed [d], > 0)")
+        fluid = dict(spec.pop("fluid", None) or {})
+        args = {k: fluid.pop(k) for k in ("density_ratio", "galileo_number") if k in fluid}
+        return open_channel(slope=spec.pop("slope"), water_depth=spec.pop("water_depth"),
+                            size=str(spec.pop("size", "small")), fluid=fluid, **args, **spec)
+    shields = spec.pop("shields", None)
+    if shields is None:
+        raise _core.ParameterError("shields: missing (a Shields number > 0)")
     return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
 
 

@@ -8,6 +8,16 @@ from . import _core
 from ._options import as_float, as_int, contact_options, domain_options
 
 
+class BedErodedWarning(UserWarning):
+    """The bed was eroded down to its fixed bottom layer during a run: the flux is then limited by
+    the supply of grains and is not the saturated flux (see :meth:`Simulation.run`)."""
+
+
+#: The bed counts as eroded when less than this thickness of mobile bed [d] is left above the top of
+#: the fixed grains (the bed surface is where phi = phi_b / 2).
+EROSION_MARGIN = 1.0
+
+
 class Simulation:
     """Grains moved by the DEM core (velocity Verlet with rotation).
 
@@ -27,6 +37,8 @@ class Simulation:
     gravity: (gx, gy, gz) in units of g; tilt it to model an incline.
     density_ratio: rho_p / rho_f for buoyancy; ``inf`` (default) means no fluid.
     threads: OpenMP threads; results do not depend on it.
+    sleep: grain sleeping, e.g. ``{"speed": 1e-3, "duration": 1.0, "drag_fraction": 0.1}`` (given means
+        enabled; see :class:`pysed.SleepOptions`); a scene sets it as ``simulation={"sleep": {...}}``.
     """
 
     def __init__(self, grains: Union[_core.Scene, _core.Bed, _core.Grains], *,
@@ -36,7 +48,7 @@ class Simulation:
                  time_step: Optional[float] = None, time_step_fraction: float = 1.0 / 20.0,
                  skin: float = 0.2, gravity: Sequence[float] = (0.0, 0.0, -1.0),
                  density_ratio: float = math.inf, threads: int = 1,
-                 max_overlap_fraction: float = 0.25) -> None:
+                 max_overlap_fraction: float = 0.25, sleep: Optional[Mapping[str, Any]] = None) -> None:
         self.bed: Optional[_core.Bed] = None
         self.fluid: Optional[_core.CoupledFluid] = None
         self.scene: Optional[_core.Scene] = None
@@ -85,6 +97,11 @@ class Simulation:
         opts.density_ratio = as_float("density_ratio", density_ratio)
         opts.threads = as_int("threads", threads, 1, 256)
         opts.max_overlap_fraction = as_float("max_overlap_fraction", max_overlap_fraction)
+        if sleep is not None:
+            from ._options import fill
+            so = fill(_core.SleepOptions(), {"enabled": True, **dict(sleep)}, "sleep")
+            so.validate()
+            opts.sleep = so
         self._sim = _core.Simulation(opts, state)
 
     # --- running
@@ -174,6 +191,11 @@ class Simulation:
     def neighbour_builds(self) -> int:
         return self._sim.neighbour_builds
 
+    @property
+    def sleeping(self) -> int:
+        """Grains asleep now (0 with sleeping off; fixed grains not counted)."""
+        return self._sim.sleeping
+
     # --- runs with measurements and a run file
     def run(self, until: Union[float, str], *, output: Optional[str] = None, rtol: float = 0.05,
             quantity: str = "q_sat", min_time: float = 20.0, max_time: float = 1e4,
@@ -195,7 +217,14 @@ class Simulation:
         stop: polled after every sample; when it returns True the run stops as after Ctrl-C (a
             checkpoint, status "interrupted") but returns normally, with ``status`` in the summary
             (used by :func:`pysed.sweep` to stop the points in flight).
-        Returns the summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds.
+        Returns the summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
+        bed_eroded_at.
+
+        A bed eroded down to its fixed bottom (less than :data:`EROSION_MARGIN` of mobile bed left above
+        the fixed grains) is detected at the sample where it happens: a :class:`BedErodedWarning` says
+        when and what to change, the summary's ``bed_eroded_at`` (and the run file's attribute of that
+        name) holds the time (nan when the bed held), and sweeps and the validation report leave such a
+        point out of their fits and list it, since its flux is supply-limited, not saturated.
         """
         from .runfile import RunFile
         converged = isinstance(until, str)
@@ -228,6 +257,9 @@ class Simulation:
         series = getattr(self, "_series", None) or {k: [] for k in ("time", "q_sat", "n", "ubar")}
         self._series = series
         wall0 = _time.perf_counter() - getattr(self, "_wall_before", 0.0)
+        fixed_top = measure.fixed_top(self)
+        if file is not None and "bed_eroded_at" in file.h5.attrs:
+            self._bed_eroded_at = float(file.h5.attrs["bed_eroded_at"])
 
         def next_multiple(t, every):
             return (math.floor(t / every + 1e-9) + 1) * every
@@ -275,6 +307,18 @@ class Simulation:
                     values["bed_surface"] = measure.bed_surface(self, phi_b)
                 for k in series:
                     series[k].append(values[k])
+                if (fixed_top is not None and values["bed_surface"] < fixed_top + EROSION_MARGIN
+                        and math.isnan(getattr(self, "_bed_eroded_at", math.nan))):
+                    self._bed_eroded_at = self.time
+                    import warnings
+                    thickness = self.scene.bed.thickness if self.scene is not None else math.nan
+                    warnings.warn(
+                        f"t = {self.time:.4g}: the bed is eroded down to its fixed bottom (bed surface at "
+                        f"{values['bed_surface']:.3g} d, fixed grains up to {fixed_top:.3g} d): from here the flux is "
+                        f"limited by the supply of grains and is not the saturated flux; use a thicker bed "
+                        f"(bed.thickness = {thickness:g} now) or a lower Shields number", BedErodedWarning, stacklevel=3)
+                    if file is not None:
+                        file.h5.attrs["bed_eroded_at"] = self.time
                 if file is not None:
                     file.sample(values, profiles)
                     if self.time >= next_snapshot - 1e-9:
@@ -316,7 +360,8 @@ class Simulation:
         est = {k: mean_and_error(series[k]) for k in ("q_sat", "n", "ubar")}
         summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "n": est["n"].mean,
                    "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
-                   "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status}
+                   "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status,
+                   "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan)}
         if self.scene is not None:
             f = self.scene.fluid
             summary.update({"shields": f.shields, "density_ratio": f.density_ratio, "grain_reynolds": f.galileo_number})

@@ -417,7 +417,8 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     parameter; otherwise a ``point`` dimension with each parameter as a coordinate."""
     import numpy as np
     import xarray as xr
-    fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds"]
+    fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds",
+                                                                                   "bed_eroded_at"]
     values = {f: np.full(len(points), np.nan) for f in fields}
     status = np.array(["missing"] * len(points), dtype=object)
     error = np.array([""] * len(points), dtype=object)
@@ -460,6 +461,8 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     ds["n"].attrs.update(long_name="moving-grain density (Eq. 14)", units="1/d^2")
     ds["ubar"].attrs.update(long_name="mean grain velocity (Eq. 14)", units="sqrt(g d)")
     ds["wall_seconds"].attrs.update(long_name="wall time of the run", units="s")
+    ds["bed_eroded_at"].attrs.update(long_name="time the bed was eroded down to its fixed bottom (nan: it held); "
+                                     "the flux of such a point is supply-limited", units="sqrt(d/g)")
     return ds
 
 

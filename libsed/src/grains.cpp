@@ -55,7 +55,7 @@ void Grains::permute(const std::vector<std::size_t>& order) {
                   &inv_inertia})
     apply(*v);
   apply(fixed);
-  for (auto* v : {&drag_k, &drag_ux, &drag_uy, &drag_uz})
+  for (auto* v : {&drag_k, &drag_ux, &drag_uy, &drag_uz, &sleep_state, &sleep_clock})
     if (v->size() == order.size()) apply(*v);
 }
 

@@ -20,8 +20,15 @@ inline double seconds(Clock::time_point a, Clock::time_point b) {
 }
 }  // namespace
 
+void SleepOptions::validate() const {
+  check_range("sleep.speed", speed, 0.0, 1.0, false, true, "sqrt(g d)");
+  check_range("sleep.duration", duration, 0.0, 1000.0, false, true, "sqrt(d/g)");
+  check_range("sleep.drag_fraction", drag_fraction, 0.0, 10.0, false, true, "of the buoyant weight");
+}
+
 void SimulationOptions::validate(double min_diameter, double max_diameter) const {
   domain.validate(max_diameter);
+  sleep.validate();
   contact.validate();
   if (!std::isnan(time_step)) check_positive("time_step", time_step, "sqrt(d/g)");
   check_range("time_step_fraction", time_step_fraction, 0.0, 0.5, false, true, "of the contact time t_c");
@@ -76,8 +83,33 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
   az_ = options_.gravity_z * buoyancy;
   for (auto* h : {&wall_hist_tx_, &wall_hist_ty_, &wall_hist_tz_, &wall_hist_rx_, &wall_hist_ry_, &wall_hist_rz_})
     h->assign(n, 0.0);
+  init_sleep(false);  // grains that carry a sleep state (copied from a run) keep it
+  if (!options_.rotation)
+    for (auto* w : {&grains_.wx, &grains_.wy, &grains_.wz}) std::fill(w->begin(), w->end(), 0.0);
   rebuild();
   std::visit([&](const auto& law) { compute_loads(law, 0.0); }, model_);
+}
+
+void Simulation::init_sleep(bool fresh) {
+  Grains& g = grains_;
+  const std::size_t n = g.size();
+  if (!options_.sleep.enabled) {
+    g.sleep_state.clear();
+    g.sleep_clock.clear();
+    return;
+  }
+  if (fresh || g.sleep_state.size() != n || g.sleep_clock.size() != n) {
+    g.sleep_state.assign(n, 0.0);
+    g.sleep_clock.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) g.sleep_state[i] = g.fixed[i] ? 1.0 : 0.0;
+  }
+}
+
+std::size_t Simulation::sleeping_count() const {
+  const Grains& g = grains_;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < g.sleep_state.size(); ++i) k += (!g.fixed[i] && g.sleep_state[i] > 0.0) ? 1 : 0;
+  return k;
 }
 
 void Simulation::rebuild() {
@@ -152,6 +184,7 @@ void Simulation::restore(const Grains& grains, double time, std::size_t steps, c
       throw ParameterError("checkpoint: contact " + std::to_string(p) + " names a grain that does not exist");
   check_finite("checkpoint time", time, "sqrt(d/g)");
   grains_ = grains;
+  init_sleep(false);  // a checkpoint without sleep state (sleeping was off) starts with every grain awake
   time_ = time;
   steps_ = steps;
   NeighbourList& l = list_;
@@ -204,14 +237,27 @@ struct KickArrays {
   double *__restrict tx, *__restrict ty, *__restrict tz;
   const double *__restrict im, *__restrict ii, *__restrict x0, *__restrict y0, *__restrict z0;
   const double *__restrict dk, *__restrict dux, *__restrict duy, *__restrict duz;  // implicit drag
+  double *__restrict sleep, *__restrict clock;  // sleeping (Grains::sleep_state, sleep_clock)
+  const double* __restrict dia;
+};
+
+// Sleeping's constants for a kick: the squared sleep speed, the time to fall asleep, and the
+// squared drag (per unit mass) that wakes a sleeping grain.
+struct SleepConstants {
+  double speed2 = 0, duration = 0, wake_accel2 = 0;
 };
 
 // Grains [begin, end): half kick (twice with Owed: the previous step's closing half kick, the same
 // operations), then with Drift the drift, the loads cleared, the displacement since the last list
 // build and a finiteness probe. A plain counted loop the compiler vectorises.
-template <bool Drift, bool Owed, bool Drag>
+// With Sleep, a sleeping grain keeps velocity 0 in every pass, and a Drift pass updates the sleep
+// state: a grain woken in the last step (state 2) or pushed by the fluid's drag wakes (it moves from
+// the next pass on, after its contacts have all been evaluated once), one slow for long enough
+// falls asleep and stops.
+template <bool Drift, bool Owed, bool Drag, bool Sleep>
 void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, double az, bool have_reference,
-                std::size_t begin, std::size_t end, double& moved2_out, int& bad_out) {
+                const SleepConstants& sc, double spin, std::size_t begin, std::size_t end, double& moved2_out,
+                int& bad_out) {
   double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
   double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
@@ -220,13 +266,15 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   const double *__restrict im = a.im, *__restrict ii = a.ii;
   const double *__restrict x0 = a.x0, *__restrict y0 = a.y0, *__restrict z0 = a.z0;
   const double *__restrict dk = a.dk, *__restrict dux = a.dux, *__restrict duy = a.duy, *__restrict duz = a.duz;
+  double *__restrict sleep = a.sleep, *__restrict clock = a.clock;
+  const double* __restrict dia = a.dia;
   double moved2 = 0.0;
   int bad = 0;
 #pragma omp simd reduction(max : moved2) reduction(+ : bad)
   for (std::size_t i = begin; i < end; ++i) {
     const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
     const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
-    const double ex = tx[i] * ii[i], ey = ty[i] * ii[i], ez = tz[i] * ii[i];
+    const double ex = tx[i] * ii[i] * spin, ey = ty[i] * ii[i] * spin, ez = tz[i] * ii[i] * spin;
     double ux = vx[i], uy = vy[i], uz = vz[i], qx = wx[i], qy = wy[i], qz = wz[i];
     // Semi-implicit drag: v <- (v + h (a + c u_f)) / (1 + h c), c = k / m (0 for fixed grains).
     const double c = Drag ? h * dk[i] * im[i] : 0.0, inv = Drag ? 1.0 / (1.0 + c) : 1.0;
@@ -243,6 +291,28 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
       qx += h * ex;
       qy += h * ey;
       qz += h * ez;
+    }
+    if constexpr (Sleep) {
+      const double state = sleep[i];
+      const double awake = state > 0.0 ? 0.0 : 1.0;  // asleep before this pass: stays at rest
+      ux *= awake, uy *= awake, uz *= awake, qx *= awake, qy *= awake, qz *= awake;
+      if constexpr (Drift) {
+        const double r = 0.5 * dia[i];
+        const double v2 = ux * ux + uy * uy + uz * uz, w2 = (qx * qx + qy * qy + qz * qz) * r * r;
+        const bool slow = awake > 0.0 && mobile > 0.0 && v2 < sc.speed2 && w2 < sc.speed2;
+        const double t = slow ? clock[i] + dt : 0.0;
+        const bool falls = t >= sc.duration;
+        double pushed = 0.0;
+        if constexpr (Drag) {
+          const double k = dk[i] * im[i];
+          pushed = k * k * (dux[i] * dux[i] + duy[i] * duy[i] + duz[i] * duz[i]) > sc.wake_accel2 ? 1.0 : 0.0;
+        }
+        const bool wakes = state > 1.5 || (state > 0.0 && mobile > 0.0 && pushed > 0.0);
+        sleep[i] = awake > 0.0 ? (falls ? 1.0 : 0.0) : (wakes ? 0.0 : 1.0);
+        clock[i] = falls ? 0.0 : t;
+        const double keep = falls ? 0.0 : 1.0;
+        ux *= keep, uy *= keep, uz *= keep, qx *= keep, qy *= keep, qz *= keep;
+      }
     }
     vx[i] = ux, vy[i] = uy, vz[i] = uz, wx[i] = qx, wy[i] = qy, wz[i] = qz;
     if constexpr (Drift) {
@@ -267,6 +337,11 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
 
 template <bool Drift, bool Owed>
 double Simulation::kick() {
+  return options_.sleep.enabled ? kick_all<Drift, Owed, true>() : kick_all<Drift, Owed, false>();
+}
+
+template <bool Drift, bool Owed, bool Sleep>
+double Simulation::kick_all() {
   Grains& g = grains_;
   const std::size_t n = g.size();
   const bool have_reference = list_.reference_x().size() == n;
@@ -274,8 +349,16 @@ double Simulation::kick() {
                      g.wy.data(), g.wz.data(), g.fx.data(), g.fy.data(), g.fz.data(), g.tx.data(), g.ty.data(),
                      g.tz.data(), g.inv_mass.data(), g.inv_inertia.data(), list_.reference_x().data(),
                      list_.reference_y().data(), list_.reference_z().data(), g.drag_k.data(), g.drag_ux.data(),
-                     g.drag_uy.data(), g.drag_uz.data()};
+                     g.drag_uy.data(), g.drag_uz.data(), g.sleep_state.data(), g.sleep_clock.data(),
+                     g.diameter.data()};
   const bool drag = g.drag_k.size() == n;
+  const double spin = options_.rotation ? 1.0 : 0.0;  // rotation off: torques unused, w stays 0
+  SleepConstants sc;
+  if constexpr (Sleep) {
+    const SleepOptions& so = options_.sleep;
+    const double weight = std::sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_);  // buoyant weight per unit mass
+    sc = {so.speed * so.speed, so.duration, so.drag_fraction * so.drag_fraction * weight * weight};
+  }
   double moved2 = 0.0;
   int bad = 0;
 #pragma omp parallel num_threads(options_.threads) reduction(max : moved2) reduction(+ : bad)
@@ -289,9 +372,9 @@ double Simulation::kick() {
     int b = 0;
     const std::size_t b0 = n * t / nt, b1 = n * (t + 1) / nt;
     if (drag)
-      kick_range<Drift, Owed, true>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, b0, b1, m, b);
+      kick_range<Drift, Owed, true, Sleep>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, spin, b0, b1, m, b);
     else
-      kick_range<Drift, Owed, false>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, b0, b1, m, b);
+      kick_range<Drift, Owed, false, Sleep>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, spin, b0, b1, m, b);
     moved2 = std::max(moved2, m);
     bad += b;
   }
@@ -361,23 +444,24 @@ struct PairArrays {
   double *__restrict fx, *__restrict fy, *__restrict fz, *__restrict tx, *__restrict ty, *__restrict tz;
   double *__restrict rx, *__restrict ry, *__restrict rz;
   double *__restrict nhx, *__restrict nhy, *__restrict nhz, *__restrict nrx, *__restrict nry, *__restrict nrz;
+  const double* __restrict sleep;  // Grains::sleep_state (with Sleep)
 };
 
-// Loads of pairs [begin, end): a plain counted loop the compiler vectorises. Returns the largest
-// overlap in excess of max_overlap_fraction of the smaller diameter (-1 when none is touching).
-// Marks the pairs of [begin, end) that touch: their indices are compacted, in order, from
-// list + begin; the others get their history reset. Returns the end of the compacted range.
-// Marks the pairs of [begin, end) that touch: their indices are compacted, in order, from
-// list + begin. With reset_all, every other pair gets its history reset (after a rebuild);
-// otherwise reset_ended() does it for the few contacts that just ended. Returns the end of the
-// compacted range. Two loops: the geometry vectorises, the compaction is a cheap scalar pass.
-inline std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag, std::int32_t* __restrict list,
-                                    std::size_t begin, std::size_t end, bool reset_all) {
+// Marks the pairs of [begin, end) whose loads are evaluated: those that touch (with Sleep, not
+// those between two sleeping or fixed grains: nothing moves there, their springs keep their state);
+// their indices are compacted, in order, from list + begin. With reset_all, every pair that does not
+// touch gets its history reset (after a rebuild); otherwise reset_ended() does it for the few
+// contacts that just ended. Returns the end of the compacted range. Two loops: the geometry
+// vectorises, the compaction is a cheap scalar pass.
+template <bool Sleep>
+std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag, std::int32_t* __restrict list,
+                             std::size_t begin, std::size_t end, bool reset_all) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict dia = a.dia;
   const double *__restrict ox = a.ox, *__restrict oy = a.oy;
   double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
   double *__restrict hrx = a.hrx, *__restrict hry = a.hry, *__restrict hrz = a.hrz;
+  const double* __restrict sl = a.sleep;
   if (reset_all) {
 #pragma omp simd
     for (std::size_t p = begin; p < end; ++p) {
@@ -385,7 +469,9 @@ inline std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restric
       const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
       const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
-      flag[p] = touching ? 1 : 0;
+      bool evaluate = touching;
+      if constexpr (Sleep) evaluate = touching && !(sl[i] > 0.0 && sl[j] > 0.0);
+      flag[p] = evaluate ? 1 : 0;
       const double keep = touching ? 1.0 : 0.0;
       htx[p] *= keep;
       hty[p] *= keep;
@@ -400,7 +486,9 @@ inline std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restric
       const std::int32_t i = pi[p], j = pj[p];
       const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
-      flag[p] = dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+      bool evaluate = dx * dx + dy * dy + dz * dz < rs * rs;
+      if constexpr (Sleep) evaluate = evaluate && !(sl[i] > 0.0 && sl[j] > 0.0);
+      flag[p] = evaluate ? 1 : 0;
     }
   }
   std::size_t k = begin;
@@ -411,14 +499,23 @@ inline std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restric
   return k;
 }
 
-// Contacts that touched last step (prev, sorted) but not now (now, sorted) lose their springs.
-inline void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev_begin, std::size_t prev_end,
-                        const std::int32_t* now, std::size_t now_begin, std::size_t now_end) {
+// Contacts evaluated last step (prev, sorted) but not now (now, sorted) lose their springs when they
+// ended; with Sleep a pair may instead have left because both grains sleep: it still touches and
+// keeps its springs.
+template <bool Sleep>
+void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev_begin, std::size_t prev_end,
+                 const std::int32_t* now, std::size_t now_begin, std::size_t now_end) {
   std::size_t k = now_begin;
   for (std::size_t q = prev_begin; q < prev_end; ++q) {
     const std::int32_t p = prev[q];
     while (k < now_end && now[k] < p) ++k;
     if (k < now_end && now[k] == p) continue;
+    if constexpr (Sleep) {
+      const std::int32_t i = a.pi[p], j = a.pj[p];
+      const double dx = a.x[j] + a.ox[p] - a.x[i], dy = a.y[j] + a.oy[p] - a.y[i], dz = a.z[j] - a.z[i];
+      const double rs = 0.5 * (a.dia[i] + a.dia[j]);
+      if (dx * dx + dy * dy + dz * dz < rs * rs) continue;  // asleep together, still touching
+    }
     a.htx[p] = a.hty[p] = a.htz[p] = 0.0;
     a.hrx[p] = a.hry[p] = a.hrz[p] = 0.0;
   }
@@ -506,6 +603,14 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
 
 template <class Law>
 void Simulation::pair_forces(const Law& law, double dt_history) {
+  if (options_.sleep.enabled)
+    pair_forces_impl<Law, true>(law, dt_history);
+  else
+    pair_forces_impl<Law, false>(law, dt_history);
+}
+
+template <class Law, bool Sleep>
+void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   Grains& g = grains_;
   NeighbourList& L = list_;
   const std::size_t np = L.size();
@@ -528,7 +633,7 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
   const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
                           fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
-                          nr_x_.data(), nr_y_.data(), nr_z_.data()};
+                          nr_x_.data(), nr_y_.data(), nr_z_.data(), g.sleep_state.data()};
 
   // Pass 0: which pairs touch (typically under half of the listed ones); only those get the full
   // contact law and the scatter. Pass 1: loads per touching pair (independent, vectorised).
@@ -548,8 +653,8 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   {
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s) {
-      touching_end_[s] = compact_touching(arrays, flags, list, sb[s], sb[s + 1], reset_all);
-      if (!reset_all) reset_ended(arrays, prev, sb[s], touching_prev_end_[s], list, sb[s], touching_end_[s]);
+      touching_end_[s] = compact_touching<Sleep>(arrays, flags, list, sb[s], sb[s + 1], reset_all);
+      if (!reset_all) reset_ended<Sleep>(arrays, prev, sb[s], touching_prev_end_[s], list, sb[s], touching_end_[s]);
     }
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s)
@@ -561,6 +666,15 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
   // touch a grain at once and the summation order is the same for any thread count.
   double *gfx = g.fx.data(), *gfy = g.fy.data(), *gfz = g.fz.data();
   double *gtx = g.tx.data(), *gty = g.ty.data(), *gtz = g.tz.data();
+  double* sl = g.sleep_state.data();
+  const double wake2 = options_.sleep.speed * options_.sleep.speed;
+  // A sleeping grain touched by one that moves faster than the sleep speed wakes (state 2: from the
+  // next step on). Strip-local like the loads, and idempotent: the same for any thread count.
+  auto wake = [&](std::int32_t sleeper, std::int32_t other) {
+    if (sl[sleeper] == 1.0 && im[sleeper] > 0.0 &&
+        vx[other] * vx[other] + vy[other] * vy[other] + vz[other] * vz[other] > wake2)
+      sl[sleeper] = 2.0;
+  };
   // Pairs of one owner are contiguous: its loads are summed in registers and written once.
   auto scatter = [&](int s) {
     std::size_t k = sb[s];
@@ -571,6 +685,10 @@ void Simulation::pair_forces(const Law& law, double dt_history) {
       for (; k < end && pi[list[k]] == i; ++k) {
         const std::int32_t j = pj[list[k]];
         const double rj = 0.5 * dia[j];
+        if constexpr (Sleep) {
+          wake(j, i);
+          wake(i, j);
+        }
         sfx += fx[k];
         sfy += fy[k];
         sfz += fz[k];

@@ -55,13 +55,21 @@ class Case:
             raise _core.ParameterError(f"case {self.name}: no [{mode}] table in {self.path}")
         return self.spec[mode]
 
+    def base_scene(self, mode: str = "quick"):
+        """The case's base scene with its first point's (or grid node's) parameters, so that fields
+        that are only set per point (shields, or an open channel's slope and depth) have a value."""
+        from .. import scenes
+        from ..sweeps import expand, point_spec
+        spec = self.sweep_spec(mode if mode in self.spec else "full")
+        first = expand(spec)[0]
+        scene = point_spec(spec.get("scene", {}), first)
+        if scene.get("preset") != "open-channel":
+            scene.setdefault("shields", 0.1)
+        return scenes.from_spec(scene)
+
     def scene_value(self, section: str, key: str, mode: str = "quick"):
         """A field of the case's base scene (the preset's value when the case does not set it)."""
-        from .. import scenes
-        spec = dict(self.sweep_spec(mode if mode in self.spec else "full").get("scene", {}))
-        spec.setdefault("shields", 0.1)
-        scene = scenes.from_spec(spec)
-        return getattr(getattr(scene, section), key)
+        return getattr(getattr(self.base_scene(mode), section), key)
 
 
 def load_case(path: str) -> Case:
@@ -131,6 +139,24 @@ def _results(ds, folder):
     return out
 
 
+def _leave_out_eroded(ds):
+    """The sweep's Dataset with the points whose bed was eroded down to the fixed bottom masked (their
+    flux is supply-limited), and those points as (file, time) pairs for the report."""
+    import numpy as np
+    if "bed_eroded_at" not in ds:
+        return ds, []
+    at = ds["bed_eroded_at"]
+    mask = np.isfinite(at.values)
+    if not mask.any():
+        return ds, []
+    eroded = [(str(f), float(t)) for f, t in zip(ds["file"].values.ravel(), at.values.ravel()) if np.isfinite(t)]
+    ds = ds.copy()
+    for name in list(ds.data_vars):
+        if ds[name].dtype.kind == "f" and name != "bed_eroded_at":
+            ds[name] = ds[name].where(~np.isfinite(at))
+    return ds, eroded
+
+
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
@@ -152,7 +178,7 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     datasets = data.discover(os.path.join(suite, "data"))
     valid_cases = {c.name for c in load_cases(suite)}
     for d in datasets:
-        if d.case not in valid_cases:
+        if not d.cases or any(c not in valid_cases for c in d.cases):
             raise data.DataFormatError(f"{d.path}: case = {d.case!r} is not a case of the suite; valid: "
                                        f"{', '.join(sorted(valid_cases))}")
         if d.panel not in analyses.PANELS:
@@ -170,10 +196,12 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
             else:
                 ds = sweep(case.sweep_spec(mode), output=runs, scheduler=conn.client, progress=progress)
             elapsed = _time.perf_counter() - t0
-            results = _results(ds, runs)
+            all_results = _results(ds, runs)
+            ds, eroded = _leave_out_eroded(ds)
+            results = {k: r for k, r in all_results.items() if k not in dict(eroded)}
             figdir = os.path.join(output, "figures", case.name)
             os.makedirs(figdir, exist_ok=True)
-            mine = [d for d in datasets if d.case == case.name]
+            mine = [d for d in datasets if case.name in d.cases]
             try:
                 measured, figures = analyses.ANALYSES[case.analysis_name](case, ds, results, mine, figdir)
                 error = None
@@ -187,8 +215,8 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
             failed_points = [(str(n), str(e)) for n, st, e in zip(ds["file"].values.ravel(), ds["status"].values.ravel(),
                                                                    ds["error"].values.ravel()) if str(st) != "finished"]
             sections.append({"case": case, "ds": ds, "measured": measured, "figures": figures, "checks": case_checks,
-                             "cost": {**_cost(results), "elapsed_this_call": elapsed}, "datasets": mine,
-                             "error": error, "failed_points": failed_points})
+                             "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
+                             "error": error, "failed_points": failed_points, "eroded_points": eroded})
     finally:
         if conn is not None:
             conn.close()

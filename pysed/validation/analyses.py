@@ -20,6 +20,7 @@ PANELS = {
     "stress": "tau_f / tau_d against z for each Shields number (paper's Fig. 3)",
     "flux-density": "flux density against z, log scale (saltation: exponential decay)",
     "velocity-profiles": "fluid and grain velocity profiles (paper's Fig. 6)",
+    "flume-runs": "flume runs simulated as run (rows matched to the points by slope and depth)",
 }
 
 
@@ -379,12 +380,140 @@ def density_ratio(case, ds, results, datasets, folder):
     return measured, figs
 
 
-ANALYSES: dict[str, Callable] = {"flux-curve": flux_curve, "density-ratio": density_ratio}
+def keulegan_law(relative_depth, roughness_height=2.0):
+    """Keulegan 1938's rough-bed resistance law: U/u* = 6.25 + 2.5 ln(h / k_s), h and k_s in d."""
+    return 6.25 + 2.5 * np.log(np.asarray(relative_depth, float) / roughness_height)
+
+
+def _flume_rows(case, datasets):
+    """The flume runs of the case's data sets: slope, hydraulic depth for the bed (Shields (s - 1) / slope)
+    [d], grain size [m], U [sqrt(g d)], Q and the run's id, one array each."""
+    cols = dict(case.analysis.get("run_columns", {}))
+    s = float(case.scene_value("fluid", "density_ratio"))
+    rows = {k: [] for k in ("slope", "depth", "velocity", "flux", "shields", "id")}
+    for d in datasets:
+        if not all(cols.get(k) in d.columns for k in ("slope", "shields", "grain_size_mm", "velocity", "flux")):
+            continue
+        slope = np.asarray(d.columns[cols["slope"]], float)
+        shields = np.asarray(d.columns[cols["shields"]], float)
+        grain = np.asarray(d.columns[cols["grain_size_mm"]], float) * 1e-3
+        rows["slope"] += list(slope)
+        rows["shields"] += list(shields)
+        rows["depth"] += list(shields * (s - 1.0) / slope)
+        rows["velocity"] += list(np.asarray(d.columns[cols["velocity"]], float) / np.sqrt(9.81 * grain))
+        rows["flux"] += list(np.asarray(d.columns[cols["flux"]], float))
+        ids = d.columns.get(cols.get("id", ""), np.arange(len(slope)))
+        rows["id"] += [str(int(i)) if isinstance(i, float) and i == int(i) else str(i) for i in ids]
+    return {k: np.asarray(v) for k, v in rows.items()}
+
+
+def flume_as_run(case, ds, results, datasets, folder):
+    """Flume runs simulated as they were run (open channel at the run's slope and depth): each point is
+    matched to its run(s) by slope (0.2 %) and hydraulic depth (2 %); the flux and the mean flow velocity
+    U (the flow resistance) against the measured ones, the free surface's stress, the stress line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = _flume_rows(case, datasets)
+    points = []
+    for name, r in sorted(results.items()):
+        f = r.scene.fluid
+        prof = steady_profiles(r)
+        if prof is None:
+            continue
+        slope, depth = float(f.slope), float(f.water_depth)
+        ustar = math.sqrt(slope * depth)  # sqrt(g h S) in sqrt(g d)
+        z = prof["z"]
+        water = z >= 0  # from the bed surface to the column's top, the free surface
+        u_mean = float(np.mean(prof["u"][water])) if water.any() else math.nan  # U / u*
+        match = np.zeros(len(runs["slope"]), bool)
+        if len(runs["slope"]):
+            match = (np.abs(runs["slope"] - slope) <= 2e-3 * slope) & (np.abs(runs["depth"] - depth) <= 0.02 * depth)
+        summary = r.summary()
+        points.append({"name": name, "slope": slope, "depth": depth, "shields": float(f.shields), "ustar": ustar,
+                       "U_over_ustar": u_mean, "U": u_mean * ustar, "q": float(summary.get("q_sat", math.nan)),
+                       "matched": bool(match.any()),
+                       "run_ids": list(runs["id"][match]) if match.any() else [],
+                       "run_U": float(np.mean(runs["velocity"][match])) if match.any() else math.nan,
+                       "run_q": float(np.mean(runs["flux"][match])) if match.any() else math.nan,
+                       "profile": prof})
+    measured = {}
+    if points:
+        measured["matched_fraction"] = float(np.mean([p["matched"] for p in points]))
+        top, line = [], []
+        for p in points:
+            z, tau = p["profile"]["z"], p["profile"]["tau_f"]
+            if len(tau) >= 2:  # the layer centres' stress extrapolated to the column's top face
+                top.append(abs(float(1.5 * tau[-1] - 0.5 * tau[-2])))
+            h = float(z[-1] + 0.5 * (z[-1] - z[-2])) if len(z) >= 2 else p["depth"]  # the surface above the mean bed
+            clear = (z >= 3.0) & (z <= h - 1.0) & (p["profile"]["phi"] < 1e-3)
+            if clear.any():
+                line.append(float(np.max(np.abs(tau[clear] - (1.0 - z[clear] / h)))))
+        if top:
+            measured["surface_stress"] = max(top)
+        if line:
+            measured["stress_line_error"] = max(line)
+        m = [p for p in points if p["matched"]]
+        ok = [p for p in m if p["U"] > 0 and p["run_U"] > 0]
+        if ok:
+            measured["velocity_ratio"] = float(np.exp(np.mean([math.log(p["U"] / p["run_U"]) for p in ok])))
+        if m:
+            measured["transporting_fraction"] = float(np.mean([p["q"] > 0.1 * p["run_q"] for p in m]))
+            moving = [p for p in m if p["q"] > 0 and p["run_q"] > 0 and p["q"] > 0.1 * p["run_q"]]
+            if moving:
+                measured["ratio_to_runs"] = float(np.exp(np.mean([math.log(p["q"] / p["run_q"]) for p in moving])))
+    figures = []
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    th = np.array([p["shields"] for p in points])
+    ax1.plot(th, [p["q"] for p in points], "o", label="pysed, as run")
+    ax1.plot(th, [p["run_q"] for p in points], "s", mfc="none", label="the flume runs")
+    for p in points:
+        ax1.plot([p["shields"]] * 2, [p["q"], p["run_q"]], color="0.7", lw=0.8)
+    if len(runs["shields"]):
+        ax1.plot(runs["shields"], runs["flux"], ".", color="0.75", ms=3, zorder=0, label="all runs (s = 2.68)")
+    fine = np.linspace(0.0, max(0.2, float(th.max()) * 1.1 if len(th) else 0.2), 100)
+    ax1.plot(fine, mpm_law(fine), "k--", lw=1, label="MPM: 8 (Theta - 0.047)^1.5")
+    ax1.set(xlabel="Theta = S h / ((s - 1) d)", ylabel="Q", title="bedload flux, each run as run")
+    ax1.legend(fontsize=7)
+    rel = np.array([p["depth"] for p in points])
+    ax2.plot(rel, [p["U_over_ustar"] for p in points], "o", label="pysed, as run")
+    ax2.plot(rel, [p["run_U"] / p["ustar"] for p in points], "s", mfc="none", label="the flume runs")
+    if len(runs["depth"]):
+        ax2.plot(runs["depth"], runs["velocity"] / np.sqrt(runs["slope"] * runs["depth"]), ".", color="0.75", ms=3,
+                 zorder=0, label="all runs")
+    ks = float(case.analysis.get("roughness_height", 2.0))
+    hh = np.linspace(5.0, max([40.0, *(rel * 1.1), *runs["depth"]]), 100)
+    ax2.plot(hh, keulegan_law(hh, ks), "k--", lw=1, label=f"Keulegan: 6.25 + 2.5 ln(h / {ks:g} d)")
+    ax2.set(xlabel="h / d", ylabel="U / u*", title="flow resistance", ylim=(0, None))
+    ax2.legend(fontsize=7)
+    figures.append((_save(fig, os.path.join(folder, "flume-as-run.png")),
+                    "Each flume run simulated at its slope and depth: bedload flux against the Shields number, and "
+                    "the mean flow velocity U / u* against the relative depth h / d (the flow resistance), with the "
+                    "measured values and Keulegan's rough-bed law."))
+    fig, ax = plt.subplots(figsize=(6, 4.3))
+    for p in points:
+        z, u = p["profile"]["z"], p["profile"]["u"]
+        sel = (z >= -3.0) & (z <= p["depth"])
+        ax.plot(u[sel], z[sel], label=f"S = {p['slope']:g}, h = {p['depth']:.3g} d")
+    zz = np.linspace(0.2, max([p["depth"] for p in points], default=30.0), 100)
+    ax.plot(2.5 * np.log(30.0 * zz / ks), zz, "k--", lw=1, label=f"log law, z0 = k_s / 30 = {ks / 30:.3g} d")
+    ax.set(xlabel="u / u*", ylabel="z above the bed surface [d]", title="velocity profiles of the runs", xlim=(0, None))
+    ax.legend(fontsize=7)
+    figures.append((_save(fig, os.path.join(folder, "flume-profiles.png")),
+                    "Fluid velocity profiles of the simulated runs up to the free surface, against the rough-wall "
+                    "log law."))
+    return measured, figures
+
+
+ANALYSES: dict[str, Callable] = {"flux-curve": flux_curve, "density-ratio": density_ratio,
+                                 "flume-as-run": flume_as_run}
 
 
 def names() -> list[str]:
     return sorted(ANALYSES)
 
 
-__all__ = ["ANALYSES", "LAWS", "PANELS", "charru_model", "fit_threshold", "flux_curve", "mpm_law", "names",
+__all__ = ["ANALYSES", "LAWS", "PANELS", "charru_model", "fit_threshold", "flume_as_run", "flux_curve",
+           "keulegan_law", "mpm_law", "names",
            "per_shields", "steady_profiles", "wong_parker_law"]

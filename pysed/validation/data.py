@@ -9,7 +9,7 @@ Required keys:
   numbers were taken from); ``figure`` (figure or table of the source); ``digitised`` (how and by whom,
   or "no" for tabulated values); ``uncertainty`` (what is known of it); ``status`` (measured |
   digitised | model, second-hand ...); ``case`` (the validation case it belongs to, see
-  ``validation/cases/``); ``panel`` (the case's panel it is drawn on); ``x`` and ``y`` (column names).
+  ``validation/cases/``; several joined by ``,`` when more than one case uses it); ``panel`` (the case's panel it is drawn on); ``x`` and ``y`` (column names).
 Optional keys:
   ``x_low``, ``x_high``, ``y_low``, ``y_high`` (columns of the error bars, absolute values);
   ``select`` (``column = value``: keep only those rows; several separated by ``;``); ``label``
@@ -46,6 +46,11 @@ class DataSet:
     @property
     def case(self) -> str:
         return self.meta["case"]
+
+    @property
+    def cases(self) -> list[str]:
+        """The cases that use this data set (``case: a, b``)."""
+        return [c.strip() for c in self.meta["case"].split(",") if c.strip()]
 
     @property
     def panel(self) -> str:

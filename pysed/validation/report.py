@@ -21,18 +21,14 @@ def _fmt(v) -> str:
 
 
 def _scene_rows(case, mode: str) -> list[tuple[str, str]]:
-    from .. import scenes
     spec = case.sweep_spec(mode)
-    base = dict(spec.get("scene", {}))
-    first = (spec.get("grid") or {}).get("shields") or [p.get("shields") for p in spec.get("points") or [] if "shields" in p]
-    base.setdefault("shields", float(first[0]) if first else 0.1)
-    scene = scenes.from_spec(base)
+    scene = case.base_scene(mode)
     f, b = scene.fluid, scene.bed
     rows = [("preset", f"{scene.preset} ({scene.size})"), ("density ratio s", f"{f.density_ratio:g}"),
             ("grain Reynolds number R", f"{f.galileo_number:g}"),
             ("box", f"{b.domain.length_x:g} d x {b.domain.width_y:g} d, fluid column {f.height:g} d"),
             ("bed", f"{b.thickness:g} d thick, contact {b.contact.law} (k_n = {b.contact.normal_stiffness:g} m g/d "
-                    f"at Shields {f.shields:g})"),
+                    f"at Shields {f.shields:g}, the first point)"),
             ("drag / closure", f"{f.drag.law} / {f.closure.closure}, column {f.column}")]
     for key, values in (spec.get("grid") or {}).items():
         rows.append((f"swept: {key}", ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in values)))
@@ -106,6 +102,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
         if sec["failed_points"]:
             w("<p class='note'>points not finished:<br>" + "<br>".join(
                 f"{html.escape(n)}: {html.escape(e)}" for n, e in sec["failed_points"]) + "</p>")
+        if sec.get("eroded_points"):
+            w("<p class='note'>left out of the fits, the bed eroded down to its fixed bottom (a supply-limited flux, "
+              "not the saturated one):<br>" + "<br>".join(
+                f"{html.escape(n)}: at t = {t:.4g}" for n, t in sec["eroded_points"]) + "</p>")
         for path, caption in sec["figures"]:
             rel = os.path.relpath(path, output)
             w(f"<figure><img src='{html.escape(rel)}' alt='{html.escape(caption)}'><figcaption>"

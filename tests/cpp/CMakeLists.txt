@@ -21,6 +21,7 @@ add_executable(sed_tests
   test_coupling.cpp
   test_scene.cpp
   test_checkpoint.cpp
+  test_sleep.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)

@@ -32,3 +32,41 @@ def test_demo_writes_the_run_file_and_the_summary(tmp_path):
     assert r["q_sat"] > 0 and r["q_sat_stderr"] > 0 and r["n"] > 0 and r["ubar"] > 0
     res = pysed.open(out)
     assert res.scene.preset == "paper-water" and res.scene.fluid.shields == 0.3
+
+
+def _bench(repo_root, script, *args, timeout=600):
+    out = subprocess.run([sys.executable, os.path.join(repo_root, "bench", script), *args], check=True,
+                         capture_output=True, text=True, cwd="/", timeout=timeout).stdout
+    return json.loads(out[out.index("{"):])
+
+
+def test_time_to_solution_prints_the_documented_json(repo_root):
+    r = _bench(repo_root, "time_to_solution.py", "--preset", "paper-water", "--shields", "0.4", "--size", "small",
+               "--rtol", "0.5", "--min-time", "2", "--max-time", "20", "--threads", "2", "--json")
+    for key in ("wall_seconds", "simulated_time", "q_sat", "q_sat_stderr", "particle_steps", "threads"):
+        assert key in r
+    assert r["converged"] and r["q_sat_stderr"] < 0.5 * r["q_sat"] and r["threads"] == 2
+    assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] <= 20.0
+
+
+def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
+    s = _bench(repo_root, "scaling.py", "--lengths", "20", "40", "--time", "0.5", "--warmup", "0.2", "--threads",
+               "1", "--json")
+    rows = s["results"]
+    assert [r["length"] for r in rows] == [20.0, 40.0] and rows[1]["grains"] > 1.5 * rows[0]["grains"]
+    assert rows[1]["cost_ratio_to_paper_size"] == 1.0  # the row nearest the paper's length is the unit
+    w = _bench(repo_root, "switches.py", "--size", "small", "--only", "rotation off", "--time", "0.5", "--warmup",
+               "0.2", "--threads", "1", "--json")
+    assert [r["variant"] for r in w["results"]] == ["preset", "rotation off"]
+    assert all(r["particle_steps_per_second"] > 0 for r in w["results"])
+
+
+def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
+    out = tmp_path / "acc"
+    r = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "1.5", "--only", "fluid.update_interval",
+               "--workers", "2", "-o", str(out), "--json")
+    settings = [(p["setting"], p["value"]) for p in r["points"]]
+    assert settings[0] == ("reference", None) and len(settings) == 4  # the reference and 3 other intervals
+    assert {v for s, v in settings[1:]} == {50.0, 200.0, 1000.0}
+    assert all(p["status"] == "finished" and p["q_sat"] == p["q_sat"] for p in r["points"])
+    assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()

@@ -85,6 +85,20 @@ def test_an_open_channel_scene_is_a_flume_as_run():
         scenes.open_channel(slope=0.9, water_depth=10.0)
 
 
+def test_a_scene_file_or_sweep_point_can_be_an_open_channel():
+    scene = scenes.from_spec({"preset": "open-channel", "slope": 0.02, "water_depth": 12.0, "size": "small",
+                              "fluid": {"density_ratio": 2.68, "galileo_number": 1522.0, "dz": 0.2},
+                              "bed": {"thickness": 3.0}})
+    assert scene.fluid.top == "free-surface" and scene.fluid.galileo_number == 1522.0 and scene.fluid.dz == 0.2
+    assert scene.fluid.shields == pytest.approx(0.02 * 12.0 / 1.68) and scene.bed.thickness == 3.0
+    with pytest.raises(pysed.ParameterError, match="shields: not a field of the open-channel scene"):
+        scenes.from_spec({"preset": "open-channel", "slope": 0.02, "water_depth": 12.0, "shields": 0.1})
+    with pytest.raises(pysed.ParameterError, match="water_depth missing"):
+        scenes.from_spec({"preset": "open-channel", "slope": 0.02})
+    with pytest.raises(pysed.ParameterError, match="unknown key.*slope"):
+        scenes.from_spec({"preset": "paper-water", "shields": 0.3, "slope": 0.02})  # only the open channel has one
+
+
 def test_a_simulation_built_from_a_scene_is_driven_by_its_fluid():
     scene = scenes.paper_water(0.5, bed={"thickness": 3.0}, domain={"length_x": 20.0})
     sim = pysed.Simulation(scene, threads=2)

@@ -40,6 +40,10 @@ def test_quick_validation_passes_its_checks(quick_report):
     assert by[("water-flux", "threshold")]["passed"]
     assert by[("water-flux", "mixing_length_slope")]["passed"]
     assert by[("viscous", "ratio_to_charru-2004")]["passed"]
+    # the flume runs simulated as run: each point found its run, the open channel's stresses are right
+    for quantity in ("matched_fraction", "surface_stress", "stress_line_error"):
+        assert by[("mpm-flume-as-run", quantity)]["passed"], by[("mpm-flume-as-run", quantity)]
+    assert by[("mpm-flume-as-run", "velocity_ratio")]["measured"] > 0
 
 
 def test_the_report_renders_in_a_real_browser(quick_report):
@@ -86,8 +90,9 @@ def test_data_sets_carry_their_provenance(repo_root):
     for d in sets:
         for key in data.REQUIRED:
             assert d.meta.get(key), (d.path, key)
-        assert d.case in cases and len(d.x) == len(d.y) > 0
+        assert set(d.cases) <= set(cases) and len(d.x) == len(d.y) > 0
     mpm = next(d for d in sets if "meyer" in d.path)
+    assert mpm.cases == ["mpm-flume", "mpm-flume-as-run"]  # one data set, two cases
     assert len(mpm.x) == 96  # the s = 2.68 runs (select), not the 8 runs with rho_s = 1250
     creyssels = next(d for d in sets if "creyssels" in d.path)
     assert creyssels.errors("y").shape == (2, 6) and (creyssels.errors("y") >= 0).all()

@@ -29,6 +29,11 @@ struct Grains {
   // for any drag relaxation time m / k, exact at the terminal velocity.
   Array<double> drag_k;                    ///< drag conductance k [m g / sqrt(g d)]
   Array<double> drag_ux, drag_uy, drag_uz; ///< fluid velocity at the grain [sqrt(g d)]
+  // Sleeping (SimulationOptions::sleep; empty when it is off): 0 awake, 1 asleep (velocity 0, skipped
+  // by the contact work with other sleeping or fixed grains), 2 asleep and woken (awake from the next
+  // step on); fixed grains are 1. sleep_clock: time spent slower than the sleep speed [sqrt(d/g)].
+  Array<double> sleep_state;
+  Array<double> sleep_clock;
 
   std::size_t size() const { return x.size(); }
   std::size_t mobile_count() const {

@@ -24,6 +24,24 @@
 
 namespace sed {
 
+/// Grain sleeping: a static bed's grains stop costing contact and integration work. A mobile grain
+/// whose speed |v| and rim speed |w| d_p/2 stay below `speed` for `duration` falls asleep: its
+/// velocity is set to 0 and it stays put; contacts between two sleeping (or fixed) grains are not
+/// evaluated (their springs keep their state: nothing moves). It wakes, from the next step on, when
+/// a grain touching it moves faster than `speed`, or when the fluid's drag on it at rest,
+/// k |u_f|, exceeds `drag_fraction` of its buoyant weight. Off by default; its effect on q_sat is
+/// measured by bench/accuracy.py (issue 6).
+struct SleepOptions {
+  bool enabled = false;
+  /// Sleep / wake speed [sqrt(g d)], allowed (0, 1]. A driven bed's grains vibrate at 0.005 to 0.02
+  /// (elastic waves from the impacts; paper-water, Shields 0.3): 0.05 lets them sleep.
+  double speed = 0.05;
+  double duration = 1.0;      ///< time below it before sleeping [sqrt(d/g)], allowed (0, 1000]
+  double drag_fraction = 0.1; ///< drag at rest that wakes a grain [of its buoyant weight], allowed (0, 10]
+
+  void validate() const;
+};
+
 struct SimulationOptions {
   DomainOptions domain;
   contact::ContactOptions contact;
@@ -41,6 +59,10 @@ struct SimulationOptions {
   /// A contact whose overlap exceeds this fraction of the smaller diameter stops the run with an
   /// InstabilityError (diagnosis in the message). Allowed (0, 1].
   double max_overlap_fraction = 0.25;
+  SleepOptions sleep;  ///< grain sleeping (off by default)
+  /// false: the grains do not rotate (angular velocities held at 0, torques unused), e.g. to
+  /// compare with models of sliding grains. Default true.
+  bool rotation = true;
 
   void validate(double min_diameter, double max_diameter) const;
 };
@@ -99,6 +121,9 @@ class Simulation {
   void restore(const Grains& grains, double time, std::size_t steps, const ContactHistory& history);
   void clear_force_terms() { terms_.clear(); }
 
+  /// Grains asleep now (0 when sleeping is off; fixed grains not counted).
+  std::size_t sleeping_count() const;
+
   /// Kinetic energy (translation + rotation) of mobile grains [m g d].
   double kinetic_energy() const { return grains_.kinetic_energy(); }
   /// Gravitational (with buoyancy) potential energy plus elastic normal-spring energy of all
@@ -117,6 +142,8 @@ class Simulation {
   void compute_loads(const Law& law, double dt_history);
   template <class Law>
   void pair_forces(const Law& law, double dt_history);
+  template <class Law, bool Sleep>
+  void pair_forces_impl(const Law& law, double dt_history);
   template <class Law>
   void wall_forces(const Law& law, double dt_history);
   /// Half kick v += dt/2 a, w += dt/2 alpha (twice with Owed: the previous step's closing half
@@ -125,7 +152,10 @@ class Simulation {
   /// value is not finite or there is no list yet).
   template <bool Drift, bool Owed>
   double kick();
+  template <bool Drift, bool Owed, bool Sleep>
+  double kick_all();
   void rebuild();
+  void init_sleep(bool fresh);
   [[noreturn]] void report_non_finite() const;
 
   SimulationOptions options_;

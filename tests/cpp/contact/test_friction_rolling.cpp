@@ -18,9 +18,10 @@ struct Motion {
 
 // One grain of diameter 1 resting on the floor, gravity tilted by alpha (down-slope = +x).
 Motion incline(double tan_alpha, sed::contact::ContactOptions c, bool lock_rotation, double t_settle = 2.0,
-               double window = 4.0) {
+               double window = 4.0, bool rotation = true) {
   auto o = sedtest::free_space();
   o.contact = c;
+  o.rotation = rotation;
   const double alpha = std::atan(tan_alpha);
   o.gravity_x = std::sin(alpha);
   o.gravity_z = -std::cos(alpha);
@@ -82,6 +83,15 @@ TEST_CASE("Coulomb: a non-rotating grain sticks below tan(alpha) = mu and slides
     const auto m = incline(0.6, c, true);
     CHECK(m.acceleration == Approx(std::sin(a) - 0.5 * std::cos(a)).epsilon(1e-3));
   }
+}
+
+TEST_CASE("rotation switched off: the grain slides as a locked one, a = g (sin - mu cos), never spins", "[contact][friction]") {
+  const auto c = frictional();
+  const double a = std::atan(0.6);
+  const auto m = incline(0.6, c, false, 2.0, 4.0, false);  // a free sphere would roll at 5/7 g sin
+  CHECK(m.acceleration == Approx(std::sin(a) - 0.5 * std::cos(a)).epsilon(1e-3));
+  const auto rest = incline(0.45, c, false, 2.0, 4.0, false);
+  CHECK(rest.max_excursion < 1e-3);  // and sticks below tan = mu, where a free sphere would roll away
 }
 
 TEST_CASE("Coulomb: a free sphere rolls without slip below tan(alpha) = 7 mu / 2, slides above", "[contact][friction]") {
