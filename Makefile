@@ -10,12 +10,12 @@ PY := $(VENV)/bin/python
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 BUILD := build/cpp
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3 python3-dev python3-venv \
-                libeigen3-dev libsundials-dev libhdf5-dev catch2 chromium
+                libeigen3-dev libsundials-dev libhdf5-dev catch2 chromium doxygen
 PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3.6" \
                "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7" \
-               "dask[distributed]>=2023.1" "h5netcdf>=1.1"
+               "dask[distributed]>=2023.1" "h5netcdf>=1.1" "sphinx>=7" "breathe>=4.35" "myst-parser>=2"
 
-.PHONY: help deps venv cpp python test test-cpp test-python demo bench bench-accuracy validate stubs clean
+.PHONY: help deps venv cpp python test test-cpp test-python demo bench bench-accuracy validate docs stubs clean
 
 help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
@@ -23,6 +23,7 @@ help:
 	@echo "make bench  - throughput (bare kernel, reference scenes), scaling, the cost of each physics, time to solution (bench/)"
 	@echo "make bench-accuracy - accuracy against cost of the numerical settings (hours; resumable) into bench/report/"
 	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
+	@echo "make docs   - the documentation (Sphinx + Doxygen/Breathe, warnings are errors) into docs/_build/html"
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -69,6 +70,14 @@ bench: python
 	$(PY) bench/switches.py
 	$(PY) bench/time_to_solution.py --preset paper-water --shields 0.3 --size paper --rtol 0.05
 	$(PY) bench/time_to_solution.py --preset paper-air --shields 0.01 --size paper --rtol 0.05
+
+# The documentation: Doxygen XML of the headers, then Sphinx (warnings are errors). make test
+# builds it too and runs the docs' examples (docs/examples/; tests/python/test_docs.py).
+docs: python
+	mkdir -p docs/_build/doxygen
+	cd docs && doxygen Doxyfile
+	$(VENV)/bin/sphinx-build -E -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs/_build/html/index.html"
 
 # Accuracy against cost (hours on 2 cores; rerun to resume): bench/report/accuracy*/
 bench-accuracy: python

@@ -404,6 +404,16 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("active_contacts", [](const Simulation& s) { return s.neighbours().active_contacts(); })
       .def_property_readonly("neighbour_builds", [](const Simulation& s) { return s.neighbours().builds(); })
       .def_property_readonly("strips", [](const Simulation& s) { return s.neighbours().strips(); })
+      .def("overlaps", [](const Simulation& s) {
+        const OverlapStats o = s.overlaps();
+        py::dict d;
+        d["contacts"] = o.contacts;
+        d["max_fraction"] = o.max_fraction;
+        d["mean_fraction"] = o.mean_fraction;
+        d["worst_pair"] = py::make_tuple(o.worst_i, o.worst_j);
+        return d;
+      }, "The touching pairs' overlaps as fractions of the smaller diameter: {contacts, max_fraction, mean_fraction, "
+         "worst_pair}")
       .def_property_readonly("sleeping", &Simulation::sleeping_count,
                              "Grains asleep now (0 with sleeping off; fixed grains not counted)")
       .def("kinetic_energy", &Simulation::kinetic_energy)

@@ -694,6 +694,10 @@ class Simulation:
         ...
     def kinetic_energy(self) -> float:
         ...
+    def overlaps(self) -> dict:
+        """
+        The touching pairs' overlaps as fractions of the smaller diameter: {contacts, max_fraction, mean_fraction, worst_pair}
+        """
     def potential_energy(self) -> float:
         ...
     def reset_phase_times(self) -> None:

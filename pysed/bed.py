@@ -16,6 +16,8 @@ def prepare_bed(*, domain: Optional[Mapping[str, Any]] = None,
                 max_time: float = 1000.0, threads: int = 1) -> _core.Bed:
     """Deposits grains above a rough bottom and lets them settle.
 
+    Parameters
+    ----------
     domain: ``length_x`` (1000 d), ``width_y`` (1 d: quasi-2-D), ``height_z`` (1000 d),
         ``top`` ("open" | "lid"), ``bottom`` ("rough" | "flat").
     grain_size: ``distribution`` ("uniform" | "monodisperse" | "lognormal"),

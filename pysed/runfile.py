@@ -5,7 +5,9 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
 ``/`` attributes
     ``format``, ``format_version``, ``pysed_version``, ``git_commit``, ``created`` (ISO 8601),
     ``scene`` (the full scene as JSON, reduced units), ``status`` (running | finished |
-    interrupted), ``wall_seconds``, ``sample_interval``, ``checkpoint_interval``, ``snapshot_interval``.
+    interrupted), ``wall_seconds``, ``cpu_seconds`` (sweeps), ``sample_interval``,
+    ``checkpoint_interval``, ``snapshot_interval``, ``bed_eroded_at`` (only when the bed was eroded
+    down to its fixed bottom: the time, see :meth:`pysed.Simulation.run`).
 ``/bed``
     the initial bed: ``grains/<array>`` and attributes ``volume_fraction``, ``surface_height``,
     ``bottom_height``, ``seed``.

@@ -191,6 +191,11 @@ class Simulation:
     def neighbour_builds(self) -> int:
         return self._sim.neighbour_builds
 
+    def overlaps(self) -> dict:
+        """The touching pairs' overlaps now, as fractions of the smaller diameter: ``contacts``,
+        ``max_fraction``, ``mean_fraction``, ``worst_pair`` (a stability diagnostic)."""
+        return dict(self._sim.overlaps())
+
     @property
     def sleeping(self) -> int:
         """Grains asleep now (0 with sleeping off; fixed grains not counted)."""
@@ -204,6 +209,8 @@ class Simulation:
             stop: Optional[Callable[[], bool]] = None) -> dict:
         """Runs with measurements (see :mod:`pysed.measure`), optionally into a run file.
 
+        Parameters
+        ----------
         until: a time [sqrt(d/g)], or ``"converged"``: until ``quantity``'s standard error over its
             steady part (:mod:`pysed.statistics`) is below ``rtol`` of its mean, after at least
             ``min_time`` of sampling and at most up to ``max_time``.
@@ -217,8 +224,12 @@ class Simulation:
         stop: polled after every sample; when it returns True the run stops as after Ctrl-C (a
             checkpoint, status "interrupted") but returns normally, with ``status`` in the summary
             (used by :func:`pysed.sweep` to stop the points in flight).
-        Returns the summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
-        bed_eroded_at.
+
+        Returns
+        -------
+        dict
+            The summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
+            bed_eroded_at.
 
         A bed eroded down to its fixed bottom (less than :data:`EROSION_MARGIN` of mobile bed left above
         the fixed grains) is detected at the sample where it happens: a :class:`BedErodedWarning` says

@@ -294,10 +294,13 @@ def sweep(spec: Union[Mapping[str, Any], str, os.PathLike], *, output: Optional[
     """Runs a sweep (a dict, or the path of a sweep TOML file; see the module doc) on Dask and returns
     the gathered results, an ``xarray.Dataset`` also saved as ``output/sweep.nc``.
 
+    Parameters
+    ----------
     output: the folder (default: the sweep file's name without ``.toml``, or ``sweep``).
     scheduler: None (a LocalCluster of ``workers`` processes, default one per core), an address
         ``tcp://host:port``, a ``distributed.Client`` or a cluster object.
     progress: a tqdm bar across points.
+
     Finished points are skipped, interrupted ones resumed; failures are recorded (``status`` and
     ``error`` in the dataset and ``sweep.json``) without stopping the others.
     """

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "libsed/error.hpp"
 
@@ -64,6 +65,39 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
   return s;
 }
 
+namespace {
+
+// Refused before the first step: contacts too soft for the impacts the wind will drive. Saltating
+// grains hit the bed at about 3 u* (measured: 26 sqrt(g d) at Shields 0.06 and 44 at 0.1 in air,
+// 2.4 and 3.1 u*); a head-on impact of two mean grains at that speed overlaps by v sqrt(m*/k_n)
+// (linear) or (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (Hertz).
+void check_impact_overlap(const SimulationOptions& o, const fluid::FluidOptions& f) {
+  const double v = 3.0 * f.ustar(), m_eff = 0.5, r_eff = 0.25;
+  const auto& c = o.contact;
+  double overlap = 0.0, needed = 0.0;
+  const char* field = "contact.normal_stiffness";
+  if (c.law == "hertz-mindlin") {
+    const double e_star = c.young_modulus / (2.0 * (1.0 - c.poisson_ratio * c.poisson_ratio));
+    overlap = std::pow(15.0 * m_eff * v * v / (16.0 * e_star * std::sqrt(r_eff)), 0.4);
+    needed = c.young_modulus * std::pow(overlap / 0.1, 2.5);  // E for a 10 % overlap
+    field = "contact.young_modulus";
+  } else {
+    overlap = v * std::sqrt(m_eff / c.normal_stiffness);
+    needed = m_eff * v * v / (0.1 * 0.1);
+  }
+  if (overlap < o.max_overlap_fraction) return;
+  std::ostringstream m;
+  m << field << " = " << (c.law == "hertz-mindlin" ? c.young_modulus : c.normal_stiffness)
+    << " is too soft for this scene: with u* = " << f.ustar() << " sqrt(g d) (Shields " << f.shields
+    << ", s = " << f.density_ratio << ") saltating grains hit the bed at about 3 u* = " << v
+    << " sqrt(g d) and would overlap by " << 100.0 * overlap << " % of d (a run stops at "
+    << 100.0 * o.max_overlap_fraction << " %); use " << field << " >= " << needed
+    << " (overlaps near 10 %), with the time step following from it";
+  throw ParameterError(m.str());
+}
+
+}  // namespace
+
 SceneRun build_run(const Scene& scene) {
   scene.validate();
   return build_run(scene, prepare_bed(scene.bed));
@@ -91,6 +125,7 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
     }
     o.domain.height_z = std::max(o.domain.height_z, f.height);
     o.density_ratio = f.density_ratio;
+    check_impact_overlap(o, f);
   }
   Grains grains = bed.grains;
   if (scene.launch_speed > 0.0) {

@@ -862,4 +862,24 @@ double Simulation::potential_energy() const {
   return e;
 }
 
+OverlapStats Simulation::overlaps() const {
+  const Grains& g = grains_;
+  const NeighbourList& L = list_;
+  OverlapStats o;
+  double sum = 0.0;
+  for (std::size_t p = 0; p < L.size(); ++p) {
+    const auto i = L.pair_i[p], j = L.pair_j[p];
+    const double dx = g.x[j] + L.offset_x[p] - g.x[i], dy = g.y[j] + L.offset_y[p] - g.y[i], dz = g.z[j] - g.z[i];
+    const double ri = 0.5 * g.diameter[i], rj = 0.5 * g.diameter[j];
+    const double delta = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (!(delta > 0.0)) continue;
+    const double f = delta / (2.0 * std::min(ri, rj));
+    ++o.contacts;
+    sum += f;
+    if (f > o.max_fraction) o.max_fraction = f, o.worst_i = i, o.worst_j = j;
+  }
+  o.mean_fraction = o.contacts ? sum / static_cast<double>(o.contacts) : 0.0;
+  return o;
+}
+
 }  // namespace sed

@@ -14,8 +14,8 @@ namespace sed {
 
 struct BedOptions {
   DomainOptions domain;  ///< the paper's box by default: 1000 d x 1 d, open top
-  GrainSizeOptions grain_size;
-  contact::ContactOptions contact;
+  GrainSizeOptions grain_size;     ///< the diameters: uniform in d (1 +- 0.2) by default (our choice; the paper gives none)
+  contact::ContactOptions contact; ///< the contact law, used to settle the bed and by the run
   /// Number of mobile grains; 0 (default) derives it from `thickness`.
   std::size_t grains = 0;
   /// Requested bed thickness above the rough bottom [d] (used when grains == 0), allowed (0, 1e4].
@@ -27,8 +27,8 @@ struct BedOptions {
   /// grains that keep buzzing do not block settling); they are counted and reported. Allowed [0, 0.1].
   double rattler_fraction = 0.005;
   double max_time = 1000.0;  ///< give up (settled = false) after this simulated time [sqrt(d/g)]
-  std::uint64_t seed = 1;
-  int threads = 1;
+  std::uint64_t seed = 1;  ///< random seed of the grain sizes and positions: same seed, same bed
+  int threads = 1;         ///< OpenMP threads for the settling, allowed [1, 256]; the bed does not depend on it
 
   void validate() const;
   /// Grain count that `thickness` asks for (volume fraction 0.68 assumed in a quasi-2-D slab, 0.61 in 3-D).

@@ -15,8 +15,8 @@ struct GrainSizeOptions {
   /// Standard deviation of ln(d) for "lognormal"; allowed (0, 1]. Samples are truncated to
   /// [lognormal_min, lognormal_max] (in d) so that no grain is vanishingly small or huge.
   double lognormal_sigma = 0.2;
-  double lognormal_min = 0.3;
-  double lognormal_max = 3.0;
+  double lognormal_min = 0.3;  ///< smallest "lognormal" diameter [d], allowed > 0
+  double lognormal_max = 3.0;  ///< largest "lognormal" diameter [d], allowed > lognormal_min
 
   void validate() const;
   /// Largest and smallest diameter the distribution can produce.

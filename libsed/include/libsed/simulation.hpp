@@ -32,7 +32,7 @@ namespace sed {
 /// k |u_f|, exceeds `drag_fraction` of its buoyant weight. Off by default; its effect on q_sat is
 /// measured by bench/accuracy.py (issue 6).
 struct SleepOptions {
-  bool enabled = false;
+  bool enabled = false;  ///< off by default: sleeping trades exactness for speed (see bench/accuracy.py)
   /// Sleep / wake speed [sqrt(g d)], allowed (0, 1]. A driven bed's grains vibrate at 0.005 to 0.02
   /// (elastic waves from the impacts; paper-water, Shields 0.3): 0.05 lets them sleep.
   double speed = 0.05;
@@ -43,8 +43,8 @@ struct SleepOptions {
 };
 
 struct SimulationOptions {
-  DomainOptions domain;
-  contact::ContactOptions contact;
+  DomainOptions domain;             ///< the box (a scene takes the bed's)
+  contact::ContactOptions contact;  ///< the contact law (a scene takes the bed's)
   /// Time step [sqrt(d/g)]; NaN (default) means time_step_fraction * t_c, with t_c the binary
   /// contact time of the two smallest grains. A step beyond the stability bound is refused.
   double time_step = std::numeric_limits<double>::quiet_NaN();
@@ -81,6 +81,13 @@ struct ContactHistory {
   std::vector<double> tangential_x, tangential_y, tangential_z, rolling_x, rolling_y, rolling_z;
   std::vector<double> wall_tangential_x, wall_tangential_y, wall_tangential_z;
   std::vector<double> wall_rolling_x, wall_rolling_y, wall_rolling_z;
+};
+
+/// The grain-grain overlaps now, as fractions of the smaller diameter of each touching pair.
+struct OverlapStats {
+  std::size_t contacts = 0;
+  double max_fraction = 0.0, mean_fraction = 0.0;
+  std::int64_t worst_i = -1, worst_j = -1;  ///< the pair with the largest overlap (-1: none touching)
 };
 
 class Simulation {
@@ -121,6 +128,8 @@ class Simulation {
   void restore(const Grains& grains, double time, std::size_t steps, const ContactHistory& history);
   void clear_force_terms() { terms_.clear(); }
 
+  /// The overlaps of the touching pairs now (a stability diagnostic: they should stay a few % of d).
+  OverlapStats overlaps() const;
   /// Grains asleep now (0 when sleeping is off; fixed grains not counted).
   std::size_t sleeping_count() const;
 

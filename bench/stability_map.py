@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""Stability map (issue 6's extremes; not a test): every combination of density ratio s, Galileo
+number R, Shields number (a multiple of the threshold) and contact stiffness k_n either runs stably
+or is refused before the first step with a message that says what to change.
+
+Each combination is a short run of a small box. Stable means: no error, every value finite, the
+touching pairs' mean overlap below 1 % of d and the largest below the run's limit (25 %), the
+kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
+    python bench/stability_map.py --json
+    python bench/stability_map.py --s 2 2000 --R 10 --kn 1e4 --time 5
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+import pysed
+
+S = [1.1, 2.0, 2.65, 10.0, 100.0, 2000.0, 1e4]
+R = [0.1, 1.0, 10.0, 100.0, 1000.0]
+MULTIPLES = [0.5, 2.0, 10.0]
+KN = [1e3, 1e5, 1e7]
+
+
+def threshold_estimate(s: float) -> float:
+    """Theta_d from the paper: ~0.12 at s = 2, ~0.004 at s = 2000 (a power law between, held below s = 2)."""
+    return 0.12 * (max(s, 2.0) / 2.0) ** -0.49
+
+
+def scene_for(s: float, r: float, shields: float, kn: float, length: float = 20.0):
+    seeded = s >= 10.0
+    return pysed.scenes.paper_water(
+        shields, size="small", domain={"length_x": length}, bed={"thickness": 3.0, "contact": {"normal_stiffness": kn}},
+        fluid={"density_ratio": s, "galileo_number": r},
+        launch_speed=min(10.0, 3.0 * math.sqrt(shields * (s - 1.0))) if seeded else 0.0,
+        launch_fraction=0.25 if seeded else 1.0)
+
+
+def probe(s: float, r: float, multiple: float, kn: float, duration: float, threads: int = 1) -> dict:
+    shields = multiple * threshold_estimate(s)
+    rec = {"s": s, "R": r, "shields": shields, "threshold_multiple": multiple, "k_n": kn}
+    t0 = time.perf_counter()
+    try:
+        sim = pysed.Simulation(scene_for(s, r, shields, kn), threads=threads)
+    except pysed.ParameterError as err:
+        rec.update(outcome="refused", message=str(err))
+        return rec
+    worst, mean, ke_max = 0.0, 0.0, 0.0
+    ustar2 = shields * (s - 1.0)
+    try:
+        steps = 10
+        for k in range(steps):
+            sim.run_until(duration * (k + 1) / steps)
+            o = sim.overlaps()
+            worst, mean = max(worst, o["max_fraction"]), max(mean, o["mean_fraction"])
+            ke_max = max(ke_max, sim.kinetic_energy() / len(sim.grains))
+        g = sim.grains
+        finite = all(np.isfinite(np.asarray(a)).all() for a in (g.x, g.z, g.vx, g.vz))
+    except (pysed.InstabilityError, pysed.SolverError) as err:
+        rec.update(outcome="unstable", message=str(err), wall_seconds=time.perf_counter() - t0)
+        return rec
+    bounded = ke_max < 0.5 * 100.0 * max(ustar2, 1.0)  # grains no faster than ~10 u* on average
+    ok = finite and worst < sim.options.max_overlap_fraction and mean < 0.01 and bounded
+    rec.update(outcome="stable" if ok else "suspect", max_overlap=worst, mean_overlap=mean,
+               kinetic_energy_per_grain=ke_max, time_step=sim.time_step, wall_seconds=time.perf_counter() - t0)
+    return rec
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--s", type=float, nargs="+", default=S)
+    ap.add_argument("--R", type=float, nargs="+", default=R)
+    ap.add_argument("--multiples", type=float, nargs="+", default=MULTIPLES)
+    ap.add_argument("--kn", type=float, nargs="+", default=KN)
+    ap.add_argument("--time", type=float, default=3.0, help="simulated time per combination [sqrt(d/g)]")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    rows = []
+    for s in args.s:
+        for r in args.R:
+            for m in args.multiples:
+                for kn in args.kn:
+                    rec = probe(s, r, m, kn, args.time)
+                    rows.append(rec)
+                    if not args.json:
+                        extra = (f"max overlap {100 * rec['max_overlap']:.2g} %, mean {100 * rec['mean_overlap']:.2g} %"
+                                 if "max_overlap" in rec else rec.get("message", "")[:150])
+                        print(f"s = {s:<7g} R = {r:<6g} Theta = {rec['shields']:<8.3g} k_n = {kn:<7g} "
+                              f"{rec['outcome']:9s} {extra}", flush=True)
+    counts = {k: sum(r["outcome"] == k for r in rows) for k in ("stable", "refused", "unstable", "suspect")}
+    if args.json:
+        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
+                          "counts": counts, "results": rows}, indent=1))
+    else:
+        print(counts)
+    return 0 if counts["unstable"] == 0 and counts["suspect"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

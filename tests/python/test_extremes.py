@@ -1,0 +1,50 @@
+"""The extremes (issue 6): density ratio 1.1 to 1e4, grain Reynolds number 0.1 to 1000, Shields
+numbers up to ten times threshold, contact stiffness 1e3 to 1e7: each runs stably, or is refused
+before the first step with a message that says what to change (and what it says works)."""
+import os
+import re
+import sys
+
+import numpy as np
+import pytest
+
+import pysed
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "bench"))
+from stability_map import probe, scene_for, threshold_estimate  # noqa: E402
+
+S = [1.1, 2.0, 2.65, 10.0, 100.0, 2000.0, 1e4]
+
+
+@pytest.mark.parametrize("s", S)
+@pytest.mark.parametrize("r", [0.1, 1000.0])
+def test_every_density_ratio_and_reynolds_number_runs_stably(s, r):
+    rec = probe(s, r, 2.0, 5000.0, duration=1.0)
+    assert rec["outcome"] == "stable", rec
+    assert rec["mean_overlap"] < 0.01 and rec["max_overlap"] < 0.25
+
+
+@pytest.mark.parametrize("s,multiple", [(2.0, 10.0), (2000.0, 10.0), (1e4, 0.5)])
+def test_stiff_contacts_and_strong_or_weak_flows_run_stably(s, multiple):
+    rec = probe(s, 10.0, multiple, 1e7, duration=0.5)
+    assert rec["outcome"] == "stable", rec
+
+
+def test_contacts_too_soft_for_the_impacts_are_refused_with_what_works():
+    s, shields = 2000.0, 10 * threshold_estimate(2000.0)
+    with pytest.raises(pysed.ParameterError) as err:
+        pysed.Simulation(scene_for(s, 10.0, shields, 1e3))
+    text = str(err.value)
+    assert "contact.normal_stiffness = 1000 is too soft" in text and "a run stops at 25 %" in text
+    needed = float(re.search(r"use contact.normal_stiffness >= ([0-9.e+]+)", text).group(1))
+    sim = pysed.Simulation(scene_for(s, 10.0, shields, needed))  # the advice is accepted ...
+    sim.run_until(1.0)
+    assert sim.overlaps()["max_fraction"] < 0.25 and np.isfinite(np.asarray(sim.grains.vx)).all()  # ... and runs
+    hertz = scene_for(s, 10.0, shields, 5000.0)
+    c = hertz.bed.contact
+    c.law, c.young_modulus = "hertz-mindlin", 1e3
+    b = hertz.bed
+    b.contact = c
+    hertz.bed = b
+    with pytest.raises(pysed.ParameterError, match="contact.young_modulus = 1000 is too soft"):
+        pysed.Simulation(hertz)
