@@ -21,12 +21,12 @@ struct BedOptions {
   /// Requested bed thickness above the rough bottom [d] (used when grains == 0), allowed (0, 1e4].
   /// The paper's ~15000-grain bed in 1000 d x 1 d is about 11 d.
   double thickness = 11.0;
-  /// Settled when the mean kinetic energy per mobile grain, rattlers excluded, is below this [m g d].
+  /// Settled when the mean kinetic energy per mobile grain, rattlers excluded, is below this [m g d], allowed > 0.
   double kinetic_energy_tolerance = 1e-6;
   /// Rattlers: the most energetic fraction of grains left out of the settling criterion (caged
   /// grains that keep buzzing do not block settling); they are counted and reported. Allowed [0, 0.1].
   double rattler_fraction = 0.005;
-  double max_time = 1000.0;  ///< give up (settled = false) after this simulated time [sqrt(d/g)]
+  double max_time = 1000.0;  ///< give up (settled = false) after this simulated time [sqrt(d/g)], allowed > 0
   std::uint64_t seed = 1;  ///< random seed of the grain sizes and positions: same seed, same bed
   int threads = 1;         ///< OpenMP threads for the settling, allowed [1, 256]; the bed does not depend on it
 

@@ -10,9 +10,9 @@
 namespace sed {
 
 struct DomainOptions {
-  double length_x = 1000.0;  ///< L_x [d], periodic (flow direction)
-  double width_y = 1.0;      ///< W_y [d], periodic; 1 d = the paper's quasi-2-D box
-  double height_z = 1000.0;  ///< H_z [d]: lid position, or the nominal height of an open box
+  double length_x = 1000.0;  ///< L_x [d], periodic (flow direction); allowed >= the largest grain diameter; the paper's 1000 d
+  double width_y = 1.0;      ///< W_y [d], periodic; 1 d = the paper's quasi-2-D box; allowed >= 1/20 of the largest diameter
+  double height_z = 1000.0;  ///< H_z [d]: lid position, or the nominal height of an open box; allowed >= the largest diameter
   std::string top = "open";      ///< "open" or "lid" (frictionless plane at z = H_z)
   std::string bottom = "rough";  ///< "rough" (fixed grains on z = 0) or "flat" (frictional plane z = 0)
 

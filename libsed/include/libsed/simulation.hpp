@@ -46,14 +46,16 @@ struct SimulationOptions {
   DomainOptions domain;             ///< the box (a scene takes the bed's)
   contact::ContactOptions contact;  ///< the contact law (a scene takes the bed's)
   /// Time step [sqrt(d/g)]; NaN (default) means time_step_fraction * t_c, with t_c the binary
-  /// contact time of the two smallest grains. A step beyond the stability bound is refused.
+  /// contact time of the two smallest grains. Allowed > 0 and up to the stability bound (2/omega
+  /// of the stiffest binary contact): a larger step is refused before the first step.
   double time_step = std::numeric_limits<double>::quiet_NaN();
   double time_step_fraction = 1.0 / 20.0;  ///< default dt / t_c, allowed (0, 0.5]
   double skin = 0.2;                       ///< Verlet skin [d], allowed (0, 2]
-  /// Gravity [g]; the magnitude is 1 in reduced units, tilt it to model an incline.
+  /// Gravity [g], allowed finite; the magnitude is 1 in reduced units, tilt it to model an incline.
   double gravity_x = 0.0, gravity_y = 0.0, gravity_z = -1.0;
   /// Density ratio s = rho_p / rho_f for buoyancy (the z component of gravity times (1 - 1/s): the
-  /// fluid's pressure is hydrostatic along z; along a slope see the coupled fluid); +inf = no fluid.
+  /// fluid's pressure is hydrostatic along z; along a slope see the coupled fluid); allowed > 1,
+  /// +inf (default) = no fluid.
   double density_ratio = std::numeric_limits<double>::infinity();
   int threads = 1;  ///< OpenMP threads, allowed [1, 256]
   /// A contact whose overlap exceeds this fraction of the smaller diameter stops the run with an

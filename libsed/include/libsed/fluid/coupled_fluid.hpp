@@ -29,7 +29,7 @@ struct FluidOptions {
   drag::DragOptions drag;       ///< the drag law (one object for the grain force and the fluid's momentum sink)
   ClosureOptions closure;       ///< the mixing-length closure (paper's Eq. 11 by default)
   double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
-  double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2
+  double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2; allowed (2 dz, 1e6]
   /// The top boundary: "shear" (default, the paper's: tau_f = rho_f u*^2 at `height`, a deep
   /// flow driven from above) or "free-surface" (an open channel, a flume: tau_f = 0 at `height`,
   /// the water surface; the flow is driven by its own weight down the slope, B = rho_f g
@@ -44,7 +44,7 @@ struct FluidOptions {
   /// the scene sets height = bed surface + water_depth and shields = slope water_depth / (s - 1)
   /// (the bed stress rho_f g S h over (rho_p - rho_f) g d). 0 = use height as given.
   double water_depth = 0.0;
-  std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), >= 1
+  std::size_t update_interval = 50;  ///< DEM steps per fluid update (and per averaging window), allowed [1, 1e9]; 50 costs the solve 1 to 3 % of a run
   /// The paper's ensemble average <.> of the grains' drag (Eq. 7-8) [sqrt(d/g)], allowed
   /// [0, 1e6]. 0 (default): each update uses its own window of update_interval steps. T > 0: the
   /// fluid sees an exponential moving average over time T of the windows (phi, the drag
