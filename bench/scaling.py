@@ -12,9 +12,7 @@ and cached in bench/.cache/.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import sys
 import time
 
@@ -22,7 +20,7 @@ import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import PHASES, measure_simulation  # noqa: E402
+from scenes import measure_simulation, print_json, shares_text  # noqa: E402
 
 
 def scene_and_bed(preset: str, shields: float, length: float, threads: int):
@@ -65,15 +63,13 @@ def main(argv=None) -> int:
         for r in rows:
             r["cost_ratio_to_paper_size"] = r["seconds_per_particle_step"] / ref["seconds_per_particle_step"]
             if not args.json:
-                shares = "  ".join(f"{k} {100 * r['phase_share'][k]:.0f}%" for k in PHASES)
                 print(f"{args.preset} L = {r['length']:g} d ({r['grains']} grains), {threads} thread(s): "
                       f"{r['particle_steps_per_second']:.3g} particle-steps/s, {1e9 * r['seconds_per_particle_step']:.1f} "
-                      f"ns per particle-step, x{r['cost_ratio_to_paper_size']:.2f} of the paper size's  |  {shares}",
+                      f"ns per particle-step, x{r['cost_ratio_to_paper_size']:.2f} of the paper size's  |  {shares_text(r)}",
                       flush=True)
         results += rows
     if args.json:
-        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
-                          "results": results}, indent=2))
+        print_json(results)
     return 0
 
 

@@ -51,6 +51,17 @@ def measure_simulation(sim: pysed.Simulation, warmup: float, duration: float) ->
             "time_step": sim.time_step}
 
 
+def shares_text(r: dict) -> str:
+    """The share of wall time per phase of a measured record, as one line."""
+    return "  ".join(f"{k} {100 * r['phase_share'][k]:.0f}%" for k in PHASES)
+
+
+def print_json(results: list) -> None:
+    """The records with the machine and the version (the bench scripts' --json output)."""
+    print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
+                      "results": results}, indent=2))
+
+
 def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
     scene = pysed.scenes.preset(preset, shields=shields, size=size)
     sim = pysed.Simulation(scene, threads=threads)
@@ -75,13 +86,11 @@ def main(argv=None) -> int:
             r = measure(preset, shields, args.size, threads, args.warmup, args.time)
             results.append(r)
             if not args.json:
-                shares = "  ".join(f"{k} {100 * r['phase_share'][k]:.0f}%" for k in PHASES)
                 print(f"{preset} Shields {shields:g} ({r['grains']} grains), {threads} thread(s): "
                       f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['wall_seconds']:.1f} s for "
-                      f"{r['simulated_time']:.1f} sqrt(d/g)  |  {shares}", flush=True)
+                      f"{r['simulated_time']:.1f} sqrt(d/g)  |  {shares_text(r)}", flush=True)
     if args.json:
-        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
-                          "results": results}, indent=2))
+        print_json(results)
     return 0
 
 

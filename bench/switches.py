@@ -10,16 +10,14 @@ prints particle-steps per second and the cost relative to the preset. Off must n
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import sys
 
 import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import PHASES, measure_simulation  # noqa: E402
+from scenes import measure_simulation, print_json, shares_text  # noqa: E402
 
 VARIANTS = {
     "preset": {},
@@ -67,12 +65,10 @@ def main(argv=None) -> int:
         r["cost_relative_to_preset"] = base["particle_steps_per_second"] / r["particle_steps_per_second"]
         results.append(r)
         if not args.json:
-            shares = "  ".join(f"{k} {100 * r['phase_share'][k]:.0f}%" for k in PHASES)
             print(f"{name:34s} {r['particle_steps_per_second']:.3g} particle-steps/s, cost x{r['cost_relative_to_preset']:.2f}"
-                  f"  |  {shares}", flush=True)
+                  f"  |  {shares_text(r)}", flush=True)
     if args.json:
-        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
-                          "results": results}, indent=2))
+        print_json(results)
     return 0
 
 
