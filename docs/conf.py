@@ -15,13 +15,12 @@ version = release = pysed.__version__
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
-    "sphinx.ext.mathjax",
     "myst_parser",
     "breathe",
     "pysed_docs",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
-myst_enable_extensions = ["dollarmath", "colon_fence"]
+myst_enable_extensions = ["colon_fence"]  # equations are plain text: the pages need no script from the web
 myst_heading_anchors = 3
 exclude_patterns = ["_build", "examples"]
 html_theme = "alabaster"
