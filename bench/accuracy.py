@@ -55,21 +55,14 @@ CHEAPER = {"contact.normal_stiffness": -1, "simulation.time_step_fraction": +1, 
 
 
 def points(axes: list[str], reference: dict) -> list[dict]:
-    out = [dict(reference, label="reference")]
-    for axis in axes:
-        for value in AXES[axis]:
-            if value != reference[axis]:
-                out.append(dict(reference, **{axis: value}, label=f"{axis}={value}"))
-    return out
+    """The reference, then the reference with one setting changed, for each value of each axis."""
+    return [dict(reference)] + [dict(reference, **{axis: value}) for axis in axes for value in AXES[axis]
+                                if value != reference[axis]]
 
 
 def spec_for(args, axes) -> dict:
-    pts = []
-    for p in points(axes, REFERENCE):
-        q = {k: v for k, v in p.items() if k != "label"}
-        pts.append(q)
     return {"scene": {"preset": args.preset, "shields": args.shields, "size": args.size},
-            "points": pts,
+            "points": points(axes, REFERENCE),
             "run": {"until": args.until, "sample_interval": 0.5, "checkpoint_interval": 50.0, "threads": args.threads}}
 
 

@@ -142,6 +142,17 @@ double binary_contact_time(const ContactOptions& o, double d_i, double d_j, bool
   return 2.0 * hertz_time_constant() * dmax / o.reference_velocity;
 }
 
+double impact_overlap(const ContactOptions& o, double d, double v) {
+  o.validate();
+  check_positive("d", d, "d");
+  check_non_negative("v", v, "sqrt(g d)");
+  const PairMass p = pair_mass(d, d, false);
+  if (o.law == "linear") return v * std::sqrt(p.m_eff / o.normal_stiffness);
+  HertzSpring h;
+  h.e_eff = e_eff(o);
+  return h.max_overlap(p.m_eff, p.r_eff, v);
+}
+
 double stability_time_step(const ContactOptions& o, double d_min) {
   o.validate();
   check_positive("d_min", d_min, "d");

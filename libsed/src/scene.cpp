@@ -69,27 +69,21 @@ namespace {
 
 // Refused before the first step: contacts too soft for the impacts the wind will drive. Saltating
 // grains hit the bed at about 3 u* (measured: 26 sqrt(g d) at Shields 0.06 and 44 at 0.1 in air,
-// 2.4 and 3.1 u*); a head-on impact of two mean grains at that speed overlaps by v sqrt(m*/k_n)
-// (linear) or (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (Hertz).
+// 2.4 and 3.1 u*); two mean grains meeting head-on at that speed must overlap by less than the
+// run's limit. The advice keeps them near 10 %: the overlap goes as k_n^(-1/2) (linear) or
+// E^(-2/5) (Hertz).
 void check_impact_overlap(const SimulationOptions& o, const fluid::FluidOptions& f) {
-  const double v = 3.0 * f.ustar(), m_eff = 0.5, r_eff = 0.25;
+  const double v = 3.0 * f.ustar();
   const auto& c = o.contact;
-  double overlap = 0.0, needed = 0.0;
-  const char* field = "contact.normal_stiffness";
-  if (c.law == "hertz-mindlin") {
-    const double e_star = c.young_modulus / (2.0 * (1.0 - c.poisson_ratio * c.poisson_ratio));
-    overlap = std::pow(15.0 * m_eff * v * v / (16.0 * e_star * std::sqrt(r_eff)), 0.4);
-    needed = c.young_modulus * std::pow(overlap / 0.1, 2.5);  // E for a 10 % overlap
-    field = "contact.young_modulus";
-  } else {
-    overlap = v * std::sqrt(m_eff / c.normal_stiffness);
-    needed = m_eff * v * v / (0.1 * 0.1);
-  }
+  const double overlap = contact::impact_overlap(c, 1.0, v);
   if (overlap < o.max_overlap_fraction) return;
+  const bool hertz = c.law == "hertz-mindlin";
+  const char* field = hertz ? "contact.young_modulus" : "contact.normal_stiffness";
+  const double value = hertz ? c.young_modulus : c.normal_stiffness;
+  const double needed = value * std::pow(overlap / 0.1, hertz ? 2.5 : 2.0);
   std::ostringstream m;
-  m << field << " = " << (c.law == "hertz-mindlin" ? c.young_modulus : c.normal_stiffness)
-    << " is too soft for this scene: with u* = " << f.ustar() << " sqrt(g d) (Shields " << f.shields
-    << ", s = " << f.density_ratio << ") saltating grains hit the bed at about 3 u* = " << v
+  m << field << " = " << value << " is too soft for this scene: with u* = " << f.ustar()
+    << " sqrt(g d) (Shields " << f.shields << ", s = " << f.density_ratio << ") saltating grains hit the bed at about 3 u* = " << v
     << " sqrt(g d) and would overlap by " << 100.0 * overlap << " % of d (a run stops at "
     << 100.0 * o.max_overlap_fraction << " %); use " << field << " >= " << needed
     << " (overlaps near 10 %), with the time step following from it";

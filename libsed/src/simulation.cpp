@@ -83,14 +83,14 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
   az_ = options_.gravity_z * buoyancy;
   for (auto* h : {&wall_hist_tx_, &wall_hist_ty_, &wall_hist_tz_, &wall_hist_rx_, &wall_hist_ry_, &wall_hist_rz_})
     h->assign(n, 0.0);
-  init_sleep(false);  // grains that carry a sleep state (copied from a run) keep it
+  init_sleep();  // grains that carry a sleep state (copied from a run) keep it
   if (!options_.rotation)
     for (auto* w : {&grains_.wx, &grains_.wy, &grains_.wz}) std::fill(w->begin(), w->end(), 0.0);
   rebuild();
   std::visit([&](const auto& law) { compute_loads(law, 0.0); }, model_);
 }
 
-void Simulation::init_sleep(bool fresh) {
+void Simulation::init_sleep() {
   Grains& g = grains_;
   const std::size_t n = g.size();
   if (!options_.sleep.enabled) {
@@ -98,7 +98,7 @@ void Simulation::init_sleep(bool fresh) {
     g.sleep_clock.clear();
     return;
   }
-  if (fresh || g.sleep_state.size() != n || g.sleep_clock.size() != n) {
+  if (g.sleep_state.size() != n || g.sleep_clock.size() != n) {
     g.sleep_state.assign(n, 0.0);
     g.sleep_clock.assign(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) g.sleep_state[i] = g.fixed[i] ? 1.0 : 0.0;
@@ -184,7 +184,7 @@ void Simulation::restore(const Grains& grains, double time, std::size_t steps, c
       throw ParameterError("checkpoint: contact " + std::to_string(p) + " names a grain that does not exist");
   check_finite("checkpoint time", time, "sqrt(d/g)");
   grains_ = grains;
-  init_sleep(false);  // a checkpoint without sleep state (sleeping was off) starts with every grain awake
+  init_sleep();  // a checkpoint without sleep state (sleeping was off) starts with every grain awake
   time_ = time;
   steps_ = steps;
   NeighbourList& l = list_;

@@ -166,7 +166,9 @@ class Simulation {
   template <bool Drift, bool Owed, bool Sleep>
   double kick_all();
   void rebuild();
-  void init_sleep(bool fresh);
+  /// Sleep arrays for sleeping on (kept if the grains carry them, else every mobile grain awake and
+  /// the fixed ones asleep), none for sleeping off.
+  void init_sleep();
   [[noreturn]] void report_non_finite() const;
 
   SimulationOptions options_;

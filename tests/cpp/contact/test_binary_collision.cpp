@@ -1,5 +1,7 @@
 // Head-on binary collisions against the analytic spring-dashpot solution and Hertz theory.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "../catch_compat.hpp"
 #include "../helpers.hpp"
@@ -13,6 +15,7 @@ namespace {
 struct Collision {
   double contact_time;
   double restitution;
+  double max_overlap;  // [d]
 };
 
 // Two grains approach along x at relative speed v (or one grain hits a fixed one).
@@ -29,10 +32,11 @@ Collision collide(sed::SimulationOptions o, double d1, double d2, double v, bool
     const auto& s = sim.grains();
     return 0.5 * (s.diameter[0] + s.diameter[1]) - std::fabs(s.x[1] - s.x[0]);
   };
-  double t_prev = sim.time(), f_prev = overlap(), t_start = -1, t_end = -1;
+  double t_prev = sim.time(), f_prev = overlap(), t_start = -1, t_end = -1, f_max = 0;
   while (t_end < 0 && sim.time() < 10.0) {
     sim.step();
     const double f = overlap();
+    f_max = std::max(f_max, f);
     if (t_start < 0 && f_prev <= 0 && f > 0) t_start = sedtest::crossing(t_prev, f_prev, sim.time(), f);
     if (t_start >= 0 && f_prev > 0 && f <= 0) t_end = sedtest::crossing(t_prev, f_prev, sim.time(), f);
     t_prev = sim.time();
@@ -42,7 +46,7 @@ Collision collide(sed::SimulationOptions o, double d1, double d2, double v, bool
   sim.step(5);
   const auto& s = sim.grains();
   const double v_after = s.vx[1] - s.vx[0];
-  return {t_end - t_start, v_after / v};
+  return {t_end - t_start, v_after / v, f_max};
 }
 
 struct LinearTheory {
@@ -133,4 +137,21 @@ TEST_CASE("hertz-mindlin with a restitution coefficient: e independent of the im
     INFO("impact speed " << v);
     CHECK(c.restitution == Approx(0.7).epsilon(1e-3));
   }
+}
+
+TEST_CASE("impact_overlap: the largest overlap of an undamped head-on impact, linear and Hertz", "[contact]") {
+  for (const std::string law : {"linear", "hertz-mindlin"}) {
+    auto o = sedtest::free_space();
+    o.contact.law = law;
+    o.contact.normal_damping = 0.0;
+    o.contact.normal_stiffness = 1e4;
+    o.contact.young_modulus = 1e5;
+    o.contact.reference_velocity = 3.0;
+    o.time_step_fraction = 1.0 / 200;
+    const auto c = collide(o, 1.0, 1.0, 3.0, false);
+    INFO(law);
+    CHECK(c.max_overlap == Approx(sed::contact::impact_overlap(o.contact, 1.0, 3.0)).epsilon(2e-3));
+  }
+  CHECK(sed::contact::impact_overlap(sed::contact::ContactOptions{}, 1.0, 2.0) ==
+        Approx(2.0 * std::sqrt(0.5 / 5000.0)));  // v sqrt(m*/k_n), the default k_n
 }

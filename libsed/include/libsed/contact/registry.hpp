@@ -66,5 +66,8 @@ double binary_contact_time(const ContactOptions& options, double d_i, double d_j
 /// diameter d_min: 2/omega (sqrt(1 + zeta^2) - zeta) for the damped normal mode, 2/omega for the
 /// tangential (with rotation) and rolling modes [sqrt(d/g)].
 double stability_time_step(const ContactOptions& options, double d_min);
+/// Largest overlap [d] of an undamped head-on impact of two free grains of diameter d at relative
+/// speed v [sqrt(g d)]: v sqrt(m*/k_n) (linear), (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (Hertz).
+double impact_overlap(const ContactOptions& options, double d, double v);
 
 }  // namespace sed::contact
