@@ -20,23 +20,7 @@ import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import measure_simulation, print_json, shares_text  # noqa: E402
-
-
-def scene_and_bed(preset: str, shields: float, length: float, threads: int):
-    scene = pysed.scenes.preset(preset, shields=shields, size="paper", domain={"length_x": length})
-    cache = os.path.join(HERE, ".cache")
-    os.makedirs(cache, exist_ok=True)
-    b = scene.bed
-    path = os.path.join(cache, f"scene-bed_{preset}_L{length:g}_h{b.thickness:g}_seed{b.seed}_v{pysed.__version__}.h5")
-    if os.path.exists(path):
-        return scene, pysed.load_bed(path)
-    t0 = time.perf_counter()
-    sim = pysed.Simulation(scene, threads=threads)
-    pysed.save_bed(path, sim.bed)
-    print(f"# settled {len(sim.bed.grains)} grains in {time.perf_counter() - t0:.1f} s (cached in {path})",
-          file=sys.stderr)
-    return scene, sim.bed
+from scenes import measure_simulation, print_json, scene_and_bed, shares_text  # noqa: E402
 
 
 def main(argv=None) -> int:

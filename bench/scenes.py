@@ -22,6 +22,7 @@ import time
 
 import pysed
 
+HERE = os.path.dirname(os.path.abspath(__file__))
 REFERENCE = [("paper-water", 0.3), ("paper-air", 0.01)]
 PHASES = ("neighbours", "contacts", "fluid_forces", "fluid_solve", "integration", "output")
 
@@ -62,9 +63,29 @@ def print_json(results: list) -> None:
                       "results": results}, indent=2))
 
 
-def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
-    scene = pysed.scenes.preset(preset, shields=shields, size=size)
+def scene_and_bed(preset: str, shields: float, length: float | None, threads: int, size: str = "paper"):
+    """The preset's scene (with the box length ``length``, or the size's own) and its prepared bed,
+    settled once and cached in bench/.cache/ (settling the paper's bed takes minutes)."""
+    domain = {"length_x": length} if length is not None else {}
+    scene = pysed.scenes.preset(preset, shields=shields, size=size, domain=domain or None)
+    length = scene.bed.domain.length_x
+    cache = os.path.join(HERE, ".cache")
+    os.makedirs(cache, exist_ok=True)
+    b = scene.bed
+    path = os.path.join(cache, f"scene-bed_{preset}_L{length:g}_h{b.thickness:g}_seed{b.seed}_v{pysed.__version__}.h5")
+    if os.path.exists(path):
+        return scene, pysed.load_bed(path)
+    t0 = time.perf_counter()
     sim = pysed.Simulation(scene, threads=threads)
+    pysed.save_bed(path, sim.bed)
+    print(f"# settled {len(sim.bed.grains)} grains in {time.perf_counter() - t0:.1f} s (cached in {path})",
+          file=sys.stderr)
+    return scene, sim.bed
+
+
+def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
+    scene, bed = scene_and_bed(preset, shields, None, threads, size)
+    sim = pysed.Simulation(scene, bed=bed, threads=threads)
     return {"preset": preset, "shields": shields, "size": size, "threads": threads,
             **measure_simulation(sim, warmup, duration)}
 

@@ -2,20 +2,32 @@
 
 #include <functional>
 #include <map>
+#include <stdexcept>
+#include <utility>
 
 #include "libsed/error.hpp"
 
 namespace sed::drag {
 
 namespace {
-const std::map<std::string, std::function<DragModel(const DragOptions&)>>& table() {
-  static const std::map<std::string, std::function<DragModel(const DragOptions&)>> t = {
-      {"ferguson-church", [](const DragOptions& o) { return DragModel{FergusonChurch{o.c_inf, o.r_c}}; }},
-      {"stokes", [](const DragOptions&) { return DragModel{Stokes{}}; }},
-      {"schiller-naumann", [](const DragOptions&) { return DragModel{SchillerNaumann{}}; }},
-      {"dallavalle", [](const DragOptions&) { return DragModel{Dallavalle{}}; }},
-      {"user", [](const DragOptions& o) { return DragModel{UserDefined{o.user_re_times_cd}}; }},
-  };
+using Builder = std::function<DragModel(const DragOptions&)>;
+
+// The table of the registry: DragModel's alternatives by their names, built once.
+template <class Law>
+void add_law(std::map<std::string, Builder>& t) {
+  if (!t.emplace(Law::name, [](const DragOptions& o) { return DragModel{Law::from(o)}; }).second)
+    throw std::logic_error(std::string("drag registry: two laws are named '") + Law::name + "'");
+}
+
+template <std::size_t... I>
+std::map<std::string, Builder> build_table(std::index_sequence<I...>) {
+  std::map<std::string, Builder> t;
+  (add_law<std::variant_alternative_t<I, DragModel>>(t), ...);
+  return t;
+}
+
+const std::map<std::string, Builder>& table() {
+  static const std::map<std::string, Builder> t = build_table(std::make_index_sequence<std::variant_size_v<DragModel>>{});
   return t;
 }
 }  // namespace

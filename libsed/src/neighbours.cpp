@@ -50,7 +50,7 @@ std::size_t NeighbourList::memory_bytes() const {
          (sorted_z_.capacity() + x0_.capacity() * 3) * sizeof(double) + wrap_x_.capacity() * 2 * sizeof(int);
 }
 
-void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
+void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips, int threads) {
   check_range("skin", skin_, 0.0, 2.0, false, true, "d");
   const std::size_t n = g.size();
   const double Lx = dom.length_x, Wy = dom.width_y;
@@ -145,48 +145,100 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
   // Owners in strip order, storage order inside a strip: the pair loop then walks the grain
   // arrays forward, and a spatially sorted storage (prepare_bed sorts its beds) keeps every j close.
   std::vector<std::int32_t> order(n);
+  std::vector<std::size_t> start(ns + 1, 0);  // the owners of strip s: order[start[s] .. start[s + 1])
   {
-    std::vector<std::size_t> start(ns + 1, 0);
     for (std::size_t i = 0; i < n; ++i) start[strip[i] + 1]++;
     for (int s = 0; s < ns; ++s) start[s + 1] += start[s];
     std::vector<std::size_t> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order[fill[strip[i]]++] = static_cast<std::int32_t>(i);
   }
 
-  // 5. Enumerate pairs.
-  Array<std::int32_t> ni, nj;
-  Array<std::int8_t> nsx, nsy;
-  ni.reserve(pair_i.size() + n);
-  nj.reserve(pair_i.size() + n);
-  nsx.reserve(pair_i.size() + n);
-  nsy.reserve(pair_i.size() + n);
-  strip_begin.assign(ns + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::int32_t i = order[k];
-    const double xi = g.x[i], yi = g.y[i], zi = g.z[i], ri = 0.5 * g.diameter[i];
-    const int cxi = column_x(xi), cyi = column_y(yi);
-    for (int dcx = -kx; dcx <= kx; ++dcx) {
-      const int ux = cxi + dcx, cx = ux - floor_div(ux, ncx) * ncx, sx = floor_div(ux, ncx);
-      for (int dcy = -ky; dcy <= ky; ++dcy) {
-        const int uy = cyi + dcy, cy = uy - floor_div(uy, ncy) * ncy, sy = floor_div(uy, ncy);
-        const std::size_t c = static_cast<std::size_t>(cx) * ncy + cy;
-        const auto b = sorted_z_.begin() + column_start_[c], e = sorted_z_.begin() + column_start_[c + 1];
-        for (auto it = std::lower_bound(b, e, zi - cutoff); it != e && *it <= zi + cutoff; ++it) {
-          const std::int32_t j = sorted_[it - sorted_z_.begin()];
-          if (j == i || (g.fixed[i] && g.fixed[j]) || !owns(i, j)) continue;
-          const double dx = g.x[j] + sx * Lx - xi, dy = g.y[j] + sy * Wy - yi, dz = g.z[j] - zi;
-          const double reach = ri + 0.5 * g.diameter[j] + skin_;
-          if (dx * dx + dy * dy + dz * dz >= reach * reach) continue;
-          ni.push_back(i);
-          nj.push_back(j);
-          nsx.push_back(static_cast<std::int8_t>(sx));
-          nsy.push_back(static_cast<std::int8_t>(sy));
+  // 5. Enumerate pairs, owner by owner in strip order. With threads, each takes a contiguous run
+  // of strips and the runs are joined in strip order: the same list for any thread count.
+  struct Image {  // a column within reach along y of an owner's column, and its periodic image
+    int cy, sy;
+  };
+  struct Found {
+    Array<std::int32_t> i, j;
+    Array<std::int8_t> sx, sy;
+  };
+  const int parts = std::max(1, std::min(threads, ns));
+  std::vector<Found> found(parts);
+  std::vector<std::size_t> strip_pairs(ns, 0);
+  auto enumerate = [&](int part) {
+    Found& f = found[part];
+    const int s0 = ns * part / parts, s1 = ns * (part + 1) / parts;
+    const std::size_t expect = (pair_i.size() + n) * (start[s1] - start[s0]) / std::max<std::size_t>(n, 1);
+    for (auto* v : {&f.i, &f.j}) v->reserve(expect);
+    for (auto* v : {&f.sx, &f.sy}) v->reserve(expect);
+    // In a box narrower than 2 ky + 1 columns (the paper's 1 d wide box has a single column) one
+    // column is seen through several images: its height window is searched once for all of them.
+    std::vector<Image> images(2 * ky + 1);
+    for (int s = s0; s < s1; ++s) {
+      const std::size_t before = f.i.size();
+      for (std::size_t k = start[s]; k < start[s + 1]; ++k) {
+        const std::int32_t i = order[k];
+        const double xi = g.x[i], yi = g.y[i], zi = g.z[i], ri = 0.5 * g.diameter[i];
+        const bool fixed_i = g.fixed[i] != 0;
+        const int cxi = column_x(xi), cyi = column_y(yi);
+        for (int dcy = -ky; dcy <= ky; ++dcy) {
+          const int uy = cyi + dcy;
+          images[dcy + ky] = {uy - floor_div(uy, ncy) * ncy, floor_div(uy, ncy)};
+        }
+        std::stable_sort(images.begin(), images.end(), [](const Image& a, const Image& b) { return a.cy < b.cy; });
+        for (int dcx = -kx; dcx <= kx; ++dcx) {
+          const int ux = cxi + dcx, cx = ux - floor_div(ux, ncx) * ncx, sx = floor_div(ux, ncx);
+          const double dx_shift = sx * Lx - xi;
+          for (std::size_t a = 0; a < images.size();) {
+            std::size_t b = a + 1;
+            while (b < images.size() && images[b].cy == images[a].cy) ++b;
+            const std::size_t c = static_cast<std::size_t>(cx) * ncy + images[a].cy;
+            const auto first = sorted_z_.begin() + column_start_[c], last = sorted_z_.begin() + column_start_[c + 1];
+            for (auto it = std::lower_bound(first, last, zi - cutoff); it != last && *it <= zi + cutoff; ++it) {
+              const std::int32_t j = sorted_[it - sorted_z_.begin()];
+              if (j == i || (fixed_i && g.fixed[j]) || !owns(i, j)) continue;
+              const double dx = g.x[j] + dx_shift, dz = g.z[j] - zi;
+              const double reach = ri + 0.5 * g.diameter[j] + skin_;
+              const double left = reach * reach - dx * dx - dz * dz;
+              if (left <= 0.0) continue;
+              for (std::size_t m = a; m < b; ++m) {
+                const int sy = images[m].sy;
+                const double dy = g.y[j] + sy * Wy - yi;
+                if (dy * dy >= left) continue;
+                f.i.push_back(i);
+                f.j.push_back(j);
+                f.sx.push_back(static_cast<std::int8_t>(sx));
+                f.sy.push_back(static_cast<std::int8_t>(sy));
+              }
+            }
+            a = b;
+          }
         }
       }
+      strip_pairs[s] = f.i.size() - before;
     }
-    strip_begin[strip[i] + 1] = ni.size();
+  };
+  if (parts == 1) {
+    enumerate(0);
+  } else {
+#pragma omp parallel for num_threads(parts) schedule(static, 1)
+    for (int part = 0; part < parts; ++part) enumerate(part);
   }
-  for (int s = 0; s < ns; ++s) strip_begin[s + 1] = std::max(strip_begin[s + 1], strip_begin[s]);
+  strip_begin.assign(ns + 1, 0);
+  for (int s = 0; s < ns; ++s) strip_begin[s + 1] = strip_begin[s] + strip_pairs[s];
+  Array<std::int32_t> ni, nj;
+  Array<std::int8_t> nsx, nsy;
+  if (parts == 1) {
+    ni.swap(found[0].i), nj.swap(found[0].j), nsx.swap(found[0].sx), nsy.swap(found[0].sy);
+  } else {
+    ni.reserve(strip_begin[ns]), nj.reserve(strip_begin[ns]), nsx.reserve(strip_begin[ns]), nsy.reserve(strip_begin[ns]);
+    for (const Found& f : found) {
+      ni.insert(ni.end(), f.i.begin(), f.i.end());
+      nj.insert(nj.end(), f.j.begin(), f.j.end());
+      nsx.insert(nsx.end(), f.sx.begin(), f.sx.end());
+      nsy.insert(nsy.end(), f.sy.begin(), f.sy.end());
+    }
+  }
 
   // 6. Carry the history over.
   const std::size_t np = ni.size();
@@ -198,6 +250,7 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips) {
   offset_y.resize(np);
   Array<double>* hist[6] = {&hist_tx, &hist_ty, &hist_tz, &hist_rx, &hist_ry, &hist_rz};
   for (auto* h : hist) h->assign(np, 0.0);
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
   for (std::size_t p = 0; p < np; ++p) {
     offset_x[p] = shift_x[p] * Lx;
     offset_y[p] = shift_y[p] * Wy;

@@ -113,7 +113,7 @@ std::size_t Simulation::sleeping_count() const {
 }
 
 void Simulation::rebuild() {
-  list_.build(grains_, options_.domain);
+  list_.build(grains_, options_.domain, 16, options_.threads);
   pairs_renumbered_ = true;
   // Walls: grains that can reach a wall before the next rebuild (they move less than skin/2),
   // or still carry a wall history.

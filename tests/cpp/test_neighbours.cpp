@@ -52,6 +52,15 @@ std::set<Key> brute_force(const sed::Grains& g, const sed::DomainOptions& dom, d
   return s;
 }
 
+// The paper's kind of box: L_x long, 1 d wide, 10 d tall.
+sed::DomainOptions narrow_box(double length) {
+  sed::DomainOptions dom;
+  dom.length_x = length;
+  dom.width_y = 1.0;
+  dom.height_z = 10;
+  return dom;
+}
+
 }  // namespace
 
 TEST_CASE("neighbour list equals brute force on random polydisperse configurations", "[neighbours]") {
@@ -61,12 +70,39 @@ TEST_CASE("neighbour list equals brute force on random polydisperse configuratio
       dom.length_x = length;
       dom.width_y = width;
       dom.height_z = 10;
-      auto g = random_grains(static_cast<std::size_t>(length * width * 2), dom, 7, 6.0);
-      sed::NeighbourList L(0.3);
-      L.build(g, dom);
-      INFO("L_x " << length << " W_y " << width << " strips " << L.strips());
-      CHECK(listed(L) == brute_force(g, dom, 0.3));
+      for (int threads : {1, 2}) {
+        auto g = random_grains(static_cast<std::size_t>(length * width * 2), dom, 7, 6.0);
+        sed::NeighbourList L(0.3);
+        L.build(g, dom, 16, threads);
+        INFO("L_x " << length << " W_y " << width << " strips " << L.strips() << " threads " << threads);
+        CHECK(listed(L) == brute_force(g, dom, 0.3));
+      }
     }
+  }
+}
+
+TEST_CASE("the list, its order and its carried history are the same for any thread count", "[neighbours][determinism]") {
+  const sed::DomainOptions dom = narrow_box(60);
+  auto g = random_grains(120, dom, 11, 6.0);
+  std::vector<sed::NeighbourList> lists(4, sed::NeighbourList(0.3));
+  for (int t = 1; t <= 4; ++t) {
+    sed::Grains a = g;
+    auto& L = lists[t - 1];
+    L.build(a, dom, 16, t);
+    for (std::size_t p = 0; p < L.size(); ++p) L.hist_tx[p] = 1.0 + p;  // a history to carry
+    for (std::size_t i = 0; i < a.size(); ++i) a.x[i] += 0.05 * std::sin(1.0 * i);
+    L.build(a, dom, 16, t);
+  }
+  REQUIRE(lists[0].strips() > 2);
+  for (int t = 2; t <= 4; ++t) {
+    INFO("threads " << t);
+    const auto &A = lists[0], &B = lists[t - 1];
+    CHECK(A.pair_i == B.pair_i);
+    CHECK(A.pair_j == B.pair_j);
+    CHECK(A.shift_x == B.shift_x);
+    CHECK(A.shift_y == B.shift_y);
+    CHECK(A.strip_begin == B.strip_begin);
+    CHECK(A.hist_tx == B.hist_tx);
   }
 }
 
@@ -88,10 +124,7 @@ TEST_CASE("a grain wider than the box is never in contact with its own image", "
 }
 
 TEST_CASE("contact history survives rebuilds, periodic wrapping and changes of ownership", "[neighbours]") {
-  sed::DomainOptions dom;
-  dom.length_x = 24;
-  dom.width_y = 1;
-  dom.height_z = 10;
+  const sed::DomainOptions dom = narrow_box(24);
   auto g = random_grains(60, dom, 3, 4.0);
   sed::NeighbourList L(0.3);
   L.build(g, dom);

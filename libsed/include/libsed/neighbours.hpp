@@ -32,8 +32,9 @@ class NeighbourList {
   explicit NeighbourList(double skin = 0.3) : skin_(skin) {}
 
   /// Wraps positions into the box (x in [0, L_x), y in [0, W_y)), rebuilds the pairs, carries the
-  /// history over. max_strips caps the number of ownership strips (even).
-  void build(Grains& grains, const DomainOptions& domain, int max_strips = 16);
+  /// history over. max_strips caps the number of ownership strips (even). threads (OpenMP) share
+  /// the strips; the list is the same for any thread count.
+  void build(Grains& grains, const DomainOptions& domain, int max_strips = 16, int threads = 1);
   // The rebuild criterion (a grain moved more than skin/2 since the last build) is evaluated by
   // Simulation inside its drift pass, against reference_x/y/z below.
 

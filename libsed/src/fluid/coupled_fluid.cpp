@@ -9,6 +9,10 @@
 #include "libsed/geometry.hpp"
 #include "libsed/units.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace sed::fluid {
 
 void FluidOptions::validate() const {
@@ -105,6 +109,15 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
   }
 }
 
+namespace {
+
+// The grains are cut into this many fixed blocks (whatever the thread count); each block sums its
+// grains' layer shares in grain order, and the blocks' sums are added in block order: the same
+// additions for any thread count.
+constexpr std::size_t kCouplingBlocks = 16;
+
+}  // namespace
+
 void CoupledFluid::add(Grains& g, double time) {
   time_ = time;
   const std::size_t n = g.size();
@@ -112,92 +125,142 @@ void CoupledFluid::add(Grains& g, double time) {
   for (auto* v : {&g.drag_k, &g.drag_ux, &g.drag_uy, &g.drag_uz})
     if (v->size() != n) v->assign(n, 0.0);
   const double hindrance = options_.drag.hindrance_exponent;
-  drag::VelocityProfile profile;
-  profile.z0 = 0.0;
-  profile.dz = dz;
-  profile.u = u_;
+  const double rho_f = drag_.rho_f, nu = drag_.nu, inv_dz = 1.0 / dz;
+  const double last_face = static_cast<double>(layers_);  // u_ has layers_ + 1 values, at z = k dz
+  const double* __restrict u_face = u_.data();
+  const double *__restrict z = g.z.data(), *__restrict dia = g.diameter.data();
+  const double *__restrict vx = g.vx.data(), *__restrict vy = g.vy.data(), *__restrict vz = g.vz.data();
+  double *__restrict dk = g.drag_k.data(), *__restrict dux = g.drag_ux.data();
+  // A drag law written in Python takes the GIL and may throw: it runs on this thread only.
+  const bool python_law = std::holds_alternative<drag::UserDefined>(drag_.model);
+  const bool serial = threads() == 1 || python_law;
+
+  // Pass 1, per grain (vectorised): the fluid velocity at the centre (linear between the faces)
+  // and the drag conductance k (f = k (u_f - v)).
   std::size_t outside = n;  // the first grain outside the fluid grid, if any
-  // One thread, or a drag law written in Python (it takes the GIL and may throw): a single serial
-  // pass. Otherwise a parallel pass (per grain: drag conductance, fluid velocity, Archimedes shear
-  // and its layer shares, no grain writing another's data), then the sums in grain order: the
-  // same additions either way.
-  const bool direct = threads() == 1 || std::holds_alternative<drag::UserDefined>(drag_.model);
-  if (!direct) {  // buffers for the layer shares: a grain of diameter D spans <= floor(D/dz) + 2 layers
-    double largest = 0.0;
-    for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, g.diameter[i]);
-    span_ = static_cast<std::size_t>(std::floor(largest / dz)) + 2;
-    first_layer_.resize(n);
-    layer_count_.resize(n);
-    shares_.resize(n * span_);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = 0.5 * dia[i];
+    if (z[i] + r > top || z[i] - r < 0.0) {
+      outside = i;
+      break;
+    }
   }
-  std::visit(
-      [&](const auto& law) {
-        auto grain = [&](std::size_t i, std::size_t& first_outside) {
-          const double r = 0.5 * g.diameter[i], zc = g.z[i];
-          if (zc + r > top || zc - r < 0.0) {
-            first_outside = std::min(first_outside, i);
-            if (!direct) layer_count_[i] = 0;
-            return;
-          }
-          const double uf = profile.at(zc);
-          const double wx = uf - g.vx[i], wy = -g.vy[i], wz = -g.vz[i];
-          double k = drag::DragForce::conductance(law, drag_.rho_f, drag_.nu, g.diameter[i],
-                                                  std::sqrt(wx * wx + wy * wy + wz * wz));
-          if (hindrance > 0.0) {
-            // phi at the grain: the last window's phi over the layers it spans, volume-weighted.
-            double phi = 0.0, total = 0.0;
-            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
-              phi += v * phi_[q];
-              total += v;
-            });
-            phi = total > 0.0 ? std::min(phi / total, 0.9) : 0.0;  // porosity floored at 0.1, as in the fluid
-            k *= std::pow(1.0 - phi, -hindrance);
-          }
-          g.drag_k[i] = k;
-          g.drag_ux[i] = uf;
-          double archimedes = 0.0;
-          if (direct) {  // one thread: the coupling sums at once, in grain order
-            const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
-            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
-              sum_volume_[q] += v;
-              sum_k_[q] += k * (v / volume);
-              sum_kv_[q] += k * (v / volume) * g.vx[i];
-              archimedes += v * dtau_dz_[q];  // V_p dtau_f/dz, by the same volume weights
-            });
-          } else {
-            std::size_t count = 0;
-            double* share = &shares_[i * span_];
-            for_each_layer_share(r, zc, 0.0, dz, layers_, [&](std::size_t q, double v) {
-              if (count == 0) first_layer_[i] = static_cast<std::uint32_t>(q);
-              share[count++] = v;
-              archimedes += v * dtau_dz_[q];
-            });
-            layer_count_[i] = static_cast<std::uint8_t>(count);
-          }
-          if (options_.archimedes_shear && !g.fixed[i]) g.fx[i] += archimedes;
-        };
-        using Law = std::decay_t<decltype(law)>;
-        if (direct) {
-          for (std::size_t i = 0; i < n; ++i) grain(i, outside);
-        } else if constexpr (!std::is_same_v<Law, drag::UserDefined>) {
-#pragma omp parallel for num_threads(threads()) schedule(static) reduction(min : outside)
-          for (std::size_t i = 0; i < n; ++i) grain(i, outside);
-        }
-      },
-      drag_.model);
   if (outside < n)
     throw ParameterError("fluid: grain " + std::to_string(outside) + " at z = " + detail::format_value(g.z[outside]) +
                          " is outside the fluid grid [0, " + detail::format_value(top) + "] d: raise fluid.height");
-  // The coupling sums of the parallel pass, in grain order (the same additions as the serial pass).
-  for (std::size_t i = 0; i < n && !direct; ++i) {
-    const double volume = pi / 6.0 * g.diameter[i] * g.diameter[i] * g.diameter[i];
-    const double k = g.drag_k[i], kv = g.vx[i];
-    const double* share = &shares_[i * span_];
-    for (std::size_t c = 0, q = first_layer_[i]; c < layer_count_[i]; ++c, ++q) {
-      const double v = share[c];
-      sum_volume_[q] += v;
-      sum_k_[q] += k * (v / volume);
-      sum_kv_[q] += k * (v / volume) * kv;
+  std::visit(
+      [&](const auto& model) {
+        const auto law = model;  // a local copy: no store in the loop can change its constants
+        auto one = [&](std::size_t i) {
+          const double s = std::min(z[i] * inv_dz, last_face);
+          const double kf = std::min(std::floor(s), last_face - 1.0);
+          const std::size_t k = static_cast<std::size_t>(kf);
+          const double uf = u_face[k] + (s - kf) * (u_face[k + 1] - u_face[k]);
+          const double wx = uf - vx[i], wy = -vy[i], wz = -vz[i];
+          const double speed = std::sqrt(wx * wx + wy * wy + wz * wz);
+          dk[i] = drag::DragForce::conductance(law, rho_f, nu, dia[i], speed);
+          dux[i] = uf;
+        };
+        if (python_law) {
+          for (std::size_t i = 0; i < n; ++i) one(i);
+          return;
+        }
+        auto block = [&](std::size_t begin, std::size_t end) {
+#pragma omp simd
+          for (std::size_t i = begin; i < end; ++i) one(i);
+        };
+        if (serial) {
+          block(0, n);
+          return;
+        }
+#pragma omp parallel num_threads(threads())
+        {
+          int t = 0, nt = 1;
+#ifdef _OPENMP
+          t = omp_get_thread_num();
+          nt = omp_get_num_threads();
+#endif
+          block(n * t / nt, n * (t + 1) / nt);
+        }
+      },
+      drag_.model);
+
+  // Pass 2, per grain: its volume in each layer it spans (exact sphere slabs, from the cap volume
+  // below each face: one cubic per face), the hindrance of its conductance, the Archimedes shear
+  // V_p dtau_f/dz by the same volume weights, and its block's coupling sums.
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, dia[i]);
+  const std::size_t span = static_cast<std::size_t>(std::floor(largest * inv_dz)) + 2;  // layers per grain, at most
+  const std::size_t blocks = std::min(kCouplingBlocks, n);
+  if (block_sums_.size() != blocks * 3 * layers_) {
+    block_sums_.assign(blocks * 3 * layers_, 0.0);
+    block_lo_.assign(blocks, 0);
+    block_hi_.assign(blocks, layers_);  // all dirty
+  }
+  if (shares_.size() < blocks * span) shares_.resize(blocks * span);
+  const double* __restrict dtau = dtau_dz_.data();
+  const double* __restrict phi_layer = phi_.data();
+  double* __restrict gfx = g.fx.data();
+  const std::uint8_t* __restrict fixed = g.fixed.data();
+  const bool archimedes_shear = options_.archimedes_shear;
+  auto grain_block = [&](std::size_t b) {
+    double* __restrict sv = &block_sums_[b * 3 * layers_];
+    double* __restrict sk = sv + layers_;
+    double* __restrict skv = sk + layers_;
+    for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) sv[q] = sk[q] = skv[q] = 0.0;
+    double* __restrict share = &shares_[b * span];
+    std::size_t lo_all = layers_, hi_all = 0;
+    for (std::size_t i = n * b / blocks, end = n * (b + 1) / blocks; i < end; ++i) {
+      const double r = 0.5 * dia[i], zc = z[i];
+      const std::size_t lo = static_cast<std::size_t>((zc - r) * inv_dz);
+      const std::size_t hi = std::min(layers_ - 1, static_cast<std::size_t>((zc + r) * inv_dz));
+      const std::size_t count = std::min(hi - lo + 1, span);
+      // the cap volume below zc + h, h in [-r, r]: pi (r^2 h - h^3 / 3 + 2 r^3 / 3)
+      const double r2 = r * r, cap0 = 2.0 * r2 * r / 3.0;
+      double below = 0.0, archimedes = 0.0, phi = 0.0;
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::size_t q = lo + c;
+        const double h = c + 1 == count ? r : std::max(std::min((q + 1) * dz - zc, r), -r);
+        const double cap = pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
+        share[c] = std::max(cap - below, 0.0);  // >= 0 also where rounding put a face at the sphere's end
+        below = cap;
+        archimedes += share[c] * dtau[q];
+        phi += share[c] * phi_layer[q];
+      }
+      const double volume = pi / 6.0 * dia[i] * dia[i] * dia[i];
+      double k = dk[i];
+      if (hindrance > 0.0) {
+        // phi at the grain: the last window's phi over the layers it spans, volume-weighted;
+        // porosity floored at 0.1, as in the fluid
+        k *= std::pow(1.0 - std::min(phi / volume, 0.9), -hindrance);
+        dk[i] = k;
+      }
+      if (archimedes_shear && !fixed[i]) gfx[i] += archimedes;
+      const double kf = k / volume, kfv = kf * vx[i];
+      for (std::size_t c = 0; c < count; ++c) {
+        sv[lo + c] += share[c];
+        sk[lo + c] += kf * share[c];
+        skv[lo + c] += kfv * share[c];
+      }
+      lo_all = std::min(lo_all, lo);
+      hi_all = std::max(hi_all, lo + count);
+    }
+    block_lo_[b] = lo_all;
+    block_hi_[b] = hi_all;  // layers [lo, hi) hold this step's sums; zeroed at the next call
+  };
+  if (serial) {
+    for (std::size_t b = 0; b < blocks; ++b) grain_block(b);
+  } else {
+#pragma omp parallel for num_threads(threads()) schedule(static)
+    for (std::size_t b = 0; b < blocks; ++b) grain_block(b);
+  }
+  for (std::size_t b = 0; b < blocks; ++b) {  // the blocks' sums, in block order
+    const double* sv = &block_sums_[b * 3 * layers_];
+    const double *sk = sv + layers_, *skv = sk + layers_;
+    for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) {
+      sum_volume_[q] += sv[q];
+      sum_k_[q] += sk[q];
+      sum_kv_[q] += skv[q];
     }
   }
   ++samples_;

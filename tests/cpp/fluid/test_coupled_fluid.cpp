@@ -185,3 +185,67 @@ TEST_CASE("the coupled fluid gives the same forces and sums for any thread count
     CHECK_THROWS_WITH(fluid->add(a, 1.0), Catch::Matchers::Contains("grain 3 at z = 35"));
   }
 }
+
+TEST_CASE("the coupling spreads each grain by its exact slab volumes: volume, drag and Archimedes conserved",
+          "[fluid][coupled][conservation]") {
+  // Grains straddling faces, centred on a face, smaller and larger than a layer: the layer
+  // volumes are the exact sphere-slab volumes, they add up to each grain's volume, the layers'
+  // drag conductance adds up to the grains', and the Archimedes shear is V dtau/dz.
+  sed::Grains g;
+  const double area = 10.0;
+  g.add(0.5, 0.5, 3.37, 1.1);
+  g.add(1.5, 0.5, 5.0, 0.8);    // centre on a face (dz = 0.25)
+  g.add(2.5, 0.5, 7.01, 0.2);   // inside one layer
+  g.add(3.5, 0.5, 9.3, 2.3, true);
+  for (std::size_t i = 0; i < g.size(); ++i) g.vx[i] = 0.1 * (i + 1);
+  fluid::FluidOptions f;
+  f.height = 20.0;
+  f.update_interval = 1;
+  for (int threads : {1, 2}) {
+    fluid::CoupledFluid fluid(f, area);
+    fluid.set_threads(threads);
+    sed::Grains a = g;
+    fluid.add(a, 0.0);  // the first call updates at once: phi, K, u_p of this window
+    const auto& phi = fluid.phi();
+    const auto& K = fluid.conductance();
+    const auto& up = fluid.grain_velocity();
+    const double dz = f.dz;
+    std::vector<double> expected(phi.size(), 0.0);
+    double volume = 0.0, conductance = 0.0, momentum = 0.0;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const double r = 0.5 * g.diameter[i];
+      for (std::size_t q = 0; q < expected.size(); ++q)
+        expected[q] += sphere_slab_volume(r, g.z[i], q * dz, (q + 1) * dz);
+      volume += pi / 6.0 * std::pow(g.diameter[i], 3);
+      conductance += a.drag_k[i];
+      momentum += a.drag_k[i] * g.vx[i];
+    }
+    double layers_volume = 0.0, layers_conductance = 0.0, layers_momentum = 0.0;
+    for (std::size_t q = 0; q < phi.size(); ++q) {
+      REQUIRE(phi[q] * area * dz == Approx(expected[q]).epsilon(1e-12).margin(1e-15));
+      const double porosity = std::max(1.0 - phi[q], 0.1);
+      layers_volume += phi[q] * area * dz;
+      layers_conductance += K[q] * porosity * area * dz;
+      layers_momentum += K[q] * up[q] * porosity * area * dz;
+    }
+    CHECK(layers_volume == Approx(volume).epsilon(1e-12));
+    CHECK(layers_conductance == Approx(conductance).epsilon(1e-12));
+    CHECK(layers_momentum == Approx(momentum).epsilon(1e-12));
+  }
+  // Archimedes: with the fluid's stress gradient of the last update (the column with these
+  // grains), each mobile grain gets sum over its layers of V_q dtau/dz; the fixed one nothing.
+  fluid::CoupledFluid fluid(f, area);
+  sed::Grains a = g;
+  fluid.add(a, 0.0);
+  const std::vector<double> tau = fluid.fluid_stress();  // what the next call's grains feel
+  sed::Grains b = g;
+  fluid.add(b, 0.0);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    double expected = 0.0;
+    const double r = 0.5 * g.diameter[i];
+    for (std::size_t q = 0; q + 1 < tau.size(); ++q)
+      expected += sphere_slab_volume(r, g.z[i], q * f.dz, (q + 1) * f.dz) * (tau[q + 1] - tau[q]) / f.dz;
+    if (g.fixed[i]) expected = 0.0;
+    CHECK(b.fx[i] == Approx(expected).epsilon(1e-10).margin(1e-14));
+  }
+}

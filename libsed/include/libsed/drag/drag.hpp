@@ -13,46 +13,6 @@
 
 namespace sed::drag {
 
-/// Ferguson & Church (2004), the paper's law: C_d = (sqrt(C_inf) + sqrt(R_c / Re))^2.
-struct FergusonChurch {
-  double c_inf = 0.5;    ///< C_d in the turbulent limit [-]
-  double r_c = 24.0;     ///< transitional Reynolds number (Stokes drag below) [-]
-  double g(double re) const {
-    const double a = std::sqrt(c_inf * re) + std::sqrt(r_c);
-    return a * a;
-  }
-};
-/// Stokes: C_d = 24 / Re.
-struct Stokes {
-  double g(double /*re*/) const { return 24.0; }
-};
-/// Schiller & Naumann (1933): C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above.
-struct SchillerNaumann {
-  double g(double re) const { return re < 1000.0 ? 24.0 * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44 * re; }
-};
-/// Dallavalle (1948): C_d = (0.63 + 4.8 / sqrt(Re))^2.
-struct Dallavalle {
-  double g(double re) const {
-    const double a = 0.63 * std::sqrt(re) + 4.8;
-    return a * a;
-  }
-};
-
-/// A law given as a function G(Re) = Re C_d(Re) (for prototyping, e.g. written in Python: it is
-/// called once per grain and step, so it costs what the function costs; measured in bench/).
-/// Values must be finite and >= 0.
-struct UserDefined {
-  std::function<double(double)> re_times_cd;
-  double g(double re) const {
-    const double v = re_times_cd(re);
-    if (!(v >= 0.0) || !std::isfinite(v)) throw_bad_value(re, v);
-    return v;
-  }
-  [[noreturn]] static void throw_bad_value(double re, double value);
-};
-
-using DragModel = std::variant<FergusonChurch, Stokes, SchillerNaumann, Dallavalle, UserDefined>;
-
 struct DragOptions {
   std::string law = "ferguson-church";  ///< a name from drag::names()
   double c_inf = 0.5;                    ///< ferguson-church C_inf [-], allowed > 0
@@ -64,6 +24,66 @@ struct DragOptions {
   std::function<double(double)> user_re_times_cd;
   void validate() const;
 };
+
+/// Ferguson & Church (2004), the paper's law: C_d = (sqrt(C_inf) + sqrt(R_c / Re))^2.
+struct FergusonChurch {
+  static constexpr const char* name = "ferguson-church";
+  double c_inf = 0.5;    ///< C_d in the turbulent limit [-]
+  double r_c = 24.0;     ///< transitional Reynolds number (Stokes drag below) [-]
+  static FergusonChurch from(const DragOptions& o) { return {o.c_inf, o.r_c}; }
+  double g(double re) const {
+    const double a = std::sqrt(c_inf * re) + std::sqrt(r_c);
+    return a * a;
+  }
+};
+/// Stokes: C_d = 24 / Re.
+struct Stokes {
+  static constexpr const char* name = "stokes";
+  static Stokes from(const DragOptions&) { return {}; }
+  double g(double /*re*/) const { return 24.0; }
+};
+/// Schiller & Naumann (1933): C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above.
+struct SchillerNaumann {
+  static constexpr const char* name = "schiller-naumann";
+  static SchillerNaumann from(const DragOptions&) { return {}; }
+  double g(double re) const { return re < 1000.0 ? 24.0 * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44 * re; }
+};
+/// Dallavalle (1948): C_d = (0.63 + 4.8 / sqrt(Re))^2.
+struct Dallavalle {
+  static constexpr const char* name = "dallavalle";
+  static Dallavalle from(const DragOptions&) { return {}; }
+  double g(double re) const {
+    const double a = 0.63 * std::sqrt(re) + 4.8;
+    return a * a;
+  }
+};
+
+/// A law given as a function G(Re) = Re C_d(Re) (for prototyping, e.g. written in Python: it is
+/// called once per grain and step, so it costs what the function costs; measured in bench/).
+/// Values must be finite and >= 0.
+struct UserDefined {
+  static constexpr const char* name = "user";
+  std::function<double(double)> re_times_cd;
+  static UserDefined from(const DragOptions& o) { return {o.user_re_times_cd}; }
+  double g(double re) const {
+    const double v = re_times_cd(re);
+    if (!(v >= 0.0) || !std::isfinite(v)) throw_bad_value(re, v);
+    return v;
+  }
+  [[noreturn]] static void throw_bad_value(double re, double value);
+};
+
+}  // namespace sed::drag
+
+// A law in a file of its own (one struct with `name`, `from` and `g`, like those above) is
+// included here and named in the registry below.
+
+namespace sed::drag {
+
+/// The registry: every drag law, by type. Each names itself (`name`, what drag.law takes) and is
+/// built from DragOptions (`from`); drag::make and drag::names read this list. A new law is one
+/// header with its struct, included above, and its type added here.
+using DragModel = std::variant<FergusonChurch, Stokes, SchillerNaumann, Dallavalle, UserDefined>;
 
 std::vector<std::string> names();
 DragModel make(const DragOptions& options);

@@ -130,12 +130,10 @@ class CoupledFluid final : public ForceTerm {
   drag::DragForce drag_;
   std::vector<double> z_edges_, u_, tau_, l_, phi_, K_, up_, dtau_dz_;
   std::vector<double> sum_volume_, sum_k_, sum_kv_;
-  // Per grain, from the parallel pass: first layer, layer count and sphere-slab volumes (at most
-  // span_ layers each), accumulated afterwards in grain order (the sums do not depend on threads).
-  std::vector<std::uint32_t> first_layer_;
-  std::vector<std::uint8_t> layer_count_;
-  std::vector<double> shares_;
-  std::size_t span_ = 0;
+  // The coupling sums per block of grains (kCouplingBlocks fixed blocks, volume, K, K u_p per
+  // layer), the layers each block wrote last step, and each block's scratch for one grain's shares.
+  std::vector<double> block_sums_, shares_;
+  std::vector<std::size_t> block_lo_, block_hi_;
   std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
   std::unique_ptr<TransientColumn> column_;
   double last_update_time_ = 0.0, time_ = 0.0;
