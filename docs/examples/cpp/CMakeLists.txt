@@ -1,6 +1,9 @@
-# The worked example's check, built against a libsed that has the new law (new_drag_law.sh).
+# The worked examples' checks, built against a libsed that has the new models (new_drag_law.sh,
+# new_closure.sh).
 cmake_minimum_required(VERSION 3.20)
-project(new_drag_law LANGUAGES CXX)
+project(new_models LANGUAGES CXX)
 find_package(libsed 0.1 REQUIRED)
-add_executable(check_haider_levenspiel check_haider_levenspiel.cpp)
-target_link_libraries(check_haider_levenspiel PRIVATE sed::sed)
+foreach(check check_haider_levenspiel check_rough_wall_length)
+  add_executable(${check} ${check}.cpp)
+  target_link_libraries(${check} PRIVATE sed::sed)
+endforeach()

@@ -8,7 +8,12 @@
 
 namespace sed::fluid {
 
-std::vector<std::string> closure_names() { return {"duran", "laminar", "prandtl", "user", "van-driest"}; }
+std::vector<std::string> closure_names() {
+  std::vector<std::string> n{"duran"};
+  for (const auto& entry : algebraic_closures) n.push_back(entry.name);
+  std::sort(n.begin(), n.end());
+  return n;
+}
 
 void throw_bad_user_mixing_length(double zeta, double l) {
   throw ParameterError("closure.user_mixing_length(z = " + detail::format_value(zeta) + ") = " +

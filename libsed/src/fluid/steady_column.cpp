@@ -16,7 +16,7 @@ namespace sed::fluid {
 
 namespace {
 
-enum class Kind { duran, van_driest, prandtl, laminar };
+enum class Kind { duran, algebraic };  // duran: its own length equation; algebraic: the registry
 
 struct RhsData {
   const ColumnOptions* o;
@@ -104,10 +104,9 @@ ColumnProfile solve_steady_column(const ColumnOptions& o, const std::function<do
     check_range("z[" + std::to_string(k) + "]", z[k], k ? z[k - 1] : z0, INFINITY, false, false,
                 "heights must increase and lie above z_wall + z_start");
   }
-  RhsData d{&o, &tau, Kind::laminar, 0.0, 0.0, {}};
+  RhsData d{&o, &tau, Kind::algebraic, 0.0, 0.0, {}};
   const std::string& name = o.closure.closure;
-  d.kind = name == "duran" ? Kind::duran : name == "van-driest" ? Kind::van_driest
-         : name == "prandtl" ? Kind::prandtl : Kind::laminar;
+  d.kind = name == "duran" ? Kind::duran : Kind::algebraic;
   const double t_wall = tau(o.z_wall) / o.rho;
   check_finite("tau(z_wall)", t_wall * o.rho);
   d.ustar = std::sqrt(std::fabs(t_wall));
@@ -268,10 +267,9 @@ CoupledColumnProfile solve_coupled_column(const ColumnOptions& o, const Linearis
     check_range("z[" + std::to_string(k) + "]", z[k], k ? z[k - 1] : z0, z_top, false, true,
                 "heights must increase and lie in (z_wall + z_start, z_top]");
   if (!drag.conductance || !drag.grain_velocity) throw ParameterError("drag: conductance and grain_velocity needed");
-  CoupledData d{&o, &drag, Kind::laminar, 0.0, {}};
+  CoupledData d{&o, &drag, Kind::algebraic, 0.0, {}};
   const std::string& name = o.closure.closure;
-  d.kind = name == "duran" ? Kind::duran : name == "van-driest" ? Kind::van_driest
-         : name == "prandtl" ? Kind::prandtl : Kind::laminar;
+  d.kind = name == "duran" ? Kind::duran : Kind::algebraic;
   if (d.kind == Kind::duran) d.r_c = o.closure.effective_r_c();
 
   std::vector<double> stops = z;

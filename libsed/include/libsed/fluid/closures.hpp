@@ -8,6 +8,9 @@
 //   "van-driest" l = kappa z (1 - exp(-z+ / A+)), z+ = z u* / nu, A+ = 26 (Pope 2000, Eq. 7.145).
 //   "prandtl"    l = kappa z.
 //   "laminar"    l = 0.
+//   "user"       closure.user_mixing_length(z, u*, nu), for prototyping.
+// The algebraic ones are a registry (algebraic_closures below): a new closure is one function and
+// one line there.
 // z is the height above the wall (or the bed reference), in the units of the column solver.
 #include <cmath>
 #include <functional>
@@ -49,17 +52,59 @@ inline double shear_rate(double tau_over_rho, double l, double nu) {
 
 [[noreturn]] void throw_bad_user_mixing_length(double zeta, double l);
 
-/// The algebraic closures' mixing length at height zeta above the wall (0 for "laminar"; "duran"
-/// has its own equation and is not handled here), with the shear velocity u* for van Driest.
+/// An algebraic closure's mixing length l [d] at height zeta above the wall [d], from the
+/// options, the shear velocity u* [sqrt(g d)] and the viscosity nu [sqrt(g d^3)].
+using MixingLength = double (*)(const ClosureOptions& c, double zeta, double ustar, double nu);
+
+/// Prandtl: l = kappa z.
+inline double prandtl_length(const ClosureOptions& c, double zeta, double, double) { return c.kappa * zeta; }
+/// van Driest: l = kappa z (1 - exp(-z+ / A+)), z+ = z u* / nu (Pope 2000, Eq. 7.145).
+inline double van_driest_length(const ClosureOptions& c, double zeta, double ustar, double nu) {
+  return c.kappa * zeta * -std::expm1(-zeta * ustar / (nu * c.van_driest_a_plus));
+}
+/// Laminar: l = 0.
+inline double laminar_length(const ClosureOptions&, double, double, double) { return 0.0; }
+/// closure.user_mixing_length (prototyping, e.g. from Python), checked finite and >= 0.
+inline double user_length(const ClosureOptions& c, double zeta, double ustar, double nu) {
+  const double l = c.user_mixing_length(zeta, ustar, nu);
+  if (!(l >= 0.0) || !std::isfinite(l)) throw_bad_user_mixing_length(zeta, l);
+  return l;
+}
+
+struct AlgebraicClosure {
+  const char* name;     ///< what closure.closure takes
+  MixingLength length;  ///< l(zeta, u*, nu)
+};
+
+}  // namespace sed::fluid
+
+// An algebraic closure in a file of its own (its MixingLength function) is included here and
+// named in the registry below.
+
+namespace sed::fluid {
+
+/// The registry of the algebraic closures; with "duran" (the paper's, which has its own length
+/// equation) they are closure_names(). A new one is its function, in a file of its own included
+/// above, and one line here.
+inline constexpr AlgebraicClosure algebraic_closures[] = {
+    {"laminar", laminar_length},
+    {"prandtl", prandtl_length},
+    {"user", user_length},
+    {"van-driest", van_driest_length},
+};
+
+/// The algebraic closure named c.closure (nullptr for "duran" or an unknown name).
+inline MixingLength find_algebraic_closure(const ClosureOptions& c) {
+  for (const auto& entry : algebraic_closures)
+    if (c.closure == entry.name) return entry.length;
+  return nullptr;
+}
+
+/// The algebraic closures' mixing length at height zeta above the wall (0 for "duran", which has
+/// its own equation and is not handled here), with the shear velocity u*.
 inline double algebraic_mixing_length(const ClosureOptions& c, double zeta, double ustar, double nu) {
-  if (c.closure == "prandtl") return c.kappa * zeta;
-  if (c.closure == "van-driest") return c.kappa * zeta * -std::expm1(-zeta * ustar / (nu * c.van_driest_a_plus));
-  if (c.closure == "user") {
-    const double l = c.user_mixing_length(zeta, ustar, nu);
-    if (!(l >= 0.0) || !std::isfinite(l)) throw_bad_user_mixing_length(zeta, l);
-    return l;
-  }
-  return 0.0;
+  const MixingLength length = find_algebraic_closure(c);
+  return length ? length(c, zeta, ustar, nu) : 0.0;
 }
 
 }  // namespace sed::fluid
