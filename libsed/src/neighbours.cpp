@@ -162,6 +162,19 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips, i
     Array<std::int32_t> i, j;
     Array<std::int8_t> sx, sy;
   };
+  // The columns within reach along y of each column row cy, with their images, grouped by
+  // column: in a box narrower than 2 ky + 1 columns (the paper's 1 d wide box has a single column)
+  // one column is seen through several images, and its height window is searched once for all.
+  const std::size_t row = static_cast<std::size_t>(2 * ky + 1);
+  std::vector<Image> row_images(static_cast<std::size_t>(ncy) * row);
+  for (int cyi = 0; cyi < ncy; ++cyi) {
+    Image* images = &row_images[static_cast<std::size_t>(cyi) * row];
+    for (int dcy = -ky; dcy <= ky; ++dcy) {
+      const int uy = cyi + dcy;
+      images[dcy + ky] = {uy - floor_div(uy, ncy) * ncy, floor_div(uy, ncy)};
+    }
+    std::stable_sort(images, images + row, [](const Image& a, const Image& b) { return a.cy < b.cy; });
+  }
   const int parts = std::max(1, std::min(threads, ns));
   std::vector<Found> found(parts);
   std::vector<std::size_t> strip_pairs(ns, 0);
@@ -171,9 +184,6 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips, i
     const std::size_t expect = (pair_i.size() + n) * (start[s1] - start[s0]) / std::max<std::size_t>(n, 1);
     for (auto* v : {&f.i, &f.j}) v->reserve(expect);
     for (auto* v : {&f.sx, &f.sy}) v->reserve(expect);
-    // In a box narrower than 2 ky + 1 columns (the paper's 1 d wide box has a single column) one
-    // column is seen through several images: its height window is searched once for all of them.
-    std::vector<Image> images(2 * ky + 1);
     for (int s = s0; s < s1; ++s) {
       const std::size_t before = f.i.size();
       for (std::size_t k = start[s]; k < start[s + 1]; ++k) {
@@ -181,17 +191,13 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips, i
         const double xi = g.x[i], yi = g.y[i], zi = g.z[i], ri = 0.5 * g.diameter[i];
         const bool fixed_i = g.fixed[i] != 0;
         const int cxi = column_x(xi), cyi = column_y(yi);
-        for (int dcy = -ky; dcy <= ky; ++dcy) {
-          const int uy = cyi + dcy;
-          images[dcy + ky] = {uy - floor_div(uy, ncy) * ncy, floor_div(uy, ncy)};
-        }
-        std::stable_sort(images.begin(), images.end(), [](const Image& a, const Image& b) { return a.cy < b.cy; });
+        const Image* images = &row_images[static_cast<std::size_t>(cyi) * row];
         for (int dcx = -kx; dcx <= kx; ++dcx) {
           const int ux = cxi + dcx, cx = ux - floor_div(ux, ncx) * ncx, sx = floor_div(ux, ncx);
           const double dx_shift = sx * Lx - xi;
-          for (std::size_t a = 0; a < images.size();) {
+          for (std::size_t a = 0; a < row;) {
             std::size_t b = a + 1;
-            while (b < images.size() && images[b].cy == images[a].cy) ++b;
+            while (b < row && images[b].cy == images[a].cy) ++b;
             const std::size_t c = static_cast<std::size_t>(cx) * ncy + images[a].cy;
             const auto first = sorted_z_.begin() + column_start_[c], last = sorted_z_.begin() + column_start_[c + 1];
             for (auto it = std::lower_bound(first, last, zi - cutoff); it != last && *it <= zi + cutoff; ++it) {

@@ -137,13 +137,15 @@ void CoupledFluid::add(Grains& g, double time) {
 
   // Pass 1, per grain (vectorised): the fluid velocity at the centre (linear between the faces)
   // and the drag conductance k (f = k (u_f - v)).
-  std::size_t outside = n;  // the first grain outside the fluid grid, if any
+  // One pass over the sizes: the first grain outside the fluid grid, if any, and the largest
+  // diameter (the most layers a grain spans, for pass 2's scratch).
+  std::size_t outside = n;
+  double largest = 0.0;
+#pragma omp simd reduction(min : outside) reduction(max : largest)
   for (std::size_t i = 0; i < n; ++i) {
     const double r = 0.5 * dia[i];
-    if (z[i] + r > top || z[i] - r < 0.0) {
-      outside = i;
-      break;
-    }
+    largest = std::max(largest, dia[i]);
+    outside = (z[i] + r > top || z[i] - r < 0.0) ? std::min(outside, i) : outside;
   }
   if (outside < n)
     throw ParameterError("fluid: grain " + std::to_string(outside) + " at z = " + detail::format_value(g.z[outside]) +
@@ -188,8 +190,6 @@ void CoupledFluid::add(Grains& g, double time) {
   // Pass 2, per grain: its volume in each layer it spans (exact sphere slabs, from the cap volume
   // below each face: one cubic per face), the hindrance of its conductance, the Archimedes shear
   // V_p dtau_f/dz by the same volume weights, and its block's coupling sums.
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, dia[i]);
   const std::size_t span = static_cast<std::size_t>(std::floor(largest * inv_dz)) + 2;  // layers per grain, at most
   const std::size_t blocks = std::min(kCouplingBlocks, n);
   if (block_sums_.size() != blocks * 3 * layers_) {
