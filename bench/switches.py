@@ -17,7 +17,7 @@ import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import measure_simulation, print_json, shares_text  # noqa: E402
+from scenes import measure_simulation, print_json, scene_and_bed, shares_text  # noqa: E402
 
 VARIANTS = {
     "preset": {},
@@ -56,8 +56,11 @@ def main(argv=None) -> int:
         names = ["preset"] + names
     results = []
     base = None
+    # Every variant starts from the same prepared bed (settled once, cached in bench/.cache/): the
+    # variants change the physics of the run, not the bed.
+    _, bed = scene_and_bed("paper-water", args.shields, None, args.threads, args.size)
     for name in names:
-        sim = pysed.Simulation(scene_for(VARIANTS[name], args.shields, args.size), threads=args.threads)
+        sim = pysed.Simulation(scene_for(VARIANTS[name], args.shields, args.size), bed=bed, threads=args.threads)
         r = measure_simulation(sim, args.warmup, args.time)
         r.update(variant=name, threads=args.threads, size=args.size, shields=args.shields,
                  sleeping_at_end=sim.sleeping)

@@ -447,6 +447,13 @@ struct PairArrays {
   const double* __restrict sleep;  // Grains::sleep_state (with Sleep)
 };
 
+// 1 when at least one grain of a pair is awake (sleep state 0), else 0: both sleep states are read
+// and combined without a branch (a short-circuit && here kept the loop from vectorising; a
+// mispredicted branch per pair made the compaction 3 times slower with sleeping on).
+inline std::uint8_t awake_pair(double state_i, double state_j) {
+  return (state_i < state_j ? state_i : state_j) > 0.0 ? 0 : 1;
+}
+
 // Marks the pairs of [begin, end) whose loads are evaluated: those that touch (with Sleep, not
 // those between two sleeping or fixed grains: nothing moves there, their springs keep their state);
 // their indices are compacted, in order, from list + begin. With reset_all, every pair that does not
@@ -469,9 +476,9 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
       const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
       const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
-      bool evaluate = touching;
-      if constexpr (Sleep) evaluate = touching && !(sl[i] > 0.0 && sl[j] > 0.0);
-      flag[p] = evaluate ? 1 : 0;
+      std::uint8_t evaluate = touching ? 1 : 0;
+      if constexpr (Sleep) evaluate &= awake_pair(sl[i], sl[j]);
+      flag[p] = evaluate;
       const double keep = touching ? 1.0 : 0.0;
       htx[p] *= keep;
       hty[p] *= keep;
@@ -486,9 +493,9 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
       const std::int32_t i = pi[p], j = pj[p];
       const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
-      bool evaluate = dx * dx + dy * dy + dz * dz < rs * rs;
-      if constexpr (Sleep) evaluate = evaluate && !(sl[i] > 0.0 && sl[j] > 0.0);
-      flag[p] = evaluate ? 1 : 0;
+      std::uint8_t evaluate = dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+      if constexpr (Sleep) evaluate &= awake_pair(sl[i], sl[j]);
+      flag[p] = evaluate;
     }
   }
   std::size_t k = begin;
