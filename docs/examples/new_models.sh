@@ -1,6 +1,6 @@
 # Adding models in C++: each is one new header and one line in its registry. This script adds the
-# worked examples (a drag law and a mixing-length closure) to a copy of the sources, builds and
-# installs that libsed, and runs each new model's tests against it.
+# worked examples (a drag law, a mixing-length closure and a contact law) to a copy of the
+# sources, builds and installs that libsed, and runs each new model's tests against it.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 examples="$root/docs/examples/cpp"
@@ -20,8 +20,15 @@ sed -i 's|^// named in the registry below.$|&\n#include "libsed/fluid/rough_wall
   $include/fluid/closures.hpp
 sed -i 's|^    {"van-driest", van_driest_length},$|&\n    {"rough-wall", rough_wall_length},|' \
   $include/fluid/closures.hpp
+# The contact law: the new file, then the registry (include it, name its model in ContactModels).
+cp "$examples/hertz_kuwabara_kono.hpp" $include/contact/
+sed -i 's|^// The models, one header each, named in the registry below.$|&\n#include "libsed/contact/hertz_kuwabara_kono.hpp"|' \
+  $include/contact/registry.hpp
+sed -i 's|^using ContactModels = ModelList<\(.*\)>;$|using ContactModels = ModelList<\1, HertzKuwabaraKonoModel>;|' \
+  $include/contact/registry.hpp
 grep -n "haider_levenspiel.hpp\|HaiderLevenspiel>" $include/drag/drag.hpp
 grep -n "rough_wall_length" $include/fluid/closures.hpp
+grep -n "hertz_kuwabara_kono.hpp\|HertzKuwabaraKonoModel>" $include/contact/registry.hpp
 
 # Build and install that libsed (no optimisation: this checks the code, not its speed), build the
 # models' tests against it, and run them.
@@ -32,3 +39,4 @@ cmake -S "$examples" -B check -G Ninja -DCMAKE_PREFIX_PATH="$PWD/prefix" > check
 cmake --build check >> check.log
 ./check/check_haider_levenspiel
 ./check/check_rough_wall_length
+./check/check_hertz_kuwabara_kono

@@ -1,8 +1,6 @@
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <map>
-#include <sstream>
+#include <tuple>
 
 #include "libsed/contact/registry.hpp"
 #include "libsed/error.hpp"
@@ -11,95 +9,34 @@ namespace sed::contact {
 
 namespace {
 
-double e_eff(const ContactOptions& o) { return o.young_modulus / (2.0 * (1.0 - o.poisson_ratio * o.poisson_ratio)); }
-double g_eff(const ContactOptions& o) {
-  const double g = o.young_modulus / (2.0 * (1.0 + o.poisson_ratio));
-  return g / (2.0 * (2.0 - o.poisson_ratio));
+// Calls f(Model{}) for the model named options.law; false when none has that name.
+template <class F>
+bool with_model(const std::string& name, F&& f) {
+  return std::apply([&](auto... model) { return ((name == decltype(model)::name ? (f(model), true) : false) || ...); },
+                    ContactModels::models{});
 }
 
-template <class Normal, class Tangential, class Rolling>
-ContactModel compose(const ContactOptions& o, Normal normal, double restitution_factor_scale, Tangential tangential,
-                     Rolling rolling) {
-  auto finish = [&](auto law) -> ContactModel {
-    law.normal = normal;
-    law.tangential = tangential;
-    law.rolling = rolling;
-    law.friction = o.friction;
-    law.tangential_damping_ratio = o.tangential_damping_ratio;
-    return law;
-  };
-  if (o.uses_restitution()) {
-    Law<Normal, RestitutionDamping, Tangential, Rolling> law;
-    law.damping.factor = restitution_factor_scale * 2.0 * RestitutionDamping::beta(o.restitution);
-    return finish(law);
-  }
-  Law<Normal, ConstantDamping, Tangential, Rolling> law;
-  law.damping.gamma = o.normal_damping;
-  return finish(law);
+template <class F>
+auto dispatch(const ContactOptions& o, F&& f) {
+  using Result = decltype(f(std::get<0>(ContactModels::models{})));
+  Result result{};
+  if (!with_model(o.law, [&](auto model) { result = f(model); })) throw unknown_name_error("contact.law", o.law, names());
+  return result;
 }
-
-template <class Normal, class Tangential>
-ContactModel with_rolling(const ContactOptions& o, Normal normal, double scale, Tangential tangential) {
-  if (o.rolling_friction > 0.0) {
-    ElasticPlasticRolling r;
-    r.mu = o.rolling_friction;
-    r.damping = o.rolling_damping;
-    return compose(o, normal, scale, tangential, r);
-  }
-  return compose(o, normal, scale, tangential, NoRolling{});
-}
-
-ContactModel make_linear(const ContactOptions& o) {
-  LinearSpring n;
-  n.k = o.normal_stiffness;
-  LinearTangential t;
-  t.k = o.tangential_stiffness_ratio * o.normal_stiffness;
-  return with_rolling(o, n, 1.0, t);
-}
-
-ContactModel make_hertz_mindlin(const ContactOptions& o) {
-  HertzSpring n;
-  n.e_eff = e_eff(o);
-  MindlinTangential t;
-  t.g_eff = g_eff(o);
-  return with_rolling(o, n, std::sqrt(5.0 / 6.0), t);
-}
-
-// The registry: one line per law.
-const std::map<std::string, std::function<ContactModel(const ContactOptions&)>>& table() {
-  static const std::map<std::string, std::function<ContactModel(const ContactOptions&)>> t = {
-      {"linear", make_linear},
-      {"hertz-mindlin", make_hertz_mindlin},
-  };
-  return t;
-}
-
-struct PairMass {
-  double m_eff, r_eff, inv_m_sum;
-};
-PairMass pair_mass(double d_i, double d_j, bool fixed_partner) {
-  const double mi = d_i * d_i * d_i, mj = d_j * d_j * d_j;
-  const double ri = 0.5 * d_i, rj = 0.5 * d_j;
-  PairMass p;
-  p.m_eff = fixed_partner ? mi : mi * mj / (mi + mj);
-  p.inv_m_sum = fixed_partner ? 1.0 / mi : 1.0 / mi + 1.0 / mj;
-  p.r_eff = ri * rj / (ri + rj);
-  return p;
-}
-
-// Hertz: integral_0^1 dx / sqrt(1 - x^{5/2}) = (2/5) B(2/5, 1/2).
-double hertz_time_constant() { return 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9); }
 
 }  // namespace
 
 std::vector<std::string> names() {
   std::vector<std::string> n;
-  for (const auto& [k, v] : table()) n.push_back(k);
+  std::apply([&](auto... model) { (n.push_back(decltype(model)::name), ...); }, ContactModels::models{});
+  std::sort(n.begin(), n.end());
+  for (std::size_t k = 1; k < n.size(); ++k)
+    if (n[k] == n[k - 1]) throw ParameterError("contact registry: two models are named \"" + n[k] + "\"");
   return n;
 }
 
 void ContactOptions::validate() const {
-  if (!table().count(law)) throw unknown_name_error("contact.law", law, names());
+  if (!with_model(law, [](auto) {})) throw unknown_name_error("contact.law", law, names());
   check_positive("contact.normal_stiffness", normal_stiffness, "m g/d");
   check_positive("contact.young_modulus", young_modulus, "m g/d^2");
   check_range("contact.poisson_ratio", poisson_ratio, -1.0, 0.5, false, false);
@@ -115,71 +52,46 @@ void ContactOptions::validate() const {
 
 ContactModel make(const ContactOptions& options) {
   options.validate();
-  return table().at(options.law)(options);
+  return dispatch(options, [&](auto model) {
+    return std::visit([](auto law) { return ContactModel(std::in_place_type<decltype(law)>, law); },
+                      decltype(model)::make(options));
+  });
 }
 
 double binary_contact_time(const ContactOptions& o, double d_i, double d_j, bool fixed_partner) {
   o.validate();
   check_positive("d_i", d_i, "d");
   check_positive("d_j", d_j, "d");
-  const PairMass p = pair_mass(d_i, d_j, fixed_partner);
-  if (o.law == "linear") {
-    const double w0 = std::sqrt(o.normal_stiffness / p.m_eff);
-    const double eta = o.uses_restitution() ? RestitutionDamping::beta(o.restitution) * w0
-                                            : o.normal_damping / (2.0 * p.m_eff);
-    if (eta >= w0) {
-      std::ostringstream m;
-      m << "contact.normal_damping = " << o.normal_damping << " overdamps a contact between grains of diameter "
-        << d_i << " and " << d_j << ": must be < 2 sqrt(k_n m*) = " << 2.0 * std::sqrt(o.normal_stiffness * p.m_eff)
-        << " (m sqrt(g/d))";
-      throw ParameterError(m.str());
-    }
-    return pi / std::sqrt(w0 * w0 - eta * eta);
-  }
-  HertzSpring h;
-  h.e_eff = e_eff(o);
-  const double dmax = h.max_overlap(p.m_eff, p.r_eff, o.reference_velocity);
-  return 2.0 * hertz_time_constant() * dmax / o.reference_velocity;
+  const Pair p = Pair::of(d_i, d_j, fixed_partner);
+  return dispatch(o, [&](auto model) { return decltype(model)::contact_time(o, p); });
 }
 
 double impact_overlap(const ContactOptions& o, double d, double v) {
   o.validate();
   check_positive("d", d, "d");
   check_non_negative("v", v, "sqrt(g d)");
-  const PairMass p = pair_mass(d, d, false);
-  if (o.law == "linear") return v * std::sqrt(p.m_eff / o.normal_stiffness);
-  HertzSpring h;
-  h.e_eff = e_eff(o);
-  return h.max_overlap(p.m_eff, p.r_eff, v);
+  const Pair p = Pair::of(d, d);
+  return dispatch(o, [&](auto model) { return decltype(model)::max_overlap(o, p, v); });
+}
+
+StiffnessKnob stiffness_knob(const ContactOptions& o) {
+  o.validate();
+  return dispatch(o, [&](auto model) { return decltype(model)::stiffness_knob(o); });
 }
 
 double stability_time_step(const ContactOptions& o, double d_min) {
   o.validate();
   check_positive("d_min", d_min, "d");
-  const PairMass p = pair_mass(d_min, d_min, false);
-  double k_n, k_t;
-  if (o.law == "linear") {
-    k_n = o.normal_stiffness;
-    k_t = o.tangential_stiffness_ratio * o.normal_stiffness;
-  } else {
-    HertzSpring h;
-    h.e_eff = e_eff(o);
-    const double dmax = h.max_overlap(p.m_eff, p.r_eff, o.reference_velocity);
-    k_n = h.stiffness(dmax, p.r_eff);
-    MindlinTangential t;
-    t.g_eff = g_eff(o);
-    k_t = t.stiffness(dmax, p.r_eff);
-  }
+  const Pair p = Pair::of(d_min, d_min);
+  const ImpactStiffness k = dispatch(o, [&](auto model) { return decltype(model)::impact_stiffness(o, p); });
   // Translation plus rotation of both grains about the contact: 1/m + r^2/I = 3.5/m per grain.
-  const double w_n2 = k_n / p.m_eff;
-  const double w_t2 = 3.5 * k_t * p.inv_m_sum;
-  const double w_r2 = 2.25 * o.rolling_friction * o.rolling_friction * k_n * p.r_eff * p.r_eff * 2.5 * 4.0 /
+  const double w_n2 = k.normal / p.m_eff;
+  const double w_t2 = 3.5 * k.tangential * p.inv_m_sum;
+  const double w_r2 = 2.25 * o.rolling_friction * o.rolling_friction * k.normal * p.r_eff * p.r_eff * 2.5 * 4.0 /
                       (d_min * d_min) * p.inv_m_sum;
   // A dashpot lowers velocity Verlet's bound 2/omega by sqrt(1 + zeta^2) - zeta (zeta: damping ratio).
   const double w_n = std::sqrt(w_n2);
-  const double zeta = o.uses_restitution() ? RestitutionDamping::beta(o.restitution) *
-                                                 (o.law == "linear" ? 1.0 : std::sqrt(5.0 / 6.0))
-                                           : o.normal_damping / (2.0 * std::sqrt(k_n * p.m_eff));
+  const double zeta = k.damping_ratio;
   const double normal_bound = 2.0 / w_n * (std::sqrt(1.0 + zeta * zeta) - zeta);
   return std::min(normal_bound, 2.0 / std::sqrt(std::max(w_t2, w_r2)));
 }

@@ -77,10 +77,10 @@ void check_impact_overlap(const SimulationOptions& o, const fluid::FluidOptions&
   const auto& c = o.contact;
   const double overlap = contact::impact_overlap(c, 1.0, v);
   if (overlap < o.max_overlap_fraction) return;
-  const bool hertz = c.law == "hertz-mindlin";
-  const char* field = hertz ? "contact.young_modulus" : "contact.normal_stiffness";
-  const double value = hertz ? c.young_modulus : c.normal_stiffness;
-  const double needed = value * std::pow(overlap / 0.1, hertz ? 2.5 : 2.0);
+  const contact::StiffnessKnob knob = contact::stiffness_knob(c);
+  const char* field = knob.field;
+  const double value = knob.value;
+  const double needed = value * std::pow(overlap / 0.1, knob.overlap_exponent);
   std::ostringstream m;
   m << field << " = " << value << " is too soft for this scene: with u* = " << f.ustar()
     << " sqrt(g d) (Shields " << f.shields << ", s = " << f.density_ratio << ") saltating grains hit the bed at about 3 u* = " << v

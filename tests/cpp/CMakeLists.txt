@@ -5,6 +5,7 @@ add_executable(sed_tests
   test_units_rng.cpp
   contact/test_binary_collision.cpp
   contact/test_friction_rolling.cpp
+  contact/test_registry.cpp
   test_energy.cpp
   test_neighbours.cpp
   test_bed.cpp

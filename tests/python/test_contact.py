@@ -70,3 +70,41 @@ def test_drag_registry_and_stokes_settling():
         R * math.sqrt(s - 1) / 18, rel=1e-9)
     with pytest.raises(pysed.ParameterError, match=r"drag.law = 'newton' is unknown; valid choices: 'dallavalle'"):
         pysed.drag.terminal_velocity("newton", density_ratio=s, galileo_number=R)
+
+
+def test_prototype_collision_hertz_against_theory_and_the_cpp_law():
+    # Undamped Hertz (Johnson 1985): delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), t_c = 2.9432 delta_max / v.
+    e_eff, v, m_eff, r_eff = 1e5 / (2 * (1 - 0.25 ** 2)), 2.0, 0.5, 0.25
+    proto = pysed.contact.binary_collision(lambda d, rate, r: 4 / 3 * e_eff * math.sqrt(r) * d ** 1.5, speed=v)
+    dmax = (15 * m_eff * v ** 2 / (16 * e_eff * math.sqrt(r_eff))) ** 0.4
+    assert proto.restitution == pytest.approx(1.0, abs=1e-6)
+    assert proto.max_overlap == pytest.approx(dmax, rel=1e-4)
+    assert proto.contact_time == pytest.approx(2.9432 * dmax / v, rel=1e-4)
+    sim = pysed.contact.simulated_collision(v, law="hertz-mindlin", young_modulus=1e5, poisson_ratio=0.25,
+                                            normal_damping=0.0, reference_velocity=v)
+    assert sim.contact_time == pytest.approx(proto.contact_time, rel=2e-3)
+    assert sim.max_overlap == pytest.approx(proto.max_overlap, rel=2e-3)
+    assert sim.restitution == pytest.approx(1.0, abs=2e-3)
+
+
+def test_prototype_collision_of_unequal_grains_uses_their_masses():
+    # A grain of diameter 0.8 against one of 1: m* = 0.512 / 1.512; the linear law's analytic e.
+    m_eff = 0.512 / 1.512
+    w0, eta = math.sqrt(5000.0 / m_eff), 4.7 / (2 * m_eff)
+    expected = math.exp(-eta * math.pi / math.sqrt(w0 ** 2 - eta ** 2))
+    sim = pysed.contact.simulated_collision(1.0, d_i=0.8, d_j=1.0)
+    proto = pysed.contact.binary_collision(lambda d, rate, r: 5000.0 * d + 4.7 * rate, speed=1.0, m_eff=m_eff)
+    assert proto.restitution == pytest.approx(expected, rel=1e-5)
+    assert sim.restitution == pytest.approx(expected, rel=2e-3)
+
+
+@pytest.mark.parametrize("force, kwargs, fragment", [
+    (lambda d, rate, r: 1e3 * d, {"speed": -1.0}, r"speed = -1.0 is invalid"),
+    (lambda d, rate, r: 1e3 * d, {"speed": 1.0, "m_eff": 0.0}, r"m_eff = 0.0 is invalid"),
+    (lambda d, rate, r: 1e3 * d, {"speed": 1.0, "steps_per_contact": 10}, r"steps_per_contact = 10"),
+    (lambda d, rate, r: math.nan, {"speed": 1.0}, r"normal_force\(.*\) = nan: must be finite"),
+    (lambda d, rate, r: 0.0, {"speed": 1.0}, r"never stops the grains"),
+])
+def test_prototype_collision_refuses_bad_input(force, kwargs, fragment):
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        pysed.contact.binary_collision(force, **kwargs)
