@@ -9,6 +9,11 @@ sums), fluid_solve (the column), integration, output (measurements, run file, ch
 rest of the wall time).
     python bench/scenes.py --json --threads 1 2
     python bench/scenes.py --preset paper-water --shields 0.3 --size small --time 20
+A settled bed is not a transporting one (saltation in air takes hundreds of sqrt(d/g) to develop,
+and its fast grains set how often the neighbour list is rebuilt): --from RUNFILE measures from a
+run file's checkpoint instead (bench/time_to_solution.py --keep RUNFILE writes one), and --skin
+compares Verlet skins on the same state.
+    python bench/scenes.py --from air.h5 --threads 1 --skin 0.1 0.2 0.3 0.5
 """
 from __future__ import annotations
 
@@ -83,11 +88,28 @@ def scene_and_bed(preset: str, shields: float, length: float | None, threads: in
     return scene, sim.bed
 
 
-def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float) -> dict:
+def with_skin(scene, skin: float | None):
+    if skin is not None:
+        o = scene.simulation
+        o.skin = skin
+        scene.simulation = o
+    return scene
+
+
+def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float,
+            skin: float | None = None) -> dict:
     scene, bed = scene_and_bed(preset, shields, None, threads, size)
-    sim = pysed.Simulation(scene, bed=bed, threads=threads)
+    sim = pysed.Simulation(with_skin(scene, skin), bed=bed, threads=threads)
     return {"preset": preset, "shields": shields, "size": size, "threads": threads,
-            **measure_simulation(sim, warmup, duration)}
+            "skin": sim.options.skin, **measure_simulation(sim, warmup, duration), "neighbour_builds": sim.neighbour_builds}
+
+
+def measure_from(path: str, threads: int, warmup: float, duration: float, skin: float | None) -> dict:
+    sim = pysed.from_checkpoint(path, threads=threads, simulation={"skin": skin} if skin is not None else None)
+    builds0, t0 = sim.neighbour_builds, sim.time
+    r = measure_simulation(sim, t0 + warmup, duration)
+    return {"from": os.path.abspath(path), "start_time": t0, "threads": threads, "skin": sim.options.skin, **r,
+            "neighbour_builds": sim.neighbour_builds - builds0}
 
 
 def main(argv=None) -> int:
@@ -98,18 +120,32 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--warmup", type=float, default=2.0, help="simulated time before measuring [sqrt(d/g)]")
     ap.add_argument("--time", type=float, default=4.0, help="simulated time measured [sqrt(d/g)]")
+    ap.add_argument("--from", dest="runfile", metavar="RUNFILE",
+                    help="measure from this run file's checkpoint (a developed state) instead of a settled bed; "
+                    "--warmup then counts from the checkpoint's time")
+    ap.add_argument("--skin", type=float, nargs="+", default=[None],
+                    help="Verlet skins [d] to compare (default: the scene's, 0.2)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     cases = [(args.preset, args.shields if args.shields is not None else 0.3)] if args.preset else REFERENCE
+    if args.runfile:
+        cases = [(None, None)]
     results = []
     for preset, shields in cases:
         for threads in args.threads:
-            r = measure(preset, shields, args.size, threads, args.warmup, args.time)
-            results.append(r)
-            if not args.json:
-                print(f"{preset} Shields {shields:g} ({r['grains']} grains), {threads} thread(s): "
-                      f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['wall_seconds']:.1f} s for "
-                      f"{r['simulated_time']:.1f} sqrt(d/g)  |  {shares_text(r)}", flush=True)
+            for skin in args.skin:
+                if args.runfile:
+                    r = measure_from(args.runfile, threads, args.warmup, args.time, skin)
+                    label = f"{os.path.basename(args.runfile)} from t = {r['start_time']:.0f}"
+                else:
+                    r = measure(preset, shields, args.size, threads, args.warmup, args.time, skin)
+                    label = f"{preset} Shields {shields:g}"
+                results.append(r)
+                if not args.json:
+                    print(f"{label} ({r['grains']} grains), {threads} thread(s), skin {r['skin']:g}: "
+                          f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['wall_seconds']:.1f} s for "
+                          f"{r['simulated_time']:.1f} sqrt(d/g), {r['neighbour_builds']} list builds  |  "
+                          f"{shares_text(r)}", flush=True)
     if args.json:
         print_json(results)
     return 0

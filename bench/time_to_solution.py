@@ -22,19 +22,19 @@ import pysed
 
 
 def measure(preset: str, shields: float, size: str, rtol: float, threads: int, max_time: float,
-            min_time: float, sample_interval: float, output: bool) -> dict:
+            min_time: float, sample_interval: float, output: bool, keep: str | None = None) -> dict:
     scene = pysed.scenes.preset(preset, shields=shields, size=size)
     wall0 = time.perf_counter()
     sim = pysed.Simulation(scene, threads=threads)  # prepares (settles) the scene's bed
     bed_seconds = time.perf_counter() - wall0
     with tempfile.TemporaryDirectory() as tmp:
         wall1 = time.perf_counter()
+        path = keep or (os.path.join(tmp, "run.h5") if output else None)
         summary = sim.run("converged", rtol=rtol, min_time=min_time, max_time=max_time,
-                          sample_interval=sample_interval, checkpoint_interval=max_time,
-                          output=os.path.join(tmp, "run.h5") if output else None)
+                          sample_interval=sample_interval, checkpoint_interval=max_time, output=path)
         run_seconds = time.perf_counter() - wall1
     q, err = summary["q_sat"], summary["q_sat_stderr"]
-    converged = q > 0 and err < rtol * q
+    converged = summary["converged"]  # the stopping rule ended it (error below rtol, no drift)
     return {"preset": preset, "shields": shields, "size": size, "threads": threads, "grains": len(sim.grains),
             "rtol": rtol, "converged": bool(converged), "q_sat": q, "q_sat_stderr": err,
             "relative_error": err / q if q > 0 else None, "simulated_time": sim.time,
@@ -56,11 +56,13 @@ def main(argv=None) -> int:
     ap.add_argument("--sample-interval", type=float, default=0.5)
     ap.add_argument("--no-output", action="store_true", help="do not write a run file (it is written by default, "
                     "as a real run does)")
+    ap.add_argument("--keep", metavar="RUNFILE", help="write the run file here and keep it (its checkpoint is the "
+                    "developed state bench/scenes.py --from measures from)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     shields = args.shields if args.shields is not None else (0.01 if args.preset == "paper-air" else 0.3)
     r = measure(args.preset, shields, args.size, args.rtol, args.threads, args.max_time, args.min_time,
-                args.sample_interval, not args.no_output)
+                args.sample_interval, not args.no_output, args.keep)
     if args.json:
         print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__, **r},
                          indent=2))

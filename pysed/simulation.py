@@ -212,8 +212,11 @@ class Simulation:
         Parameters
         ----------
         until: a time [sqrt(d/g)], or ``"converged"``: until ``quantity``'s standard error over its
-            steady part (:mod:`pysed.statistics`) is below ``rtol`` of its mean, after at least
-            ``min_time`` of sampling and at most up to ``max_time``.
+            steady part (:mod:`pysed.statistics`) is below ``rtol`` of its mean and the series has
+            stopped drifting (:meth:`pysed.statistics.Estimate.converged`: the two halves of the
+            steady part agree, the steady part is at least 3 times the transient cut off, at least
+            10 autocorrelation times sampled), after at least ``min_time`` of sampling and at most
+            up to ``max_time``.
         output: the HDF5 run file (layout in :mod:`pysed.runfile`); needs a Simulation built from a
             Scene. A checkpoint is written every ``checkpoint_interval``, at the end and on Ctrl-C
             (the current sample is finished first; then ``KeyboardInterrupt`` propagates after the
@@ -229,7 +232,8 @@ class Simulation:
         -------
         dict
             The summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
-            bed_eroded_at.
+            bed_eroded_at; with ``until="converged"`` also ``converged``: True when the stopping rule
+            ended the run, False when ``max_time`` (or an interruption) did.
 
         A bed eroded down to its fixed bottom (less than :data:`EROSION_MARGIN` of mobile bed left above
         the fixed grains) is detected at the sample where it happens: a :class:`BedErodedWarning` says
@@ -281,6 +285,7 @@ class Simulation:
             bar = tqdm(total=end, initial=self.time, unit="t", bar_format="{l_bar}{bar}| t={n:.1f}/{total:.0f} "
                        "[{elapsed}<{remaining}] {postfix}")
         status = "finished"
+        reached = False  # with until="converged": whether the stopping rule ended the run
         next_checkpoint = next_multiple(self.time, checkpoint_interval)
         next_snapshot = next_multiple(self.time, snapshot_interval) if snapshot_interval else math.inf
         if file is not None and snapshot_interval and self.steps == 0:
@@ -347,8 +352,8 @@ class Simulation:
                     status = "interrupted"
                     break
                 if converged and self.time - series["time"][0] >= min_time:
-                    est = mean_and_error(series[quantity])
-                    if est.samples >= 20 and est.relative_error < rtol:
+                    if mean_and_error(series[quantity]).converged(rtol):
+                        reached = True
                         break
         except KeyboardInterrupt:
             status = "interrupted"
@@ -373,6 +378,8 @@ class Simulation:
                    "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
                    "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status,
                    "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan)}
+        if converged:
+            summary["converged"] = reached
         if self.scene is not None:
             f = self.scene.fluid
             summary.update({"shields": f.shields, "density_ratio": f.density_ratio, "grain_reynolds": f.galileo_number})
@@ -380,29 +387,43 @@ class Simulation:
 
 
 
-def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
-    """Reopens a run file at its checkpoint: the returned Simulation continues bit-identically to
-    the run that wrote it (same thread count or not: results do not depend on it). Call
-    :meth:`Simulation.run` on it to go on; it appends to the same file."""
-    from .runfile import RunFile, load_checkpoint
-    scene, bed, ck, attrs = load_checkpoint(path)
+def from_checkpoint(path: str, *, threads: Optional[int] = None,
+                    simulation: Optional[Mapping[str, Any]] = None) -> "Simulation":
+    """A new Simulation in the state of a run file's checkpoint (positions, velocities, contact
+    history, sleep states, the fluid), not attached to the file: a developed state to start other
+    runs from (another output file, other numerical settings). ``simulation`` changes fields of the
+    scene's :class:`SimulationOptions` first (for example ``{"skin": 0.3}``); changing the time step
+    or the contact law makes it a different run, not a continuation. The file is only read."""
+    from .runfile import load_checkpoint
+    from ._options import fill
+    scene, bed, ck, _ = load_checkpoint(path)
+    o = scene.simulation
     if threads is not None:
-        o = scene.simulation
         o.threads = as_int("threads", threads, 1, 256)
-        scene.simulation = o
+    fill(o, simulation, "simulation")
+    scene.simulation = o
     sim = Simulation(scene, bed=bed)
     sim._sim.restore({"time": ck["time"], "steps": ck["steps"], "grains": ck["grains"], "history": ck["history"]})
     if sim.fluid is not None:
         sim.fluid.restore(ck["fluid"])
+    sim._wall_before = float(ck.get("wall_seconds", 0.0))
+    return sim
+
+
+def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
+    """Reopens a run file at its checkpoint: the returned Simulation continues bit-identically to
+    the run that wrote it (same thread count or not: results do not depend on it). Call
+    :meth:`Simulation.run` on it to go on; it appends to the same file."""
+    from .runfile import RunFile
+    sim = from_checkpoint(path, threads=threads)
     # the samples so far, for the convergence test and the error bars
     import h5py
     with h5py.File(path, "r", locking=False) as h5:
         ts = h5["timeseries"]
-        keep = ts["time"][()] <= ck["time"] + 1e-12
+        keep = ts["time"][()] <= sim.time + 1e-12
         sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
-    sim._wall_before = float(ck.get("wall_seconds", 0.0))
     file = RunFile(path, sim, resume=True)
-    _truncate_after(file.h5, ck["time"])
+    _truncate_after(file.h5, sim.time)
     sim._resumed_file = file
     return sim
 

@@ -6,7 +6,11 @@
 * :func:`autocorrelation_time`: the integrated autocorrelation time tau_int = 1/2 + sum rho(k),
   with Sokal's automatic window (the smallest W with W >= c tau_int(W), c = 5).
 * :func:`mean_and_error`: mean and standard error sqrt(2 tau_int var / n) of the steady part, with
-  a block-averaging cross-check (blocks of ~4 tau_int).
+  a block-averaging cross-check (blocks of ~4 tau_int) and a drift score: the difference of the
+  means of its two halves in units of its standard error (a series still relaxing has a small
+  error bar long before its mean has settled; MSER alone cannot see that in a short series).
+* :meth:`Estimate.converged`: the stopping rule of ``Simulation.run("converged")``: enough
+  samples, enough autocorrelation times, the relative error below rtol and no drift.
 """
 from __future__ import annotations
 
@@ -57,10 +61,28 @@ class Estimate:
     start: int            #: first steady sample
     samples: int          #: steady samples used
     block_stderr: float   #: cross-check from block averages (nan when too few blocks)
+    #: (mean of the second half - mean of the first half) / its standard error (nan when too short)
+    drift: float = math.nan
 
     @property
     def relative_error(self) -> float:
         return abs(self.stderr / self.mean) if self.mean != 0 else math.inf
+
+    def converged(self, rtol: float, *, min_samples: int = 20, min_autocorrelation_times: float = 10.0,
+                  max_drift: float = 2.0) -> bool:
+        """True when the steady part has at least ``min_samples`` samples spanning at least
+        ``min_autocorrelation_times`` tau_int, its relative error is below ``rtol``, and the means of
+        its two halves agree within ``max_drift`` standard errors (a stationary series exceeds 2 about
+        5 % of the time, which only prolongs a run; a relaxing one exceeds it until it has settled),
+        and the steady part is at least 3 times as long as the transient cut off before it."""
+        # MSER's truncation point late in its search (the first half) means the transient may not be
+        # over yet (White 1997): the steady part must be at least 3 times as long as what was cut.
+        # On q = 1 - exp(-t/10) + 5 % noise sampled every 0.5, stopping at rtol 0.05 left a mean
+        # 1.5 % low on average and 3 % at worst (30 series), against 6 % and 18 % with a 40 % limit
+        # and 20 % with neither this nor the drift check; stationary series stop as early as before.
+        settled = 3 * self.start <= self.samples
+        return (settled and self.samples >= min_samples and self.samples >= min_autocorrelation_times * self.tau_int
+                and self.relative_error < rtol and math.isfinite(self.drift) and abs(self.drift) <= max_drift)
 
 
 def mean_and_error(x, start: int | None = None) -> Estimate:
@@ -81,7 +103,25 @@ def mean_and_error(x, start: int | None = None) -> Estimate:
         block_err = float(np.std(means, ddof=1) / math.sqrt(nb))
     else:
         block_err = math.nan
-    return Estimate(float(tail.mean()), stderr, tau, d, n, block_err)
+    return Estimate(float(tail.mean()), stderr, tau, d, n, block_err, drift_score(tail, tau))
 
 
-__all__ = ["Estimate", "autocorrelation_time", "mean_and_error", "steady_start"]
+def drift_score(x, tau: float | None = None) -> float:
+    """(mean of the second half of ``x`` - mean of the first half) / the standard error of that
+    difference, each half's error sqrt(2 tau var / n) with ``tau`` the whole series' integrated
+    autocorrelation time (computed when not given). About N(0, 1) for a stationary series; nan
+    for fewer than 8 samples."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n < 8:
+        return math.nan
+    tau = autocorrelation_time(x) if tau is None else float(tau)
+    a, b = x[: n // 2], x[n // 2:]
+    var = 2.0 * tau * (np.var(a, ddof=1) / len(a) + np.var(b, ddof=1) / len(b))
+    diff = float(b.mean() - a.mean())
+    if var == 0.0:
+        return 0.0 if diff == 0.0 else math.copysign(math.inf, diff)
+    return diff / math.sqrt(var)
+
+
+__all__ = ["Estimate", "autocorrelation_time", "drift_score", "mean_and_error", "steady_start"]

@@ -33,12 +33,18 @@ On disk, under ``output``::
 
     sweep.json          the specification, and per point its parameters, file, status and error
     points/<name>.h5    one run file per point (layout in :mod:`pysed.runfile`)
+    points/<name>.summary.json a finished point's scene, run options, summary and CPU time: it
+                        stands for the point when the run file is deleted (keep a sweep's
+                        results, for example in version control, without its run files; the
+                        profiles and snapshots are then gone, the table of results is not)
     points/<name>.error.json   why a point failed (message and traceback)
     sweep.nc            the gathered results (``xarray.Dataset``, netCDF4/HDF5 via h5netcdf)
 
-Resuming: running the same sweep again skips every point whose file is finished with the same
-scene, resumes interrupted points from their checkpoints (bit-identical to an uninterrupted run)
-and reruns a point whose scene changed (its old file kept as ``<name>.stale.h5``). A point that
+Resuming: running the same sweep again skips every point whose file (or, without one, whose
+summary) is finished with the same scene, resumes interrupted points from their checkpoints
+(bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
+``until`` asks for a longer run, and reruns a point whose scene changed (its old file kept as
+``<name>.stale.h5``). A point that
 fails is recorded with its error and the others go on; a worker that dies mid-point is replaced
 and its point continues from its last checkpoint on another worker.
 """
@@ -143,16 +149,65 @@ def point_name(parameters: Mapping[str, Any]) -> str:
 
 # --- one point (runs on a worker) --------------------------------------------------------------
 
-def _finished_summary(path: str, scene_json: str) -> Optional[dict]:
-    """The summary of a finished run file for this exact scene, else None."""
+def _reaches(summary: Mapping[str, Any], until: Any) -> bool:
+    """Whether a finished run went as far as ``until`` asks: a time it reached (a longer one asked
+    later extends the run), or "converged" (its own stopping rule ended it)."""
+    if isinstance(until, str):
+        return True
+    return float(summary.get("time", 0.0)) >= float(until) - 1e-6
+
+
+def summary_path(folder: str, name: str) -> str:
+    """``<name>.summary.json``: a finished point's scene and summary, kept beside its run file. It
+    stands for the point when the run file is gone (a sweep's results can be kept, for example in
+    version control, without its run files): such a point is not rerun for the same scene."""
+    return os.path.join(folder, name + ".summary.json")
+
+
+def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "converged") -> Optional[dict]:
+    """The summary of a finished run of this exact scene that reached ``until``: from the run file,
+    or without one, from its summary file; else None."""
     from .runfile import Result
+    path = os.path.join(folder, name + ".h5")
+    if os.path.exists(path):
+        try:
+            r = Result(path)
+        except Exception:  # noqa: BLE001 - unreadable: not finished
+            return None
+        if r.attrs.get("scene") != scene_json or r.attrs.get("status") != "finished":
+            return None
+        summary = r.summary()
+        return summary if _reaches(summary, until) else None
     try:
-        r = Result(path)
-    except Exception:  # noqa: BLE001 - unreadable: not finished
+        with open(summary_path(folder, name)) as f:
+            kept = json.load(f)
+    except (OSError, ValueError):
         return None
-    if r.attrs.get("scene") != scene_json or r.attrs.get("status") != "finished":
+    if kept.get("scene") != scene_json or kept.get("summary", {}).get("status") != "finished":
         return None
-    return r.summary()
+    summary = {k: (math.nan if v is None else v) for k, v in kept["summary"].items()}
+    return summary if _reaches(summary, until) else None
+
+
+def _write_summary(folder: str, name: str, scene_json: str, run: Mapping[str, Any], summary: Mapping[str, Any],
+                   cpu_seconds: float) -> None:
+    from .runfile import git_commit
+    record = {"name": name, "scene": scene_json, "run": dict(run), "summary": dict(summary),
+              "cpu_seconds": cpu_seconds, "pysed_version": _core.__version__, "git_commit": git_commit()}
+    tmp = summary_path(folder, name) + ".tmp"
+    with open(tmp, "w") as f:  # NaN and inf as null: strict JSON
+        f.write(json.dumps(_nan_to_none(record), indent=1, default=str))
+    os.replace(tmp, summary_path(folder, name))
+
+
+def _nan_to_none(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_nan_to_none(v) for v in value]
+    return value
 
 
 def _stop_poller(event_name: Optional[str]):
@@ -212,7 +267,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         scene = _point_scene(scene_spec, int(run.pop("threads", 1)))
         scene_json = scene_to_json(scene)
         until = run.pop("until", "converged")
-        done = _finished_summary(path, scene_json) if os.path.exists(path) else None
+        done = _finished_summary(folder, name, scene_json, until)
         if done is not None:
             record.update(status="finished", action="skipped", summary=done)
             return record
@@ -243,6 +298,11 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
             summary = sim.run(until, stop=stop, **run)
         _add_cpu_seconds(path, _time.process_time() - cpu0)
         record.update(status=summary["status"], summary=Result(path).summary())
+        if record["status"] == "finished":
+            import h5py
+            with h5py.File(path, "r", locking=False) as h5:
+                cpu = float(h5.attrs.get("cpu_seconds", 0.0))
+            _write_summary(folder, name, scene_json, {"until": until, **run}, record["summary"], cpu)
         if os.path.exists(error_path):
             os.remove(error_path)
     except Exception as err:  # noqa: BLE001 - a failed point is data, not a crash of the sweep
@@ -402,14 +462,14 @@ def sweep(spec: Union[Mapping[str, Any], str, os.PathLike], *, output: Optional[
 
 def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:
     path = os.path.join(folder, name + ".h5")
-    if not os.path.exists(path):
+    if not os.path.exists(path) and not os.path.exists(summary_path(folder, name)):
         return None
     from .runfile import scene_to_json
     try:
         scene_json = scene_to_json(_point_scene(scene_spec, int(run.get("threads", 1))))
     except Exception:  # noqa: BLE001 - an invalid point: let the worker report it
         return None
-    done = _finished_summary(path, scene_json)
+    done = _finished_summary(folder, name, scene_json, run.get("until", "converged"))
     if done is None:
         return None
     return {"name": name, "file": path, "status": "finished", "action": "skipped", "summary": done}

@@ -60,6 +60,10 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
     s.launch_fraction = 1.0 / 16.0;
+    // saltating grains fly at up to ~45 sqrt(g d): with the 0.2 d skin the list was rebuilt every
+    // 4 steps (paper size, Shields 0.01, developed saltation); 0.5 d: every 10, +26 % on 1 thread
+    // and +29 % on 2 (0.3: +11 %, 0.8: -4 %; bench/scenes.py --from ... --skin)
+    s.simulation.skin = 0.5;
   }
   s.validate();
   return s;

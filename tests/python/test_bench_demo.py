@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import pysed
 from pysed import demo
@@ -42,11 +43,11 @@ def _bench(repo_root, script, *args, timeout=600):
 
 def test_time_to_solution_prints_the_documented_json(repo_root):
     r = _bench(repo_root, "time_to_solution.py", "--preset", "paper-water", "--shields", "0.4", "--size", "small",
-               "--rtol", "0.5", "--min-time", "2", "--max-time", "20", "--threads", "2", "--json")
+               "--rtol", "0.5", "--min-time", "2", "--max-time", "300", "--threads", "2", "--json")
     for key in ("wall_seconds", "simulated_time", "q_sat", "q_sat_stderr", "particle_steps", "threads"):
         assert key in r
     assert r["converged"] and r["q_sat_stderr"] < 0.5 * r["q_sat"] and r["threads"] == 2
-    assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] <= 20.0
+    assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] < 300.0
 
 
 def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
@@ -70,3 +71,25 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert {v for s, v in settings[1:]} == {50.0, 200.0, 1000.0}
     assert all(p["status"] == "finished" and p["q_sat"] == p["q_sat"] for p in r["points"])
     assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()
+
+
+def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        import sleeping
+    finally:
+        sys.path.pop(0)
+    # the change of q_sat and its error: on / off - 1, errors added in quadrature (relative)
+    c, s = sleeping.change(1.01, 0.01, 1.0, 0.01)
+    assert c == pytest.approx(0.01) and s == pytest.approx(1.01 * np.hypot(0.01 / 1.01, 0.01))
+    assert sleeping.verdict(0.005, 0.004, 0.02) == "resolved"      # 0.5 % + 2 x 0.4 % < 2 %
+    assert sleeping.verdict(0.035, 0.005, 0.02) == "exceeded"      # 3.5 % - 2 x 0.5 % > 2 %
+    assert sleeping.verdict(0.01, 0.01, 0.02) == "unresolved"
+    out = tmp_path / "sleep"
+    r = _bench(repo_root, "sleeping.py", "--size", "small", "--shields", "0.4", "--until", "2", "--workers", "2",
+               "-o", str(out), "--json")
+    (pair,) = r["pairs"]
+    assert pair["seed"] == 1 and pair["off"]["status"] == pair["on"]["status"] == "finished"
+    assert pair["change"] == pytest.approx(pair["on"]["q_sat"] / pair["off"]["q_sat"] - 1.0)
+    assert r["verdict"] in ("resolved", "exceeded", "unresolved")
+    assert "Over all pairs" in (out / "sleeping.md").read_text()

@@ -62,6 +62,26 @@ def test_resume_is_bit_identical(tmp_path):
                 assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name
 
 
+def test_from_checkpoint_starts_a_new_run_from_the_state_and_leaves_the_file_alone(tmp_path):
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(3.0, output=str(whole), checkpoint_interval=3.0)
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    before = part.read_bytes()
+    branch = pysed.from_checkpoint(str(part), threads=2)
+    assert branch.time == pytest.approx(2.0, abs=2 * branch.time_step) and branch.options.threads == 2
+    branch.run(3.0, output=str(tmp_path / "branch.h5"), checkpoint_interval=3.0)
+    assert part.read_bytes() == before  # only read
+    with h5py.File(whole, "r") as a, h5py.File(tmp_path / "branch.h5", "r") as b:
+        for name in ("x", "vx", "wz"):  # the same state, continued: the same trajectory
+            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+    other = pysed.from_checkpoint(str(part), simulation={"skin": 0.35})
+    assert other.options.skin == 0.35 and other.time == pytest.approx(2.0, abs=2 * other.time_step)
+    with pytest.raises(pysed.ParameterError, match="unknown option 'skinn'"):
+        pysed.from_checkpoint(str(part), simulation={"skinn": 0.35})
+    with pytest.raises(pysed.ParameterError, match="skin"):
+        pysed.from_checkpoint(str(part), simulation={"skin": -1.0})
+
+
 def test_until_converged_stops_at_the_requested_error(tmp_path):
     sim = pysed.Simulation(small_scene(), threads=2)
     s = sim.run("converged", rtol=0.3, min_time=3.0, max_time=60.0, sample_interval=0.25)

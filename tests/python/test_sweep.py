@@ -108,6 +108,36 @@ def test_two_workers_results_failures_and_skip(client, tmp_path):
     assert os.path.getsize(png) > 10000
 
 
+def test_summaries_stand_for_deleted_run_files_and_a_longer_run_extends_a_point(client, tmp_path):
+    out = tmp_path / "sweep"
+    spec = {"scene": BASE, "grid": {"shields": [0.4], "seed": [1, 2]}, "run": {"until": 2.0, "sample_interval": 0.5}}
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    points = out / "points"
+    kept = json.loads((points / "seed-1__shields-0.4.summary.json").read_text())
+    assert kept["summary"]["status"] == "finished" and kept["run"]["until"] == 2.0 and kept["cpu_seconds"] > 0
+    assert kept["summary"]["q_sat"] == ds["q_sat"].sel(shields=0.4, seed=1).item()
+    # the run files deleted (a sweep kept in version control without them): nothing is rerun
+    for f in points.glob("*.h5"):
+        f.unlink()
+    again = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert not list(points.glob("*.h5"))
+    assert again["q_sat"].equals(ds["q_sat"]) and again["n_stderr"].equals(ds["n_stderr"])
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert [p["action"] for p in manifest["points"]] == ["skipped", "skipped"]
+    # a summary of another scene does not stand for this one
+    spec_b = {**spec, "scene": {**BASE, "bed": {"thickness": 2.5}}, "grid": {"shields": [0.4], "seed": [1]}}
+    other = pysed.sweep(spec_b, output=str(out), scheduler=client, progress=False)
+    assert (points / "seed-1__shields-0.4.h5").exists() and other["q_sat"].item() != ds["q_sat"].sel(seed=1).item()
+    # asking for a longer run extends a finished point from its checkpoint: the same as running
+    # that long at once (bit-identical measurements)
+    longer = {**spec_b, "run": {"until": 3.0, "sample_interval": 0.5}}
+    ext = pysed.sweep(longer, output=str(out), scheduler=client, progress=False)
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert manifest["points"][0]["action"].startswith("resumed at t = 2")
+    whole = pysed.sweep(longer, output=str(tmp_path / "whole"), scheduler=client, progress=False)
+    assert ext["q_sat"].item() == whole["q_sat"].item() and ext["time"].item() == pytest.approx(3.0, abs=0.01)
+
+
 def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
     out = tmp_path / "sweep"
     # two long points (checkpointed every 2 sqrt(d/g)) and two short ones

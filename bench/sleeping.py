@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Grain sleeping's effect on q_sat and on the cost (issue 6: within 2 % on both reference scenes; not a test).
+
+Runs a preset with sleeping off and on from the same beds (one pair per bed seed), each for
+``--until`` sqrt(d/g) through one resumable pysed.sweep (rerun the same command to go on), and
+prints per pair and over all pairs the relative change of q_sat (on - off) / off with its standard
+error (each run's error from its autocorrelation time over its steady part), the wall time of each
+run, and the verdict against ``--tolerance`` (2 %):
+  resolved   |change| + 2 sigma < tolerance: sleeping keeps q_sat within the tolerance;
+  exceeded   |change| - 2 sigma > tolerance: it moves q_sat by more;
+  unresolved otherwise: run longer or more seeds (the error falls as 1/sqrt(time x seeds)).
+Writes sleeping.json and sleeping.md into the output folder.
+    python bench/sleeping.py --preset paper-water --shields 0.3 --until 400 --seeds 1 2 3 4
+    python bench/sleeping.py --preset paper-air --shields 0.01 --until 1000
+Rerun with more seeds (or a longer --until) to tighten the error: finished runs are kept by their
+summaries in bench/results/sleeping-PRESET/ (committed; the run files are not) and never rerun.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+import pysed
+
+KEY = "simulation.sleep.enabled"
+
+
+def spec_for(args) -> dict:
+    points = [{"seed": seed, KEY: enabled} for seed in args.seeds for enabled in (False, True)]
+    return {"scene": {"preset": args.preset, "shields": args.shields, "size": args.size},
+            "points": points,
+            "run": {"until": args.until, "sample_interval": args.sample_interval, "checkpoint_interval": 50.0,
+                    "threads": args.threads}}
+
+
+def change(on: float, on_err: float, off: float, off_err: float) -> tuple[float, float]:
+    """(on - off) / off and its standard error (independent runs)."""
+    if not (off > 0 and math.isfinite(on)):
+        return math.nan, math.nan
+    ratio = on / off
+    return ratio - 1.0, ratio * math.hypot(on_err / on if on else math.inf, off_err / off)
+
+
+def verdict(value: float, sigma: float, tolerance: float) -> str:
+    if not (math.isfinite(value) and math.isfinite(sigma)):
+        return "missing"
+    if abs(value) + 2 * sigma < tolerance:
+        return "resolved"
+    if abs(value) - 2 * sigma > tolerance:
+        return "exceeded"
+    return "unresolved"
+
+
+def analyse(ds, tolerance: float) -> dict:
+    rows = {}
+    for k in range(ds.sizes["point"]):
+        seed = int(float(ds["seed"].values[k]))
+        enabled = str(ds[KEY].values[k]) == "True"
+        rows.setdefault(seed, {})["on" if enabled else "off"] = {
+            "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
+            "wall_seconds": float(ds["wall_seconds"].values[k]), "status": str(ds["status"].values[k]),
+            "bed_eroded_at": float(ds["bed_eroded_at"].values[k])}
+    pairs = []
+    for seed, r in sorted(rows.items()):
+        if "on" not in r or "off" not in r:
+            continue
+        c, s = change(r["on"]["q_sat"], r["on"]["q_sat_stderr"], r["off"]["q_sat"], r["off"]["q_sat_stderr"])
+        eroded = any(math.isfinite(r[x]["bed_eroded_at"]) for x in ("on", "off"))
+        pairs.append({"seed": seed, "off": r["off"], "on": r["on"], "change": c, "change_stderr": s,
+                      "bed_eroded": eroded,
+                      "wall_ratio_on_over_off": r["on"]["wall_seconds"] / r["off"]["wall_seconds"]})
+    good = [p for p in pairs if math.isfinite(p["change"]) and not p["bed_eroded"]]
+    if good:
+        w = [1.0 / p["change_stderr"] ** 2 if p["change_stderr"] > 0 else 0.0 for p in good]
+        if sum(w) > 0:
+            mean = sum(wi * p["change"] for wi, p in zip(w, good)) / sum(w)
+            sigma = 1.0 / math.sqrt(sum(w))
+        else:
+            mean, sigma = math.nan, math.nan
+    else:
+        mean, sigma = math.nan, math.nan
+    return {"pairs": pairs, "change": mean, "change_stderr": sigma, "tolerance": tolerance,
+            "verdict": verdict(mean, sigma, tolerance)}
+
+
+def report_text(result: dict, args) -> str:
+    lines = [f"# Grain sleeping: {args.preset} at Shields {args.shields:g}, size {args.size}, "
+             f"{args.until:g} sqrt(d/g) per run, {args.threads} thread(s) per run", "",
+             "| seed | q_sat off | q_sat on | change | wall off [s] | wall on [s] |", "|---|---|---|---|---|---|"]
+    for p in result["pairs"]:
+        lines.append(f"| {p['seed']} | {p['off']['q_sat']:.4g} +- {p['off']['q_sat_stderr']:.2g} | "
+                     f"{p['on']['q_sat']:.4g} +- {p['on']['q_sat_stderr']:.2g} | "
+                     f"{100 * p['change']:+.2f} % +- {100 * p['change_stderr']:.2f} | "
+                     f"{p['off']['wall_seconds']:.0f} | {p['on']['wall_seconds']:.0f} |"
+                     + (" bed eroded: left out" if p["bed_eroded"] else ""))
+    lines += ["", f"Over all pairs: {100 * result['change']:+.2f} % +- {100 * result['change_stderr']:.2f} "
+              f"(1 sigma), tolerance {100 * result['tolerance']:g} %: **{result['verdict']}**"]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--preset", default="paper-water")
+    ap.add_argument("--shields", type=float, default=0.3)
+    ap.add_argument("--size", default="paper")
+    ap.add_argument("--until", type=float, default=1000.0, help="simulated time per run [sqrt(d/g)]")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="bed seeds (one off/on pair each)")
+    ap.add_argument("--sample-interval", type=float, default=0.5)
+    ap.add_argument("--tolerance", type=float, default=0.02, help="the allowed change of q_sat (fraction)")
+    ap.add_argument("--threads", type=int, default=1, help="threads per run")
+    ap.add_argument("--workers", type=int, default=None, help="Dask workers (default: one per core)")
+    ap.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a local cluster)")
+    ap.add_argument("-o", "--output", default=None, help="default: bench/results/sleeping-PRESET (its summaries are "
+                    "meant to be committed: a later session goes on from them)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    if args.output is None:
+        args.output = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"sleeping-{args.preset}")
+    os.makedirs(args.output, exist_ok=True)
+    ds = pysed.sweep(spec_for(args), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
+                     workers=args.workers, progress=not args.json)
+    result = analyse(ds, args.tolerance)
+    result.update(preset=args.preset, shields=args.shields, size=args.size, until=args.until,
+                  threads=args.threads, pysed=pysed.__version__)
+    with open(os.path.join(args.output, "sleeping.json"), "w") as f:
+        json.dump(result, f, indent=1)
+    text = report_text(result, args)
+    with open(os.path.join(args.output, "sleeping.md"), "w") as f:
+        f.write(text)
+    print(json.dumps(result, indent=1) if args.json else text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
