@@ -88,18 +88,14 @@ def scene_and_bed(preset: str, shields: float, length: float | None, threads: in
     return scene, sim.bed
 
 
-def with_skin(scene, skin: float | None):
+def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float,
+            skin: float | None = None) -> dict:
+    scene, bed = scene_and_bed(preset, shields, None, threads, size)
     if skin is not None:
         o = scene.simulation
         o.skin = skin
         scene.simulation = o
-    return scene
-
-
-def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float,
-            skin: float | None = None) -> dict:
-    scene, bed = scene_and_bed(preset, shields, None, threads, size)
-    sim = pysed.Simulation(with_skin(scene, skin), bed=bed, threads=threads)
+    sim = pysed.Simulation(scene, bed=bed, threads=threads)
     return {"preset": preset, "shields": shields, "size": size, "threads": threads,
             "skin": sim.options.skin, **measure_simulation(sim, warmup, duration), "neighbour_builds": sim.neighbour_builds}
 

@@ -240,12 +240,14 @@ def _point_scene(scene_spec: Mapping[str, Any], threads: int):
     return scenes.from_spec(spec)
 
 
-def _add_cpu_seconds(path: str, seconds: float) -> None:
+def _add_cpu_seconds(path: str, seconds: float) -> float:
     """Adds to the run file's ``cpu_seconds`` attribute (the worker process's CPU time, all threads,
-    summed over the calls that ran or resumed the point)."""
+    summed over the calls that ran or resumed the point) and returns the new total."""
     import h5py
     with h5py.File(path, "r+", locking=False) as h5:
-        h5.attrs["cpu_seconds"] = float(h5.attrs.get("cpu_seconds", 0.0)) + float(seconds)
+        total = float(h5.attrs.get("cpu_seconds", 0.0)) + float(seconds)
+        h5.attrs["cpu_seconds"] = total
+    return total
 
 
 def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None) -> dict:
@@ -296,12 +298,9 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
             summary = sim.run(until, output=path, stop=stop, **run)
         else:
             summary = sim.run(until, stop=stop, **run)
-        _add_cpu_seconds(path, _time.process_time() - cpu0)
+        cpu = _add_cpu_seconds(path, _time.process_time() - cpu0)
         record.update(status=summary["status"], summary=Result(path).summary())
         if record["status"] == "finished":
-            import h5py
-            with h5py.File(path, "r", locking=False) as h5:
-                cpu = float(h5.attrs.get("cpu_seconds", 0.0))
             _write_summary(folder, name, scene_json, {"until": until, **run}, record["summary"], cpu)
         if os.path.exists(error_path):
             os.remove(error_path)
