@@ -12,8 +12,10 @@ rest of the wall time).
 A settled bed is not a transporting one (saltation in air takes hundreds of sqrt(d/g) to develop,
 and its fast grains set how often the neighbour list is rebuilt): --from RUNFILE measures from a
 run file's checkpoint instead (bench/time_to_solution.py --keep RUNFILE writes one), and --skin
-compares Verlet skins on the same state.
+compares Verlet skins on the same state; --rebuild compares searching only the moved grains again
+with rebuilding the whole list (SimulationOptions.neighbour_rebuild).
     python bench/scenes.py --from air.h5 --threads 1 --skin 0.1 0.2 0.3 0.5
+    python bench/scenes.py --from air.h5 --threads 1 --rebuild all moved
 """
 from __future__ import annotations
 
@@ -88,24 +90,31 @@ def scene_and_bed(preset: str, shields: float, length: float | None, threads: in
     return scene, sim.bed
 
 
+def list_record(sim: pysed.Simulation, builds0: int = 0, refreshes0: int = 0) -> dict:
+    """The neighbour list's settings and how often it was rebuilt or refreshed."""
+    return {"skin": sim.options.skin, "neighbour_rebuild": sim.options.neighbour_rebuild,
+            "neighbour_builds": sim.neighbour_builds - builds0, "neighbour_refreshes": sim.neighbour_refreshes - refreshes0}
+
+
 def measure(preset: str, shields: float, size: str, threads: int, warmup: float, duration: float,
-            skin: float | None = None) -> dict:
+            overrides: dict | None = None) -> dict:
     scene, bed = scene_and_bed(preset, shields, None, threads, size)
-    if skin is not None:
+    if overrides:
         o = scene.simulation
-        o.skin = skin
+        for k, v in overrides.items():
+            setattr(o, k, v)
         scene.simulation = o
     sim = pysed.Simulation(scene, bed=bed, threads=threads)
-    return {"preset": preset, "shields": shields, "size": size, "threads": threads,
-            "skin": sim.options.skin, **measure_simulation(sim, warmup, duration), "neighbour_builds": sim.neighbour_builds}
+    r = measure_simulation(sim, warmup, duration)
+    return {"preset": preset, "shields": shields, "size": size, "threads": threads, **r, **list_record(sim)}
 
 
-def measure_from(path: str, threads: int, warmup: float, duration: float, skin: float | None) -> dict:
-    sim = pysed.from_checkpoint(path, threads=threads, simulation={"skin": skin} if skin is not None else None)
-    builds0, t0 = sim.neighbour_builds, sim.time
+def measure_from(path: str, threads: int, warmup: float, duration: float, overrides: dict | None = None) -> dict:
+    sim = pysed.from_checkpoint(path, threads=threads, simulation=overrides or None)
+    builds0, refreshes0, t0 = sim.neighbour_builds, sim.neighbour_refreshes, sim.time
     r = measure_simulation(sim, t0 + warmup, duration)
-    return {"from": os.path.abspath(path), "start_time": t0, "threads": threads, "skin": sim.options.skin, **r,
-            "neighbour_builds": sim.neighbour_builds - builds0}
+    return {"from": os.path.abspath(path), "start_time": t0, "threads": threads, **r,
+            **list_record(sim, builds0, refreshes0)}
 
 
 def main(argv=None) -> int:
@@ -120,7 +129,9 @@ def main(argv=None) -> int:
                     help="measure from this run file's checkpoint (a developed state) instead of a settled bed; "
                     "--warmup then counts from the checkpoint's time")
     ap.add_argument("--skin", type=float, nargs="+", default=[None],
-                    help="Verlet skins [d] to compare (default: the scene's, 0.2)")
+                    help="Verlet skins [d] to compare (default: the scene's)")
+    ap.add_argument("--rebuild", nargs="+", default=[None], choices=["moved", "all", None],
+                    help="neighbour_rebuild settings to compare (default: the scene's, 'moved')")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     cases = [(args.preset, args.shields if args.shields is not None else 0.3)] if args.preset else REFERENCE
@@ -130,18 +141,21 @@ def main(argv=None) -> int:
     for preset, shields in cases:
         for threads in args.threads:
             for skin in args.skin:
-                if args.runfile:
-                    r = measure_from(args.runfile, threads, args.warmup, args.time, skin)
-                    label = f"{os.path.basename(args.runfile)} from t = {r['start_time']:.0f}"
-                else:
-                    r = measure(preset, shields, args.size, threads, args.warmup, args.time, skin)
-                    label = f"{preset} Shields {shields:g}"
-                results.append(r)
-                if not args.json:
-                    print(f"{label} ({r['grains']} grains), {threads} thread(s), skin {r['skin']:g}: "
-                          f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['wall_seconds']:.1f} s for "
-                          f"{r['simulated_time']:.1f} sqrt(d/g), {r['neighbour_builds']} list builds  |  "
-                          f"{shares_text(r)}", flush=True)
+                for rebuild in args.rebuild:
+                    overrides = {k: v for k, v in (("skin", skin), ("neighbour_rebuild", rebuild)) if v is not None}
+                    if args.runfile:
+                        r = measure_from(args.runfile, threads, args.warmup, args.time, overrides)
+                        label = f"{os.path.basename(args.runfile)} from t = {r['start_time']:.0f}"
+                    else:
+                        r = measure(preset, shields, args.size, threads, args.warmup, args.time, overrides)
+                        label = f"{preset} Shields {shields:g}"
+                    results.append(r)
+                    if not args.json:
+                        print(f"{label} ({r['grains']} grains), {threads} thread(s), skin {r['skin']:g}, "
+                              f"rebuild {r['neighbour_rebuild']}: {r['particle_steps_per_second']:.3g} particle-steps/s, "
+                              f"{r['wall_seconds']:.1f} s for {r['simulated_time']:.1f} sqrt(d/g), "
+                              f"{r['neighbour_builds']} list builds, {r['neighbour_refreshes']} refreshes  |  "
+                              f"{shares_text(r)}", flush=True)
     if args.json:
         print_json(results)
     return 0

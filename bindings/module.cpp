@@ -205,6 +205,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("time_step", &SimulationOptions::time_step)
       .def_readwrite("time_step_fraction", &SimulationOptions::time_step_fraction)
       .def_readwrite("skin", &SimulationOptions::skin)
+      .def_readwrite("neighbour_rebuild", &SimulationOptions::neighbour_rebuild,
+                     "'moved' (default): search again only the grains that moved more than skin/2; 'all': rebuild "
+                     "the whole list")
       .def_readwrite("gravity_x", &SimulationOptions::gravity_x)
       .def_readwrite("gravity_y", &SimulationOptions::gravity_y)
       .def_readwrite("gravity_z", &SimulationOptions::gravity_z)
@@ -400,9 +403,11 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("grains", [](py::object self) -> Grains& { return self.cast<Simulation&>().grains(); },
                              py::return_value_policy::reference_internal)
       .def_property_readonly("options", [](const Simulation& s) { return s.options(); })  // a copy
-      .def_property_readonly("pair_count", [](const Simulation& s) { return s.neighbours().size(); })
+      .def_property_readonly("pair_count", [](const Simulation& s) { return s.neighbours().pairs(); })
       .def_property_readonly("active_contacts", [](const Simulation& s) { return s.neighbours().active_contacts(); })
       .def_property_readonly("neighbour_builds", [](const Simulation& s) { return s.neighbours().builds(); })
+      .def_property_readonly("neighbour_refreshes", [](const Simulation& s) { return s.neighbours().refreshes(); },
+                             "Partial rebuilds: the grains that moved more than skin/2 searched again")
       .def_property_readonly("strips", [](const Simulation& s) { return s.neighbours().strips(); })
       .def("overlaps", [](const Simulation& s) {
         const OverlapStats o = s.overlaps();

@@ -267,6 +267,14 @@ class SimulationOptions:
     def max_overlap_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def neighbour_rebuild(self) -> str:
+        """
+        'moved' (default): search again only the grains that moved more than skin/2; 'all': rebuild the whole list
+        """
+    @neighbour_rebuild.setter
+    def neighbour_rebuild(self, arg0: str) -> None:
+        ...
+    @property
     def skin(self) -> float:
         ...
     @skin.setter
@@ -722,6 +730,11 @@ class Simulation:
     @property
     def neighbour_builds(self) -> int:
         ...
+    @property
+    def neighbour_refreshes(self) -> int:
+        """
+        Partial rebuilds: the grains that moved more than skin/2 searched again
+        """
     @property
     def options(self) -> SimulationOptions:
         ...

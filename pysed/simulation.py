@@ -34,6 +34,9 @@ class Simulation:
     contact: contact-law options, see :mod:`pysed.contact`.
     time_step: [sqrt(d/g)]; default ``time_step_fraction`` (1/20) of the binary contact time.
     skin: Verlet skin [d] (0.2).
+    neighbour_rebuild: ``"moved"`` (default): when grains have moved more than skin/2, only they are
+        searched for neighbours again (the whole list when more than 1/8 of them did); ``"all"``: the
+        whole list is rebuilt. The same contacts; forces differ by rounding (summation order).
     gravity: (gx, gy, gz) in units of g; tilt it to model an incline.
     density_ratio: rho_p / rho_f for buoyancy; ``inf`` (default) means no fluid.
     threads: OpenMP threads; results do not depend on it.
@@ -46,7 +49,7 @@ class Simulation:
                  domain: Optional[Mapping[str, Any]] = None,
                  contact: Optional[Mapping[str, Any]] = None,
                  time_step: Optional[float] = None, time_step_fraction: float = 1.0 / 20.0,
-                 skin: float = 0.2, gravity: Sequence[float] = (0.0, 0.0, -1.0),
+                 skin: float = 0.2, neighbour_rebuild: str = "moved", gravity: Sequence[float] = (0.0, 0.0, -1.0),
                  density_ratio: float = math.inf, threads: int = 1,
                  max_overlap_fraction: float = 0.25, sleep: Optional[Mapping[str, Any]] = None) -> None:
         self.bed: Optional[_core.Bed] = None
@@ -91,6 +94,7 @@ class Simulation:
                     "or None for the default")
         opts.time_step_fraction = as_float("time_step_fraction", time_step_fraction)
         opts.skin = as_float("skin", skin)
+        opts.neighbour_rebuild = str(neighbour_rebuild)
         if isinstance(gravity, (str, bytes)) or not hasattr(gravity, "__len__") or len(gravity) != 3:
             raise _core.ParameterError(f"gravity = {gravity!r} is invalid: must be 3 numbers (g)")
         opts.gravity_x, opts.gravity_y, opts.gravity_z = (as_float("gravity", g) for g in gravity)
@@ -190,6 +194,11 @@ class Simulation:
     @property
     def neighbour_builds(self) -> int:
         return self._sim.neighbour_builds
+
+    @property
+    def neighbour_refreshes(self) -> int:
+        """Partial rebuilds of the neighbour list (only the grains that moved more than skin/2)."""
+        return self._sim.neighbour_refreshes
 
     def overlaps(self) -> dict:
         """The touching pairs' overlaps now, as fractions of the smaller diameter: ``contacts``,

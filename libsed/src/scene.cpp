@@ -60,10 +60,13 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
     s.launch_fraction = 1.0 / 16.0;
-    // saltating grains fly at up to ~45 sqrt(g d): with the 0.2 d skin the list was rebuilt every
-    // 4 steps (paper size, Shields 0.01, developed saltation); 0.5 d: every 10, +26 % on 1 thread
-    // and +29 % on 2 (0.3: +11 %, 0.8: -4 %; bench/scenes.py --from ... --skin)
-    s.simulation.skin = 0.5;
+    // saltating grains fly at up to ~45 sqrt(g d): the few hundred fast ones need searching every
+    // few steps. With the whole list rebuilt each time, a 0.5 d skin was best (every 10 steps
+    // rather than 4 at 0.2 d); searching only the moved grains (neighbour_rebuild = "moved") makes
+    // that cheap, and 0.3 d, with fewer pairs to test, is best (developed saltation, paper size,
+    // Shields 0.01, 1 thread: 0.2 d 5.3e6, 0.3 d 6.6e6, 0.5 d 5.9e6 particle-steps/s;
+    // bench/scenes.py --from ... --skin)
+    s.simulation.skin = 0.3;
   }
   s.validate();
   return s;

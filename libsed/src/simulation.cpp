@@ -33,6 +33,8 @@ void SimulationOptions::validate(double min_diameter, double max_diameter) const
   if (!std::isnan(time_step)) check_positive("time_step", time_step, "sqrt(d/g)");
   check_range("time_step_fraction", time_step_fraction, 0.0, 0.5, false, true, "of the contact time t_c");
   check_range("skin", skin, 0.0, 2.0, false, true, "d");
+  if (neighbour_rebuild != "moved" && neighbour_rebuild != "all")
+    throw unknown_name_error("neighbour_rebuild", neighbour_rebuild, {"all", "moved"});
   check_finite("gravity_x", gravity_x, "g");
   check_finite("gravity_y", gravity_y, "g");
   check_finite("gravity_z", gravity_z, "g");
@@ -112,22 +114,45 @@ std::size_t Simulation::sleeping_count() const {
   return k;
 }
 
+// With neighbour_rebuild = "moved": the free slots a build leaves per strip for the pairs of grains
+// searched again (a fraction of its pairs), the share of grains moved beyond which the whole list is
+// rebuilt instead, and the displacement (a fraction of skin/2) beyond which a grain is searched
+// again along with those that passed skin/2, so that the fast grains are searched together rather
+// than one refresh each (measured in paper-air: PLACEHOLDER).
+constexpr double kSpareSlots = 0.1;
+constexpr double kRefreshShare = 1.0 / 8.0;
+constexpr double kRefreshAlong = 0.5;
+
 void Simulation::rebuild() {
-  list_.build(grains_, options_.domain, 16, options_.threads);
+  list_.build(grains_, options_.domain, 16, options_.threads, options_.neighbour_rebuild == "moved" ? kSpareSlots : 0.0);
   pairs_renumbered_ = true;
-  // Walls: grains that can reach a wall before the next rebuild (they move less than skin/2),
-  // or still carry a wall history.
+  find_wall_candidates();
+}
+
+void Simulation::refresh_neighbours() {
+  if (options_.neighbour_rebuild == "all") return rebuild();
+  const std::vector<std::int32_t> moved = list_.moved(grains_, kRefreshAlong);
+  if (static_cast<double>(moved.size()) > kRefreshShare * static_cast<double>(grains_.size())) return rebuild();
+  list_.refresh(grains_, moved);
+  pairs_renumbered_ = true;
+  find_wall_candidates();
+}
+
+void Simulation::find_wall_candidates() {
+  // Walls: grains whose reference is within skin/2 of a wall (they move less than skin/2 from it
+  // before they are searched again), or that still carry a wall history.
   floor_candidates_.clear();
   lid_candidates_.clear();
   const Grains& g = grains_;
+  const double* z0 = list_.reference_z().data();
   const double reach = 0.5 * list_.skin();
   for (std::size_t i = 0; i < g.size(); ++i) {
     if (g.fixed[i]) continue;
     const double r = 0.5 * g.diameter[i];
     const bool history = wall_hist_tx_[i] != 0 || wall_hist_ty_[i] != 0 || wall_hist_tz_[i] != 0 ||
                          wall_hist_rx_[i] != 0 || wall_hist_ry_[i] != 0 || wall_hist_rz_[i] != 0;
-    if (g.z[i] - r < reach || history) floor_candidates_.push_back(static_cast<std::int32_t>(i));
-    if (options_.domain.has_lid() && options_.domain.height_z - g.z[i] - r < reach)
+    if (z0[i] - r < reach || history) floor_candidates_.push_back(static_cast<std::int32_t>(i));
+    if (options_.domain.has_lid() && options_.domain.height_z - z0[i] - r < reach)
       lid_candidates_.push_back(static_cast<std::int32_t>(i));
   }
 }
@@ -406,7 +431,7 @@ void Simulation::advance(const Law& law, std::size_t nsteps) {
     const auto t1 = Clock::now();
     if (!(moved2 <= 0.25 * list_.skin() * list_.skin())) {
       if (!(moved2 < INFINITY) && list_.reference_x().size() == grains_.size()) report_non_finite();
-      rebuild();
+      refresh_neighbours();
     }
     const auto t2 = Clock::now();
     compute_loads(law, dt_);

@@ -123,7 +123,10 @@ TEST_CASE("an impact wakes the bed where the grain lands and rebounds as from an
       CHECK(peak_awake > 5);                         // the impact woke grains around it
       CHECK(peak_awake < 0.8 * g.mobile_count());    // not the whole bed
       // and once the grain has come to rest the bed falls asleep again
-      sim.run_until(7.0);  // it rolls on the surface for a while
+      // It rolls on the surface for a while (until t = 7 to 10, depending on the bed's realisation).
+      while (sim.time() < 20.0 && !(sim.grains().sleep_state[k] > 0.0)) sim.step(100);
+      CHECK(sim.grains().sleep_state[k] > 0.0);
+      sim.run_until(sim.time() + 1.0);
       CHECK(sim.sleeping_count() > 0.9 * g.mobile_count());
     }
   }

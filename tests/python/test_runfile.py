@@ -84,8 +84,9 @@ def test_from_checkpoint_starts_a_new_run_from_the_state_and_leaves_the_file_alo
 
 def test_until_converged_stops_at_the_requested_error(tmp_path):
     sim = pysed.Simulation(small_scene(), threads=2)
-    s = sim.run("converged", rtol=0.3, min_time=3.0, max_time=60.0, sample_interval=0.25)
-    assert s["time"] < 60.0
+    # (the transient of this small bed lasts 40 to 70 sqrt(d/g), depending on its realisation)
+    s = sim.run("converged", rtol=0.3, min_time=3.0, max_time=150.0, sample_interval=0.25)
+    assert s["converged"] and s["time"] < 150.0
     assert s["q_sat_stderr"] / s["q_sat"] < 0.3
 
 

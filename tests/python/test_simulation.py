@@ -49,6 +49,7 @@ def test_a_grain_comes_to_rest_on_the_floor_at_its_static_overlap():
     ({"time_step": math.nan}, r"time_step = nan is invalid: must be a finite number > 0"),
     ({"threads": 1.9}, r"threads = 1.9 has the wrong type: expected an integer"),
     ({"skin": "x"}, r"skin = 'x' has the wrong type"),
+    ({"neighbour_rebuild": "some"}, r"neighbour_rebuild = 'some' is unknown; valid choices: 'all', 'moved'"),
     ({"density_ratio": 0.5}, r"density_ratio = 0.5 is invalid"),
     ({"domain": {"length": 3}}, r"domain: unknown option 'length'; valid options: bottom, height_z, length_x"),
     ({"domain": {**BOX, "top": "roof"}}, r"domain.top = 'roof' is unknown; valid choices: 'open', 'lid'"),
@@ -57,6 +58,30 @@ def test_bad_simulation_keywords(kwargs, fragment):
     kwargs.setdefault("domain", BOX)
     with pytest.raises(pysed.ParameterError, match=fragment):
         pysed.Simulation(one_grain(), **kwargs)
+
+
+def test_only_the_moved_grains_are_searched_again_with_the_same_collisions():
+    """A grain rolling over a row of resting ones: with neighbour_rebuild="moved" only it is searched
+    again (the row is not); the collisions are those of whole rebuilds, to rounding."""
+    n = 20
+    x = [0.5 + 1.02 * k for k in range(n)] + [0.7]
+    box = {"length_x": 1.02 * n, "width_y": 1.0, "height_z": 10.0, "bottom": "flat"}
+    runs = {}
+    for mode in ("moved", "all"):
+        grains = pysed.Grains.from_arrays(x=x, y=[0.5] * (n + 1), z=[0.5] * n + [1.45], diameter=[1.0] * (n + 1),
+                                          fixed=[1] * n + [0])
+        sim = pysed.Simulation(grains, domain=box, neighbour_rebuild=mode)
+        sim.grains.vx[-1] = 3.0
+        sim.run_until(20.0)
+        runs[mode] = sim
+    moved, full = runs["moved"], runs["all"]
+    assert moved.options.neighbour_rebuild == "moved" and full.options.neighbour_rebuild == "all"
+    assert moved.neighbour_refreshes > 10 and moved.neighbour_builds == 1
+    assert full.neighbour_refreshes == 0 and full.neighbour_builds > 10
+    assert 0.1 < moved.grains.vx[-1] < 2.9  # slowed by its collisions with the row, still moving
+    assert moved.grains.x[-1] == pytest.approx(full.grains.x[-1], abs=1e-9)
+    assert moved.grains.vz[-1] == pytest.approx(full.grains.vz[-1], abs=1e-9)
+    assert moved.pair_count == full.pair_count
 
 
 def test_grains_must_be_a_bed_or_grains():

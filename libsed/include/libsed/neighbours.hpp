@@ -16,6 +16,13 @@
 //
 // Contact history (tangential and rolling springs) lives with the pairs and is carried over every
 // rebuild, through periodic re-wrapping of positions and changes of ownership.
+//
+// Reference positions: pairs are listed from the positions each grain had when it was last
+// searched (its reference), a pair when the references are closer than r_i + r_j + skin. While
+// every grain stays within skin/2 of its own reference, a pair not listed cannot touch. refresh()
+// searches again only the grains that moved further (in saltation, a few hundred fast grains of
+// 15000): their references are renewed, their pairs replaced, every other pair kept.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -34,15 +41,35 @@ class NeighbourList {
   /// Wraps positions into the box (x in [0, L_x), y in [0, W_y)), rebuilds the pairs, carries the
   /// history over. max_strips caps the number of ownership strips (even). threads (OpenMP) share
   /// the strips; the list is the same for any thread count.
-  void build(Grains& grains, const DomainOptions& domain, int max_strips = 16, int threads = 1);
+  /// spare: free slots left at the end of each strip for refresh() to fill, as a fraction of the
+  /// strip's pairs (0: none; refresh() then makes room by copying the list).
+  void build(Grains& grains, const DomainOptions& domain, int max_strips = 16, int threads = 1, double spare = 0.0);
   // The rebuild criterion (a grain moved more than skin/2 since the last build) is evaluated by
   // Simulation inside its drift pass, against reference_x/y/z below.
 
+  /// The grains that moved more than `fraction` skin/2 from their reference (ascending indices).
+  std::vector<std::int32_t> moved(const Grains& grains, double fraction = 1.0) const;
+  /// Searches again the grains `moved` (ascending, from moved()): wraps them into the box, renews
+  /// their references, replaces their pairs (history carried over) and keeps every other pair in
+  /// its slot. The pairs that left free their slots, which new pairs of the same strip take; a
+  /// strip without room makes the list be copied with new spare slots. The same box as the last
+  /// build(); the list is the same for any thread count.
+  void refresh(Grains& grains, const std::vector<std::int32_t>& moved);
+  /// A free slot holds no pair: its offset_x is this (no grain touches across 1e100 d) and it
+  /// has no history.
+  static constexpr double free_slot_offset = 1e100;
+
   double skin() const { return skin_; }
+  /// Slots of the pair arrays (pairs and free slots).
   std::size_t size() const { return pair_i.size(); }
+  /// Pairs listed (slots less the free ones).
+  std::size_t pairs() const;
   int strips() const { return static_cast<int>(strip_begin.size()) - 1; }
   std::size_t builds() const { return builds_; }
-  /// Positions at the last build (the reference of the displacement criterion).
+  /// Partial rebuilds (refresh) since construction, and the grains they searched.
+  std::size_t refreshes() const { return refreshes_; }
+  std::size_t refreshed_grains() const { return refreshed_grains_; }
+  /// Each grain's position when it was last searched (the reference of the displacement criterion).
   const Array<double>& reference_x() const { return x0_; }
   const Array<double>& reference_y() const { return y0_; }
   const Array<double>& reference_z() const { return z0_; }
@@ -61,13 +88,32 @@ class NeighbourList {
   Array<std::size_t> strip_begin;
 
  private:
+  // The column grid of the reference positions (grains sorted by height inside each column).
+  void build_grid(const Grains& grains);
+  // Calls emit(j, sx, sy) for every grain j (image shift sx, sy) whose reference lies within
+  // r_i + r_j + skin of grain i's, j != i.
+  template <class Emit>
+  void search(const Grains& grains, std::int32_t i, Emit&& emit) const;
+
   double skin_;
-  std::size_t builds_ = 0;
-  Array<double> x0_, y0_, z0_;  // positions at the last build
-  // scratch for the column grid
-  Array<std::int32_t> column_start_, sorted_;
+  std::size_t builds_ = 0, refreshes_ = 0, refreshed_grains_ = 0;
+  Array<double> x0_, y0_, z0_;  // references
+  // The geometry of the last build: box, column grid, ownership strips.
+  double length_x_ = 0, width_y_ = 0, cutoff_ = 0, cell_x_ = 0, cell_y_ = 0, strip_width_ = 0;
+  int ncx_ = 1, ncy_ = 1, kx_ = 1, ky_ = 1, strip_count_ = 1;
+  struct Image {  // a column within reach along y of a column row, and its periodic image
+    int cy, sy;
+  };
+  std::vector<Image> row_images_;  // per column row cy: 2 ky + 1 images, grouped by column
+  Array<std::int32_t> column_start_, sorted_, strip_;
   Array<double> sorted_z_;
   Array<int> wrap_x_, wrap_y_;
+  double spare_ = 0.0;
+  std::vector<std::vector<std::size_t>> free_;  // per strip: its free slots (taken from the back)
+  // Copies the list with `added[s]` appended to strip s, without the pairs of grains flagged in
+  // `drop`, and with spare slots; returns where each strip's new pairs begin.
+  std::vector<std::size_t> relayout(const std::vector<std::uint8_t>* drop,
+                                    const std::vector<std::vector<std::array<std::int32_t, 4>>>& added);
 };
 
 }  // namespace sed

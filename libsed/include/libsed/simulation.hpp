@@ -51,6 +51,13 @@ struct SimulationOptions {
   double time_step = std::numeric_limits<double>::quiet_NaN();
   double time_step_fraction = 1.0 / 20.0;  ///< default dt / t_c, allowed (0, 0.5]
   double skin = 0.2;                       ///< Verlet skin [d], allowed (0, 2]
+  /// When a grain has moved more than skin/2 since it was last searched for neighbours:
+  /// "moved" (default) searches again only the grains that did (a whole rebuild when more than
+  /// 1/8 of the grains did); "all" rebuilds the whole list. The same contacts either way; the
+  /// forces differ by rounding only (the pairs are summed in another order). In saltation a few
+  /// hundred fast grains of 15000 set the rebuild rate, and "moved" saves most of the list's cost
+  /// (bench/scenes.py --rebuild).
+  std::string neighbour_rebuild = "moved";
   /// Gravity [g], allowed finite; the magnitude is 1 in reduced units, tilt it to model an incline.
   double gravity_x = 0.0, gravity_y = 0.0, gravity_z = -1.0;
   /// Density ratio s = rho_p / rho_f for buoyancy (the z component of gravity times (1 - 1/s): the
@@ -166,6 +173,10 @@ class Simulation {
   template <bool Drift, bool Owed, bool Sleep>
   double kick_all();
   void rebuild();
+  // The grains that moved more than skin/2 searched again (neighbour_rebuild), then the walls.
+  void refresh_neighbours();
+  // The grains that may reach a wall before they move skin/2 from their reference.
+  void find_wall_candidates();
   /// Sleep arrays for sleeping on (kept if the grains carry them, else every mobile grain awake and
   /// the fixed ones asleep), none for sleeping off.
   void init_sleep();
