@@ -118,7 +118,10 @@ std::size_t Simulation::sleeping_count() const {
 // searched again (a fraction of its pairs), the share of grains moved beyond which the whole list is
 // rebuilt instead, and the displacement (a fraction of skin/2) beyond which a grain is searched
 // again along with those that passed skin/2, so that the fast grains are searched together rather
-// than one refresh each (measured in paper-air: PLACEHOLDER).
+// than one refresh each. Measured (paper size, developed states, 3000 steps, 1 thread): the list
+// took 1.08 s with the grains past skin/2 alone (2010 refreshes), 0.37 s with those past 0.7
+// skin/2, 0.31 s past 0.5 skin/2 (533 refreshes), 0.27 s past 0.3 skin/2 in paper-air at a 0.3 d
+// skin (whole rebuilds: 2.66 s at the 0.5 d skin); 1.39 s, 0.10 s and 0.10 s in paper-water.
 constexpr double kSpareSlots = 0.1;
 constexpr double kRefreshShare = 1.0 / 8.0;
 constexpr double kRefreshAlong = 0.5;

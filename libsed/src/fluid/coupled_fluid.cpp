@@ -203,7 +203,10 @@ void CoupledFluid::add(Grains& g, double time) {
   double* __restrict gfx = g.fx.data();
   const std::uint8_t* __restrict fixed = g.fixed.data();
   const bool archimedes_shear = options_.archimedes_shear;
-  auto grain_block = [&](std::size_t b) {
+  // Without hindrance a grain's conductance is known before its layers are: its shares go into
+  // the sums as they are computed (one loop); with it, phi over the layers comes first.
+  auto grain_block = [&](std::size_t b, auto hindered_constant) {
+    constexpr bool hindered = decltype(hindered_constant)::value;
     double* __restrict sv = &block_sums_[b * 3 * layers_];
     double* __restrict sk = sv + layers_;
     double* __restrict skv = sk + layers_;
@@ -217,42 +220,54 @@ void CoupledFluid::add(Grains& g, double time) {
       const std::size_t count = std::min(hi - lo + 1, span);
       // the cap volume below zc + h, h in [-r, r]: pi (r^2 h - h^3 / 3 + 2 r^3 / 3)
       const double r2 = r * r, cap0 = 2.0 * r2 * r / 3.0;
+      const double volume = pi / 6.0 * dia[i] * dia[i] * dia[i];
+      double k = dk[i];
+      double kf = k / volume, kfv = kf * vx[i];
       double below = 0.0, archimedes = 0.0, phi = 0.0;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t q = lo + c;
         const double h = c + 1 == count ? r : std::max(std::min((q + 1) * dz - zc, r), -r);
         const double cap = pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
-        share[c] = std::max(cap - below, 0.0);  // >= 0 also where rounding put a face at the sphere's end
+        const double v = std::max(cap - below, 0.0);  // >= 0 also where rounding put a face at the sphere's end
         below = cap;
-        archimedes += share[c] * dtau[q];
-        phi += share[c] * phi_layer[q];
+        archimedes += v * dtau[q];
+        if constexpr (hindered) {
+          share[c] = v;
+          phi += v * phi_layer[q];
+        } else {
+          sv[q] += v;
+          sk[q] += kf * v;
+          skv[q] += kfv * v;
+        }
       }
-      const double volume = pi / 6.0 * dia[i] * dia[i] * dia[i];
-      double k = dk[i];
-      if (hindrance > 0.0) {
+      if constexpr (hindered) {
         // phi at the grain: the last window's phi over the layers it spans, volume-weighted;
         // porosity floored at 0.1, as in the fluid
         k *= std::pow(1.0 - std::min(phi / volume, 0.9), -hindrance);
         dk[i] = k;
+        kf = k / volume, kfv = kf * vx[i];
+        for (std::size_t c = 0; c < count; ++c) {
+          sv[lo + c] += share[c];
+          sk[lo + c] += kf * share[c];
+          skv[lo + c] += kfv * share[c];
+        }
       }
       if (archimedes_shear && !fixed[i]) gfx[i] += archimedes;
-      const double kf = k / volume, kfv = kf * vx[i];
-      for (std::size_t c = 0; c < count; ++c) {
-        sv[lo + c] += share[c];
-        sk[lo + c] += kf * share[c];
-        skv[lo + c] += kfv * share[c];
-      }
       lo_all = std::min(lo_all, lo);
       hi_all = std::max(hi_all, lo + count);
     }
     block_lo_[b] = lo_all;
     block_hi_[b] = hi_all;  // layers [lo, hi) hold this step's sums; zeroed at the next call
   };
+  auto one_block = [&](std::size_t b) {
+    if (hindrance > 0.0) grain_block(b, std::true_type{});
+    else grain_block(b, std::false_type{});
+  };
   if (serial) {
-    for (std::size_t b = 0; b < blocks; ++b) grain_block(b);
+    for (std::size_t b = 0; b < blocks; ++b) one_block(b);
   } else {
 #pragma omp parallel for num_threads(threads()) schedule(static)
-    for (std::size_t b = 0; b < blocks; ++b) grain_block(b);
+    for (std::size_t b = 0; b < blocks; ++b) one_block(b);
   }
   for (std::size_t b = 0; b < blocks; ++b) {  // the blocks' sums, in block order
     const double* sv = &block_sums_[b * 3 * layers_];
