@@ -164,6 +164,22 @@ def summary_path(folder: str, name: str) -> str:
     return os.path.join(folder, name + ".summary.json")
 
 
+def same_scene(stored: Optional[str], scene_json: str) -> bool:
+    """Whether a scene stored with a result (its JSON) is the scene ``scene_json``: the same text, or
+    the same once read by this version, where a field added since the result was written takes its
+    default (a result does not go stale because an option appeared; one whose value differs from
+    the stored scene's, a changed default included, does)."""
+    if stored is None:
+        return False
+    if stored == scene_json:
+        return True
+    from .runfile import scene_from_json, scene_to_json
+    try:
+        return scene_to_json(scene_from_json(stored)) == scene_json
+    except Exception:  # noqa: BLE001 - a scene this version cannot read (a field removed): not the same
+        return False
+
+
 def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "converged") -> Optional[dict]:
     """The summary of a finished run of this exact scene that reached ``until``: from the run file,
     or without one, from its summary file; else None."""
@@ -174,7 +190,7 @@ def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "con
             r = Result(path)
         except Exception:  # noqa: BLE001 - unreadable: not finished
             return None
-        if r.attrs.get("scene") != scene_json or r.attrs.get("status") != "finished":
+        if not same_scene(r.attrs.get("scene"), scene_json) or r.attrs.get("status") != "finished":
             return None
         summary = r.summary()
         return summary if _reaches(summary, until) else None
@@ -183,7 +199,7 @@ def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "con
             kept = json.load(f)
     except (OSError, ValueError):
         return None
-    if kept.get("scene") != scene_json or kept.get("summary", {}).get("status") != "finished":
+    if not same_scene(kept.get("scene"), scene_json) or kept.get("summary", {}).get("status") != "finished":
         return None
     summary = {k: (math.nan if v is None else v) for k, v in kept["summary"].items()}
     return summary if _reaches(summary, until) else None
@@ -277,14 +293,14 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         if os.path.exists(path):
             try:
                 r = Result(path)
-                if r.attrs.get("scene") == scene_json and math.isfinite(r.checkpoint_time):
+                if same_scene(r.attrs.get("scene"), scene_json) and math.isfinite(r.checkpoint_time):
                     sim = resume(path)
                     record["action"] = f"resumed at t = {r.checkpoint_time:g}"
                     for key in ("sample_interval", "checkpoint_interval"):
                         run.setdefault(key, float(r.attrs[key]))
                     snap = float(r.attrs.get("snapshot_interval", 0.0) or 0.0)
                     run.setdefault("snapshot_interval", snap or None)
-                elif r.attrs.get("scene") != scene_json:
+                elif not same_scene(r.attrs.get("scene"), scene_json):
                     os.replace(path, os.path.join(folder, name + ".stale.h5"))
                     record["action"] = "rerun: the scene changed (old file kept as .stale.h5)"
             except Exception:  # noqa: BLE001 - an unreadable file (killed before its first flush)

@@ -57,6 +57,21 @@ def test_expand_points_and_names():
     assert len(sweeps.point_name({f"fluid.p{k}": 0.123456789 for k in range(20)})) <= 120
 
 
+def test_a_stored_scene_without_a_newer_option_is_the_same_scene():
+    """Results written before an option existed stay valid (the option takes its default); a stored
+    value that differs, or a scene this version cannot read, is another scene."""
+    from pysed.runfile import scene_to_json
+    from pysed.sweeps import same_scene
+    current = scene_to_json(pysed.scenes.preset("paper-water", shields=0.3, size="small"))
+    older = json.loads(current)
+    assert older["simulation"].pop("neighbour_rebuild") == "moved"
+    assert same_scene(json.dumps(older, sort_keys=True), current)
+    assert same_scene(current, current) and not same_scene(None, current)
+    assert not same_scene(json.dumps({**older, "simulation": {**older["simulation"], "skin": 0.7}}), current)
+    assert not same_scene(json.dumps({**older, "simulation": {**older["simulation"], "skinn": 0.2}}), current)
+    assert not same_scene("not json", current)
+
+
 @pytest.mark.parametrize("spec, message", [
     ({"scene": BASE}, "no points"),
     ({"scene": BASE, "grid": {"shields": []}}, "grid.shields"),
