@@ -4,7 +4,8 @@
 Runs a preset with sleeping off and on from the same beds (one pair per bed seed), each for
 ``--until`` sqrt(d/g) through one resumable pysed.sweep (rerun the same command to go on), and
 prints per pair and over all pairs the relative change of q_sat (on - off) / off with its standard
-error (each run's error from its autocorrelation time over its steady part), the wall time of each
+error (each run's error from its autocorrelation time over its steady part; over the pairs, scaled
+up by sqrt(chi^2/dof) from three pairs on when they scatter more than that), the wall time of each
 run, and the verdict against ``--tolerance`` (2 %):
   resolved   |change| + 2 sigma < tolerance: sleeping keeps q_sat within the tolerance;
   exceeded   |change| - 2 sigma > tolerance: it moves q_sat by more;
@@ -73,17 +74,25 @@ def analyse(ds, tolerance: float) -> dict:
                       "bed_eroded": eroded,
                       "wall_ratio_on_over_off": r["on"]["wall_seconds"] / r["off"]["wall_seconds"]})
     good = [p for p in pairs if math.isfinite(p["change"]) and not p["bed_eroded"]]
-    if good:
-        w = [1.0 / p["change_stderr"] ** 2 if p["change_stderr"] > 0 else 0.0 for p in good]
-        if sum(w) > 0:
-            mean = sum(wi * p["change"] for wi, p in zip(w, good)) / sum(w)
-            sigma = 1.0 / math.sqrt(sum(w))
-        else:
-            mean, sigma = math.nan, math.nan
-    else:
-        mean, sigma = math.nan, math.nan
-    return {"pairs": pairs, "change": mean, "change_stderr": sigma, "tolerance": tolerance,
-            "verdict": verdict(mean, sigma, tolerance)}
+    combined = combine([p["change"] for p in good], [p["change_stderr"] for p in good])
+    return {"pairs": pairs, **combined, "tolerance": tolerance,
+            "verdict": verdict(combined["change"], combined["change_stderr"], tolerance)}
+
+
+def combine(values: list, errors: list) -> dict:
+    """The pairs' changes combined: their weighted mean (weights 1 / error^2) with its error, and,
+    from three pairs on, that error scaled by sqrt(chi^2 / dof) when the pairs scatter more than
+    their errors allow (each run's error, from its autocorrelation time, misses fluctuations slower
+    than the run: the scatter between pairs measures them). ``change_stderr`` is the larger one."""
+    w = [1.0 / e ** 2 if e > 0 else 0.0 for e in errors]
+    if not values or sum(w) <= 0:
+        return {"change": math.nan, "change_stderr": math.nan, "change_stderr_runs": math.nan,
+                "chi2_per_dof": math.nan}
+    mean = sum(wi * v for wi, v in zip(w, values)) / sum(w)
+    sigma = 1.0 / math.sqrt(sum(w))
+    chi2_dof = sum(wi * (v - mean) ** 2 for wi, v in zip(w, values)) / (len(values) - 1) if len(values) > 1 else math.nan
+    scaled = sigma * math.sqrt(max(chi2_dof, 1.0)) if len(values) >= 3 else sigma
+    return {"change": mean, "change_stderr": scaled, "change_stderr_runs": sigma, "chi2_per_dof": chi2_dof}
 
 
 def report_text(result: dict, args) -> str:
@@ -97,7 +106,10 @@ def report_text(result: dict, args) -> str:
                      f"{p['off']['wall_seconds']:.0f} | {p['on']['wall_seconds']:.0f} |"
                      + (" bed eroded: left out" if p["bed_eroded"] else ""))
     lines += ["", f"Over all pairs: {100 * result['change']:+.2f} % +- {100 * result['change_stderr']:.2f} "
-              f"(1 sigma), tolerance {100 * result['tolerance']:g} %: **{result['verdict']}**"]
+              f"(1 sigma), tolerance {100 * result['tolerance']:g} %: **{result['verdict']}**",
+              "", f"(the runs' own errors give +- {100 * result['change_stderr_runs']:.2f} %; the pairs scatter with "
+              f"chi^2/dof = {result['chi2_per_dof']:.2f}, and from three pairs on the error is scaled by "
+              "sqrt(chi^2/dof) when that exceeds 1)"]
     return "\n".join(lines) + "\n"
 
 

@@ -85,6 +85,13 @@ def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_pat
     assert sleeping.verdict(0.005, 0.004, 0.02) == "resolved"      # 0.5 % + 2 x 0.4 % < 2 %
     assert sleeping.verdict(0.035, 0.005, 0.02) == "exceeded"      # 3.5 % - 2 x 0.5 % > 2 %
     assert sleeping.verdict(0.01, 0.01, 0.02) == "unresolved"
+    # pairs that agree within their errors keep the weighted mean's error; pairs that scatter more
+    # (chi^2/dof = 4 here) have it doubled; two pairs are too few to judge the scatter
+    agree = sleeping.combine([0.01, 0.01, 0.01], [0.01, 0.01, 0.01])
+    assert agree["change"] == pytest.approx(0.01) and agree["change_stderr"] == pytest.approx(0.01 / np.sqrt(3))
+    spread = sleeping.combine([-0.02, 0.0, 0.02], [0.01, 0.01, 0.01])
+    assert spread["chi2_per_dof"] == pytest.approx(4.0) and spread["change_stderr"] == pytest.approx(2 * 0.01 / np.sqrt(3))
+    assert sleeping.combine([-0.02, 0.02], [0.01, 0.01])["change_stderr"] == pytest.approx(0.01 / np.sqrt(2))
     out = tmp_path / "sleep"
     r = _bench(repo_root, "sleeping.py", "--size", "small", "--shields", "0.4", "--until", "2", "--workers", "2",
                "-o", str(out), "--json")
