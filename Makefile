@@ -21,7 +21,7 @@ help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
 	@echo "make test   - the whole test suite (C++ ctest + pytest)"
 	@echo "make bench  - throughput (bare kernel, reference scenes), scaling, the cost of each physics, time to solution (bench/)"
-	@echo "make bench-accuracy - accuracy against cost of the numerical settings (hours; resumable) into bench/report/"
+	@echo "make bench-accuracy - accuracy against cost of the numerical settings (hours; resumable) into bench/results/ (summaries meant to be committed)"
 	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
 	@echo "make docs   - the documentation (Sphinx + Doxygen/Breathe, warnings are errors) into docs/_build/html"
 
@@ -79,10 +79,11 @@ docs: python
 	$(VENV)/bin/sphinx-build -E -W --keep-going -q -b html docs docs/_build/html
 	@echo "docs/_build/html/index.html"
 
-# Accuracy against cost (hours on 2 cores; rerun to resume): bench/report/accuracy*/
+# Accuracy against cost (hours on 2 cores; rerun to resume): bench/results/accuracy*/ (commit the
+# summaries: a later session goes on from them)
 bench-accuracy: python
-	$(PY) bench/accuracy.py -o bench/report/accuracy
-	$(PY) bench/accuracy.py --preset paper-air --shields 0.05 -o bench/report/accuracy-air
+	$(PY) bench/accuracy.py -o bench/results/accuracy
+	$(PY) bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
 
 # The full validation suite (the quick one runs inside make test); rerun to resume.
 validate: python cpp

@@ -11,8 +11,8 @@ points run in parallel on the Dask workers. Writes into the output folder:
   accuracy.md    the same as a table, with the cheapest value of each setting whose error stays
                  under --target (5 %) at two standard errors
   pareto.png     error against wall time, one colour per setting, the Pareto front drawn
-    python bench/accuracy.py -o bench/report/accuracy                      # paper-water, Shields 0.3
-    python bench/accuracy.py --preset paper-air --shields 0.05 -o bench/report/accuracy-air
+    python bench/accuracy.py -o bench/results/accuracy                      # paper-water, Shields 0.3
+    python bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
     python bench/accuracy.py --size small --until 30 --only fluid.update_interval -o /tmp/acc  # a quick look
 """
 from __future__ import annotations
@@ -152,7 +152,9 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=1, help="threads per point")
     ap.add_argument("--workers", type=int, default=None, help="Dask workers (default: one per core)")
     ap.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a local cluster)")
-    ap.add_argument("-o", "--output", default=os.path.join("bench", "report", "accuracy"))
+    ap.add_argument("-o", "--output", default=os.path.join("bench", "results", "accuracy"),
+                    help="default bench/results/accuracy: its summaries are meant to be committed (a later session "
+                    "goes on from them; the run files stay out of git)")
     ap.add_argument("--json", action="store_true", help="print the records as JSON")
     args = ap.parse_args(argv)
     axes = args.only or list(AXES)

@@ -10,9 +10,11 @@ run, and the verdict against ``--tolerance`` (2 %):
   resolved   |change| + 2 sigma < tolerance: sleeping keeps q_sat within the tolerance;
   exceeded   |change| - 2 sigma > tolerance: it moves q_sat by more;
   unresolved otherwise: run longer or more seeds (the error falls as 1/sqrt(time x seeds)).
-Writes sleeping.json and sleeping.md into the output folder.
+Writes sleeping.json and sleeping.md into the output folder (with --from: sleeping-from.json and
+sleeping-from.md, the runs' summaries in from/).
     python bench/sleeping.py --preset paper-water --shields 0.3 --until 400 --seeds 1 2 3 4
     python bench/sleeping.py --preset paper-air --shields 0.01 --until 1000
+    python bench/sleeping.py --preset paper-air --from air.h5 --until 400   # from a developed state
 Rerun with more seeds (or a longer --until) to tighten the error: finished runs are kept by their
 summaries in bench/results/sleeping-PRESET/ (committed; the run files are not) and never rerun.
 """
@@ -23,6 +25,7 @@ import json
 import math
 import os
 import sys
+import time
 
 import pysed
 
@@ -56,6 +59,7 @@ def verdict(value: float, sigma: float, tolerance: float) -> str:
 
 
 def analyse(ds, tolerance: float) -> dict:
+    """The pairs of a sweep's results (one per bed seed)."""
     rows = {}
     for k in range(ds.sizes["point"]):
         seed = int(float(ds["seed"].values[k]))
@@ -64,6 +68,11 @@ def analyse(ds, tolerance: float) -> dict:
             "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
             "wall_seconds": float(ds["wall_seconds"].values[k]), "status": str(ds["status"].values[k]),
             "bed_eroded_at": float(ds["bed_eroded_at"].values[k])}
+    return pair_up(rows, tolerance)
+
+
+def pair_up(rows: dict, tolerance: float) -> dict:
+    """Per pair (rows: {key: {"off": run, "on": run}}) the change of q_sat, then all pairs combined."""
     pairs = []
     for seed, r in sorted(rows.items()):
         if "on" not in r or "off" not in r:
@@ -77,6 +86,54 @@ def analyse(ds, tolerance: float) -> dict:
     combined = combine([p["change"] for p in good], [p["change_stderr"] for p in good])
     return {"pairs": pairs, **combined, "tolerance": tolerance,
             "verdict": verdict(combined["change"], combined["change_stderr"], tolerance)}
+
+
+def run_from(job: tuple) -> dict:
+    """One run of a pair from a developed state: the run file ``source``'s checkpoint, with sleeping
+    off or on, for ``until`` sqrt(d/g), into ``folder``; resumed if interrupted, skipped if its
+    summary is there (``<name>.summary.json``, kept; the run file is not)."""
+    source, enabled, until, sample_interval, threads, folder = job
+    name = f"{os.path.splitext(os.path.basename(source))[0]}__sleep-{'on' if enabled else 'off'}"
+    kept_path, out = os.path.join(folder, name + ".summary.json"), os.path.join(folder, name + ".h5")
+    if os.path.exists(kept_path):
+        with open(kept_path) as f:
+            kept = json.load(f)
+        if kept["until"] >= until and kept["summary"].get("status") == "finished":
+            return kept
+    state = pysed.from_checkpoint(source)
+    start, sleep = state.time, state.options.sleep  # the scene's sleep options, switched below
+    sleep.enabled = enabled
+    del state
+    try:
+        sim, output = pysed.resume(out, threads=threads), None
+    except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
+        sim, output = pysed.from_checkpoint(source, threads=threads, simulation={"sleep": sleep}), out
+    wall0 = time.perf_counter()
+    summary = sim.run(start + until, output=output, sample_interval=sample_interval,
+                      checkpoint_interval=min(50.0, until / 2))
+    run = {"q_sat": summary["q_sat"], "q_sat_stderr": summary["q_sat_stderr"], "status": summary.get("status", "finished"),
+           "wall_seconds": time.perf_counter() - wall0, "bed_eroded_at": summary.get("bed_eroded_at", math.nan)}
+    kept = {"source": os.path.abspath(source), "start_time": start, "until": until, "sleep": enabled,
+            "summary": {**summary, "status": "finished"}, "run": run, "pysed": pysed.__version__}
+    with open(kept_path, "w") as f:
+        json.dump(kept, f, indent=1, default=lambda v: None)
+    return kept
+
+
+def analyse_from(args) -> dict:
+    """Off/on pairs from each run file of ``--from`` (developed states), run on a process pool."""
+    from concurrent.futures import ProcessPoolExecutor
+    folder = os.path.join(args.output, "from")
+    os.makedirs(folder, exist_ok=True)
+    jobs = [(os.path.abspath(path), enabled, args.until, args.sample_interval, args.threads, folder)
+            for path in args.runfiles for enabled in (False, True)]
+    with ProcessPoolExecutor(max_workers=args.workers or os.cpu_count()) as pool:
+        done = list(pool.map(run_from, jobs))
+    rows = {}
+    for kept in done:
+        key = os.path.splitext(os.path.basename(kept["source"]))[0]
+        rows.setdefault(key, {})["on" if kept["sleep"] else "off"] = kept["run"]
+    return pair_up(rows, args.tolerance)
 
 
 def combine(values: list, errors: list) -> dict:
@@ -96,9 +153,14 @@ def combine(values: list, errors: list) -> dict:
 
 
 def report_text(result: dict, args) -> str:
-    lines = [f"# Grain sleeping: {args.preset} at Shields {args.shields:g}, size {args.size}, "
-             f"{args.until:g} sqrt(d/g) per run, {args.threads} thread(s) per run", "",
-             "| seed | q_sat off | q_sat on | change | wall off [s] | wall on [s] |", "|---|---|---|---|---|---|"]
+    if args.runfiles:
+        title = (f"# Grain sleeping from developed states ({', '.join(os.path.basename(f) for f in args.runfiles)}), "
+                 f"{args.until:g} sqrt(d/g) per run from the checkpoint, {args.threads} thread(s) per run")
+    else:
+        title = (f"# Grain sleeping: {args.preset} at Shields {args.shields:g}, size {args.size}, "
+                 f"{args.until:g} sqrt(d/g) per run, {args.threads} thread(s) per run")
+    lines = [title, "", f"| {'state' if args.runfiles else 'seed'} | q_sat off | q_sat on | change | wall off [s] | "
+             "wall on [s] |", "|---|---|---|---|---|---|"]
     for p in result["pairs"]:
         lines.append(f"| {p['seed']} | {p['off']['q_sat']:.4g} +- {p['off']['q_sat_stderr']:.2g} | "
                      f"{p['on']['q_sat']:.4g} +- {p['on']['q_sat_stderr']:.2g} | "
@@ -120,6 +182,9 @@ def main(argv=None) -> int:
     ap.add_argument("--size", default="paper")
     ap.add_argument("--until", type=float, default=1000.0, help="simulated time per run [sqrt(d/g)]")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="bed seeds (one off/on pair each)")
+    ap.add_argument("--from", dest="runfiles", nargs="+", metavar="RUNFILE",
+                    help="instead of fresh beds, one pair from each run file's checkpoint (a developed state: "
+                    "paper-air's saltation takes ~300 sqrt(d/g) to build up); --until counts from its time")
     ap.add_argument("--sample-interval", type=float, default=0.5)
     ap.add_argument("--tolerance", type=float, default=0.02, help="the allowed change of q_sat (fraction)")
     ap.add_argument("--threads", type=int, default=1, help="threads per run")
@@ -132,15 +197,19 @@ def main(argv=None) -> int:
     if args.output is None:
         args.output = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"sleeping-{args.preset}")
     os.makedirs(args.output, exist_ok=True)
-    ds = pysed.sweep(spec_for(args), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
-                     workers=args.workers, progress=not args.json)
-    result = analyse(ds, args.tolerance)
+    if args.runfiles:
+        result = analyse_from(args)
+    else:
+        ds = pysed.sweep(spec_for(args), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
+                         workers=args.workers, progress=not args.json)
+        result = analyse(ds, args.tolerance)
     result.update(preset=args.preset, shields=args.shields, size=args.size, until=args.until,
                   threads=args.threads, pysed=pysed.__version__)
-    with open(os.path.join(args.output, "sleeping.json"), "w") as f:
+    report = "sleeping-from" if args.runfiles else "sleeping"
+    with open(os.path.join(args.output, report + ".json"), "w") as f:
         json.dump(result, f, indent=1)
     text = report_text(result, args)
-    with open(os.path.join(args.output, "sleeping.md"), "w") as f:
+    with open(os.path.join(args.output, report + ".md"), "w") as f:
         f.write(text)
     print(json.dumps(result, indent=1) if args.json else text)
     return 0

@@ -100,3 +100,20 @@ def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_pat
     assert pair["change"] == pytest.approx(pair["on"]["q_sat"] / pair["off"]["q_sat"] - 1.0)
     assert r["verdict"] in ("resolved", "exceeded", "unresolved")
     assert "Over all pairs" in (out / "sleeping.md").read_text()
+    # from a developed state: one pair from a run file's checkpoint, its summaries kept (a rerun
+    # takes them and runs nothing)
+    state = tmp_path / "state.h5"
+    pysed.Simulation(pysed.scenes.preset("paper-water", shields=0.4, size="small"), threads=2).run(
+        2.0, output=str(state), sample_interval=0.5, checkpoint_interval=2.0)
+    r = _bench(repo_root, "sleeping.py", "--from", str(state), "--until", "1.5", "--workers", "2", "-o", str(out),
+               "--json")
+    (pair,) = r["pairs"]
+    assert pair["seed"] == "state" and pair["off"]["status"] == pair["on"]["status"] == "finished"
+    kept = json.loads((out / "from" / "state__sleep-on.summary.json").read_text())
+    assert kept["sleep"] is True and kept["start_time"] == pytest.approx(2.0, abs=0.01)
+    assert kept["summary"]["time"] == pytest.approx(3.5, abs=0.01)
+    assert "developed states" in (out / "sleeping-from.md").read_text()
+    for f in (out / "from").glob("*.h5"):
+        f.unlink()
+    again = _bench(repo_root, "sleeping.py", "--from", str(state), "--until", "1.5", "-o", str(out), "--json")
+    assert again["pairs"][0]["change"] == pair["change"]
