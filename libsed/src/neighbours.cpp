@@ -34,6 +34,11 @@ struct CanonicalHistory {
   std::vector<double> h[6];
 };
 
+bool has_history(const NeighbourList& l, std::size_t p) {
+  return l.hist_tx[p] != 0 || l.hist_ty[p] != 0 || l.hist_tz[p] != 0 || l.hist_rx[p] != 0 || l.hist_ry[p] != 0 ||
+         l.hist_rz[p] != 0;
+}
+
 }  // namespace
 
 std::size_t NeighbourList::pairs() const {
@@ -44,9 +49,7 @@ std::size_t NeighbourList::pairs() const {
 
 std::size_t NeighbourList::active_contacts() const {
   std::size_t n = 0;
-  for (std::size_t p = 0; p < size(); ++p)
-    n += (hist_tx[p] != 0 || hist_ty[p] != 0 || hist_tz[p] != 0 || hist_rx[p] != 0 || hist_ry[p] != 0 ||
-          hist_rz[p] != 0);
+  for (std::size_t p = 0; p < size(); ++p) n += has_history(*this, p) ? 1 : 0;
   return n;
 }
 
@@ -64,11 +67,6 @@ inline bool owns(const std::int32_t* strip, int strips, std::int32_t i, std::int
   const int si = strip[i], sj = strip[j];
   if (si == sj) return i < j;
   return sj == (si + 1) % strips;
-}
-
-bool has_history(const NeighbourList& l, std::size_t p) {
-  return l.hist_tx[p] != 0 || l.hist_ty[p] != 0 || l.hist_tz[p] != 0 || l.hist_rx[p] != 0 || l.hist_ry[p] != 0 ||
-         l.hist_rz[p] != 0;
 }
 
 // The history of the pairs `pairs` of l, in canonical form, shifts re-expressed for positions
