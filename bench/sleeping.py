@@ -109,12 +109,16 @@ def run_from(job: tuple) -> dict:
     except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
         sim, output = pysed.from_checkpoint(source, threads=threads, simulation={"sleep": sleep}), out
     wall0 = time.perf_counter()
-    summary = sim.run(start + until, output=output, sample_interval=sample_interval,
-                      checkpoint_interval=min(50.0, until / 2))
-    run = {"q_sat": summary["q_sat"], "q_sat_stderr": summary["q_sat_stderr"], "status": summary.get("status", "finished"),
-           "wall_seconds": time.perf_counter() - wall0, "bed_eroded_at": summary.get("bed_eroded_at", math.nan)}
+    try:
+        summary = {**sim.run(start + until, output=output, sample_interval=sample_interval,
+                             checkpoint_interval=min(50.0, until / 2)), "status": "finished"}
+    except (pysed.InstabilityError, pysed.SolverError) as e:  # diagnosed: recorded, the pair left out; a rerun retries
+        summary = {"q_sat": math.nan, "q_sat_stderr": math.nan, "time": sim.time, "status": "failed", "error": str(e)}
+    run = {"q_sat": summary["q_sat"], "q_sat_stderr": summary["q_sat_stderr"], "status": summary["status"],
+           "wall_seconds": time.perf_counter() - wall0, "bed_eroded_at": summary.get("bed_eroded_at", math.nan),
+           "error": summary.get("error")}
     kept = {"source": os.path.abspath(source), "start_time": start, "until": until, "sleep": enabled,
-            "summary": {**summary, "status": "finished"}, "run": run, "pysed": pysed.__version__}
+            "summary": summary, "run": run, "pysed": pysed.__version__}
     with open(kept_path, "w") as f:
         json.dump(kept, f, indent=1, default=lambda v: None)
     return kept
@@ -166,7 +170,8 @@ def report_text(result: dict, args) -> str:
                      f"{p['on']['q_sat']:.4g} +- {p['on']['q_sat_stderr']:.2g} | "
                      f"{100 * p['change']:+.2f} % +- {100 * p['change_stderr']:.2f} | "
                      f"{p['off']['wall_seconds']:.0f} | {p['on']['wall_seconds']:.0f} |"
-                     + (" bed eroded: left out" if p["bed_eroded"] else ""))
+                     + (" bed eroded: left out" if p["bed_eroded"] else "")
+                     + "".join(f" {side} failed: {p[side]['error']}" for side in ("off", "on") if p[side].get("error")))
     lines += ["", f"Over all pairs: {100 * result['change']:+.2f} % +- {100 * result['change_stderr']:.2f} "
               f"(1 sigma), tolerance {100 * result['tolerance']:g} %: **{result['verdict']}**",
               "", f"(the runs' own errors give +- {100 * result['change_stderr_runs']:.2f} %; the pairs scatter with "
