@@ -28,6 +28,8 @@ import sys
 import time
 
 import pysed
+from pysed.runfile import load_checkpoint
+from pysed.sweeps import _nan_to_none
 
 KEY = "simulation.sleep.enabled"
 
@@ -99,11 +101,11 @@ def run_from(job: tuple) -> dict:
         with open(kept_path) as f:
             kept = json.load(f)
         if kept["until"] >= until and kept["summary"].get("status") == "finished":
+            kept["run"] = {k: math.nan if v is None else v for k, v in kept["run"].items()}  # null: NaN
             return kept
-    state = pysed.from_checkpoint(source)
-    start, sleep = state.time, state.options.sleep  # the scene's sleep options, switched below
+    scene, _, checkpoint, _ = load_checkpoint(source)  # read only: no simulation built for it
+    start, sleep = float(checkpoint["time"]), scene.simulation.sleep  # the scene's sleep options, switched
     sleep.enabled = enabled
-    del state
     try:
         sim, output = pysed.resume(out, threads=threads), None
     except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
@@ -119,8 +121,8 @@ def run_from(job: tuple) -> dict:
            "error": summary.get("error")}
     kept = {"source": os.path.abspath(source), "start_time": start, "until": until, "sleep": enabled,
             "summary": summary, "run": run, "pysed": pysed.__version__}
-    with open(kept_path, "w") as f:
-        json.dump(kept, f, indent=1, default=lambda v: None)
+    with open(kept_path, "w") as f:  # strict JSON: NaN (no error, bed not eroded) as null, as the sweeps write it
+        json.dump(_nan_to_none(kept), f, indent=1, default=str)
     return kept
 
 
@@ -212,7 +214,7 @@ def main(argv=None) -> int:
                   threads=args.threads, pysed=pysed.__version__)
     report = "sleeping-from" if args.runfiles else "sleeping"
     with open(os.path.join(args.output, report + ".json"), "w") as f:
-        json.dump(result, f, indent=1)
+        json.dump(_nan_to_none(result), f, indent=1)  # strict JSON: NaN as null
     text = report_text(result, args)
     with open(os.path.join(args.output, report + ".md"), "w") as f:
         f.write(text)
