@@ -5,7 +5,8 @@ or is refused before the first step with a message that says what to change.
 
 Each combination is a short run of a small box. Stable means: no error, every value finite, the
 touching pairs' mean overlap below 1 % of d and the largest below the run's limit (25 %), the
-kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
+largest overlap of any step (Simulation.peak_overlap) below two thirds of that limit for the
+smallest grains (0.8 d), the kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
     python bench/stability_map.py --json
     python bench/stability_map.py --s 2 2000 --R 10 --kn 1e4 --time 5
 """
@@ -27,6 +28,11 @@ S = [1.1, 2.0, 2.65, 10.0, 100.0, 2000.0, 1e4]
 R = [0.1, 1.0, 10.0, 100.0, 1000.0]
 MULTIPLES = [0.5, 2.0, 10.0]
 KN = [1e3, 1e5, 1e7]
+#: Stable needs the largest overlap of any step below this share of the stop: long runs reach
+#: further into the tail of the impact speeds (developed paper-air saltation at k_n = 2e4: the
+#: largest overlap of each 50 sqrt(d/g) was 0.14 to 0.17 d, and one 300 sqrt(d/g) run was stopped
+#: by an overlap of 25 % of the smaller diameter).
+PEAK_MARGIN = 2.0 / 3.0
 
 
 def threshold_estimate(s: float) -> float:
@@ -53,6 +59,7 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
         rec.update(outcome="refused", message=str(err))
         return rec
     worst, mean, ke_max = 0.0, 0.0, 0.0
+    sim.reset_peak_overlap()  # from the first step on (not the bed's initial overlaps)
     ustar2 = shields * (s - 1.0)
     try:
         steps = 10
@@ -67,8 +74,12 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
         rec.update(outcome="unstable", message=str(err), wall_seconds=time.perf_counter() - t0)
         return rec
     bounded = ke_max < 0.5 * 100.0 * max(ustar2, 1.0)  # grains no faster than ~10 u* on average
-    ok = finite and worst < sim.options.max_overlap_fraction and mean < 0.01 and bounded
-    rec.update(outcome="stable" if ok else "suspect", max_overlap=worst, mean_overlap=mean,
+    # the largest overlap in any step (the fastest impacts happen between samples), in d: below the
+    # limit for the smallest grains (0.8 d) with a margin of a third, for runs longer than this probe
+    peak = sim.peak_overlap
+    ok = (finite and worst < sim.options.max_overlap_fraction and mean < 0.01 and bounded
+          and peak < PEAK_MARGIN * sim.options.max_overlap_fraction * 0.8)
+    rec.update(outcome="stable" if ok else "suspect", max_overlap=worst, mean_overlap=mean, peak_overlap=peak,
                kinetic_energy_per_grain=ke_max, time_step=sim.time_step, wall_seconds=time.perf_counter() - t0)
     return rec
 
@@ -90,7 +101,8 @@ def main(argv=None) -> int:
                     rec = probe(s, r, m, kn, args.time)
                     rows.append(rec)
                     if not args.json:
-                        extra = (f"max overlap {100 * rec['max_overlap']:.2g} %, mean {100 * rec['mean_overlap']:.2g} %"
+                        extra = (f"max overlap {100 * rec['max_overlap']:.2g} %, mean {100 * rec['mean_overlap']:.2g} %, "
+                                 f"peak {100 * rec['peak_overlap']:.2g} % of d"
                                  if "max_overlap" in rec else rec.get("message", "")[:150])
                         print(f"s = {s:<7g} R = {r:<6g} Theta = {rec['shields']:<8.3g} k_n = {kn:<7g} "
                               f"{rec['outcome']:9s} {extra}", flush=True)

@@ -708,6 +708,8 @@ class Simulation:
         """
     def potential_energy(self) -> float:
         ...
+    def reset_peak_overlap(self) -> None:
+        ...
     def reset_phase_times(self) -> None:
         ...
     def restore(self, state: dict) -> None:
@@ -741,6 +743,11 @@ class Simulation:
     @property
     def pair_count(self) -> int:
         ...
+    @property
+    def peak_overlap(self) -> float:
+        """
+        The largest overlap any contact reached in a step since construction, a restore or reset_peak_overlap() [d]
+        """
     @property
     def phase_times(self) -> PhaseTimes:
         ...

@@ -49,6 +49,19 @@ def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:
     return obj
 
 
+#: SimulationOptions fields that a scene sets from its own sections when the run is built (so a
+#: value given under ``simulation`` would be silently replaced): where to give each instead.
+SCENE_OWNED = {"contact": "the scene's contact law is bed.contact: give contact={...}",
+               "domain": "the scene's box is bed.domain: give domain={...}"}
+
+
+def refuse_scene_owned(values: Optional[Mapping[str, Any]], what: str) -> None:
+    """A ParameterError for ``simulation`` keys that the scene would overwrite (see SCENE_OWNED)."""
+    for key in SCENE_OWNED:
+        if values and key in values:
+            raise ParameterError(f"{what}.{key} is not used by a scene ({SCENE_OWNED[key]})")
+
+
 def contact_options(values: Optional[Mapping[str, Any]] = None) -> _core.ContactOptions:
     """``restitution=None`` (the default) means: damping from ``normal_damping``."""
     if values is not None and isinstance(values, Mapping) and values.get("restitution", 0.0) is None:
@@ -88,7 +101,9 @@ def from_dict(obj: Any, values: Mapping[str, Any], what: str) -> Any:
         if key not in valid:
             raise ParameterError(f"{what}: unknown option '{key}'; valid options: {', '.join(valid)}")
         current = getattr(obj, key)
-        if _is_options(current):
+        if _is_options(current) and isinstance(value, type(current)):  # a struct given whole
+            setattr(obj, key, value)
+        elif _is_options(current):
             if not isinstance(value, Mapping):
                 raise ParameterError(f"{what}.{key}: expected a table of options, got {value!r}")
             from_dict(current, value, f"{what}.{key}")

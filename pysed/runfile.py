@@ -14,7 +14,8 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
 ``/timeseries/<name>``
     one value per sample: ``time`` [sqrt(d/g)], ``q_sat`` (Q = q_sat / sqrt((s-1) g d^3)), ``n``
     [1/d^2], ``ubar`` [sqrt(g d)], ``kinetic_energy`` [m g d], ``bed_surface`` [d], ``steps``,
-    ``wall_seconds``.
+    ``wall_seconds``, ``peak_overlap`` [d] (the largest contact overlap in any step since the
+    previous sample; nan in samples written before it was recorded).
 ``/profiles/z``, ``/profiles/time``, ``/profiles/<name>`` (time x z)
     on the fluid grid, z from the bottom [d]; names in :data:`pysed.measure.PROFILES`.
 ``/particles/all`` (H5MD 1.1 layout, ``/h5md`` holds its version and creator)
@@ -45,7 +46,7 @@ from .statistics import mean_and_error
 
 FORMAT = "pysed-run"
 FORMAT_VERSION = 1
-_SERIES = measure.SCALARS + ("steps", "wall_seconds")
+_SERIES = measure.SCALARS + ("steps", "wall_seconds", "peak_overlap")
 
 
 def git_commit() -> str:
@@ -98,6 +99,11 @@ class RunFile:
         if resume:
             self.h5 = h5py.File(self.path, "r+")
             self.h5.attrs["status"] = "running"
+            ts = self.h5["timeseries"]
+            for name in _SERIES:  # a series added since the file was written: nan for the samples before
+                if name not in ts:
+                    ts.create_dataset(name, data=np.full(ts["time"].shape[0], math.nan), maxshape=(None,),
+                                      dtype="f8", chunks=(1024,))
             return
         if sim.scene is None:
             raise _core.ParameterError("output: a run file needs a Simulation built from a Scene")
@@ -245,6 +251,12 @@ def load_checkpoint(path: str | os.PathLike):
     return scene, bed, ck, attrs
 
 
+def _nanmax(values) -> float:
+    """The largest finite value (nan if none: a file written before the series existed)."""
+    finite = np.asarray(values, dtype=float)[np.isfinite(np.asarray(values, dtype=float))] if values is not None else []
+    return float(np.max(finite)) if len(finite) else math.nan
+
+
 class Result:
     """A run file opened for reading (:func:`pysed.open`); works on a file a run is still writing
     (no HDF5 file lock is taken; what was flushed is read)."""
@@ -276,7 +288,8 @@ class Result:
                 "steps": int(steps[-1]) if len(steps) else 0, "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
                 "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
                 "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
-                "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan))}
+                "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
+                "peak_overlap": _nanmax(self.timeseries.get("peak_overlap"))}
 
     def to_xarray(self):
         """Time series and profiles as an ``xarray.Dataset`` (coordinates ``time``, ``profile_time``, ``z``)."""

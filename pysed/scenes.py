@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import as_float, from_dict
+from ._options import as_float, from_dict, refuse_scene_owned
 
 
 def names() -> list[str]:
@@ -43,6 +43,7 @@ def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launc
     if fluid:
         changes["fluid"] = dict(fluid)
     if simulation:
+        refuse_scene_owned(simulation, "simulation")
         changes["simulation"] = dict(simulation)
     if launch_speed is not None:
         changes["launch_speed"] = as_float("launch_speed", launch_speed)

@@ -206,6 +206,18 @@ class Simulation:
         return dict(self._sim.overlaps())
 
     @property
+    def peak_overlap(self) -> float:
+        """The largest overlap any contact (grain-grain or grain-wall) reached in a step since the
+        simulation was built or restored, or since :meth:`reset_peak_overlap` [d]: how close the run
+        came to the stop at ``max_overlap_fraction`` of the smaller diameter (the fastest impacts
+        happen between samples, where :meth:`overlaps` does not see them). :meth:`run` records it per
+        sample (``peak_overlap`` in the run file's time series, the largest in its summary)."""
+        return self._sim.peak_overlap
+
+    def reset_peak_overlap(self) -> None:
+        self._sim.reset_peak_overlap()
+
+    @property
     def sleeping(self) -> int:
         """Grains asleep now (0 with sleeping off; fixed grains not counted)."""
         return self._sim.sleeping
@@ -320,8 +332,12 @@ class Simulation:
                 self._sim.run_until(t_sample)
                 if self.steps == before:
                     self._sim.step(1)
+                peak = self._sim.peak_overlap
+                self._sim.reset_peak_overlap()
                 self._sim.canonicalize()
                 values = measure.scalars(self, phi_b, s)
+                values["peak_overlap"] = peak
+                self._peak_overlap = max(getattr(self, "_peak_overlap", 0.0), peak)
                 values["steps"] = self.steps
                 values["wall_seconds"] = _time.perf_counter() - wall0
                 profiles = None
@@ -386,7 +402,8 @@ class Simulation:
         summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "n": est["n"].mean,
                    "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
                    "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status,
-                   "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan)}
+                   "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan),
+                   "peak_overlap": getattr(self, "_peak_overlap", math.nan)}
         if converged:
             summary["converged"] = reached
         if self.scene is not None:
@@ -397,20 +414,33 @@ class Simulation:
 
 
 def from_checkpoint(path: str, *, threads: Optional[int] = None,
-                    simulation: Optional[Mapping[str, Any]] = None) -> "Simulation":
+                    simulation: Optional[Mapping[str, Any]] = None,
+                    contact: Optional[Mapping[str, Any]] = None) -> "Simulation":
     """A new Simulation in the state of a run file's checkpoint (positions, velocities, contact
     history, sleep states, the fluid), not attached to the file: a developed state to start other
     runs from (another output file, other numerical settings). ``simulation`` changes fields of the
-    scene's :class:`SimulationOptions` first (for example ``{"skin": 0.3}``); changing the time step
+    scene's :class:`SimulationOptions` first (for example ``{"skin": 0.3}``, nested ones as nested
+    dictionaries: ``{"sleep": {"enabled": True}}``), ``contact`` those of its contact law (for
+    example ``{"normal_stiffness": 4e4}``; the time step follows from it); changing the time step
     or the contact law makes it a different run, not a continuation. The file is only read."""
     from .runfile import load_checkpoint
-    from ._options import fill
+    from ._options import from_dict, refuse_scene_owned
     scene, bed, ck, _ = load_checkpoint(path)
     o = scene.simulation
     if threads is not None:
         o.threads = as_int("threads", threads, 1, 256)
-    fill(o, simulation, "simulation")
+    if simulation is not None and not isinstance(simulation, Mapping):
+        raise _core.ParameterError(f"simulation: expected a dict of options, got {type(simulation).__name__}")
+    refuse_scene_owned(simulation, "simulation")
+    from_dict(o, simulation or {}, "simulation")
     scene.simulation = o
+    if contact is not None:
+        if not isinstance(contact, Mapping):
+            raise _core.ParameterError(f"contact: expected a dict of options, got {type(contact).__name__}")
+        b = scene.bed
+        b.contact = from_dict(b.contact, contact, "contact")
+        scene.bed = b
+    scene.validate()
     sim = Simulation(scene, bed=bed)
     sim._sim.restore({"time": ck["time"], "steps": ck["steps"], "grains": ck["grains"], "history": ck["history"]})
     if sim.fluid is not None:
@@ -431,6 +461,10 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
         ts = h5["timeseries"]
         keep = ts["time"][()] <= sim.time + 1e-12
         sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
+        if "peak_overlap" in ts:  # (run files written before it was recorded lack it)
+            kept = [v for v in ts["peak_overlap"][()][keep] if math.isfinite(v)]
+            if kept:
+                sim._peak_overlap = float(max(kept))
     file = RunFile(path, sim, resume=True)
     _truncate_after(file.h5, sim.time)
     sim._resumed_file = file

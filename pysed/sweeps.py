@@ -496,7 +496,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     import numpy as np
     import xarray as xr
     fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds",
-                                                                                   "bed_eroded_at"]
+                                                                                   "bed_eroded_at", "peak_overlap"]
     values = {f: np.full(len(points), np.nan) for f in fields}
     status = np.array(["missing"] * len(points), dtype=object)
     error = np.array([""] * len(points), dtype=object)
@@ -539,6 +539,8 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     ds["n"].attrs.update(long_name="moving-grain density (Eq. 14)", units="1/d^2")
     ds["ubar"].attrs.update(long_name="mean grain velocity (Eq. 14)", units="sqrt(g d)")
     ds["wall_seconds"].attrs.update(long_name="wall time of the run", units="s")
+    ds["peak_overlap"].attrs.update(long_name="largest contact overlap reached in any step of the run (nan: not "
+                                    "recorded)", units="d")
     ds["bed_eroded_at"].attrs.update(long_name="time the bed was eroded down to its fixed bottom (nan: it held); "
                                      "the flux of such a point is supply-limited", units="sqrt(d/g)")
     return ds

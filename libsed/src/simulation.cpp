@@ -215,6 +215,7 @@ void Simulation::restore(const Grains& grains, double time, std::size_t steps, c
   init_sleep();  // a checkpoint without sleep state (sleeping was off) starts with every grain awake
   time_ = time;
   steps_ = steps;
+  peak_overlap_ = 0.0;
   NeighbourList& l = list_;
   auto put = [m](auto& dst, const auto& src) {
     dst.resize(m);
@@ -558,7 +559,7 @@ void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev
 
 template <class Law>
 double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction,
-                   const std::int32_t* __restrict list, std::size_t begin, std::size_t end) {
+                   const std::int32_t* __restrict list, std::size_t begin, std::size_t end, double& peak_overlap) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
   const double *__restrict ox = a.ox, *__restrict oy = a.oy;
   double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
@@ -572,8 +573,8 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
   double *__restrict rx = a.rx, *__restrict ry = a.ry, *__restrict rz = a.rz;
   double *__restrict nhx = a.nhx, *__restrict nhy = a.nhy, *__restrict nhz = a.nhz;
   double *__restrict nrx = a.nrx, *__restrict nry = a.nry, *__restrict nrz = a.nrz;
-  double worst = -1.0;
-#pragma omp simd reduction(max : worst)
+  double worst = -1.0, peak = 0.0;
+#pragma omp simd reduction(max : worst, peak)
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t p = static_cast<std::size_t>(list[k]);
     const std::int32_t i = pi[p], j = pj[p];
@@ -619,7 +620,9 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     // Overlap beyond the allowed fraction of the smaller diameter (> 0: unstable); no division.
     const double excess = delta - max_overlap_fraction * 2.0 * (ri < rj ? ri : rj);
     worst = excess > worst ? excess : worst;
+    peak = delta > peak ? delta : peak;
   }
+  peak_overlap = peak;
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t p = static_cast<std::size_t>(list[k]);
     htx[p] = nhx[k];
@@ -664,7 +667,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   double *fx = pf_x_.data(), *fy = pf_y_.data(), *fz = pf_z_.data();
   double *tx = pt_x_.data(), *ty = pt_y_.data(), *tz = pt_z_.data();
   double *rx = pr_x_.data(), *ry = pr_y_.data(), *rz = pr_z_.data();
-  double worst = -1.0;
+  double worst = -1.0, peak = 0.0;
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
   const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
                           fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
@@ -684,7 +687,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   const std::int32_t* prev = touching_prev_.data();
   if (touching_flag_.size() < np) touching_flag_.resize(np);
   std::uint8_t* flags = touching_flag_.data();
-#pragma omp parallel num_threads(options_.threads) reduction(max : worst)
+#pragma omp parallel num_threads(options_.threads) reduction(max : worst, peak)
   {
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s) {
@@ -692,10 +695,14 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
       if (!reset_all) reset_ended<Sleep>(arrays, prev, sb[s], touching_prev_end_[s], list, sb[s], touching_end_[s]);
     }
 #pragma omp for schedule(static)
-    for (int s = 0; s < ns; ++s)
+    for (int s = 0; s < ns; ++s) {
+      double strip_peak = 0.0;
       worst = std::max(worst, pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, list, sb[s],
-                                          touching_end_[s]));
+                                          touching_end_[s], strip_peak));
+      peak = std::max(peak, strip_peak);
+    }
   }
+  peak_overlap_ = std::max(peak_overlap_, peak);
 
   // Pass 2: scatter, strip by strip (even strips in parallel, then odd strips): no two threads
   // touch a grain at once and the summation order is the same for any thread count.
@@ -816,6 +823,7 @@ void Simulation::wall_forces(const Law& law, double dt_history) {
         wall_hist_rx_[i] == 0.0 && wall_hist_ry_[i] == 0.0 && wall_hist_rz_[i] == 0.0)
       continue;
     if (touching && delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
+    if (touching) peak_overlap_ = std::max(peak_overlap_, delta);
     const V3 nrm{0.0, 0.0, -1.0};
     const V3 w{g.wx[i], g.wy[i], g.wz[i]};
     const V3 vc = V3{g.vx[i], g.vy[i], g.vz[i]} + cross(r * w, nrm);
@@ -845,6 +853,7 @@ void Simulation::wall_forces(const Law& law, double dt_history) {
       const double delta = r - (H - g.z[i]);
       if (delta <= 0.0) continue;
       if (delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
+      peak_overlap_ = std::max(peak_overlap_, delta);
       V3 xt{0, 0, 0}, xr{0, 0, 0};
       contact::ContactOutput out;
       lid.evaluate(true, delta, V3{0.0, 0.0, 1.0}, V3{0.0, 0.0, g.vz[i]}, V3{0, 0, 0}, r, g.mass[i], dt_history, xt,

@@ -71,6 +71,22 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert {v for s, v in settings[1:]} == {50.0, 200.0, 1000.0}
     assert all(p["status"] == "finished" and p["q_sat"] == p["q_sat"] for p in r["points"])
     assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()
+    # every point holds the preset's restitution (stiffer springs under the same dashpot would be
+    # more elastic): the collision the C++ contact loop gives, to its time-step error
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        import accuracy
+    finally:
+        sys.path.pop(0)
+    contact = pysed.scenes.paper_water(0.3).bed.contact
+    e = accuracy.preset_restitution(contact)
+    assert e == pytest.approx(pysed.contact.simulated_collision(1.0, **{
+        k: getattr(contact, k) for k in ("normal_stiffness", "normal_damping")}).restitution, rel=2e-3)
+    assert json.loads((out / "accuracy.json").read_text())["fixed"]["contact.restitution"] == pytest.approx(e, abs=1e-6)
+    accuracy.with_scene("paper-water", 0.3, "small")
+    assert 5000.0 in accuracy.AXES["contact.normal_stiffness"]  # the preset's own stiffness is a point
+    assert all(p["contact.restitution"] == pytest.approx(e, abs=1e-6)
+               for p in accuracy.points(["contact.normal_stiffness"], accuracy.REFERENCE))
 
 
 def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):

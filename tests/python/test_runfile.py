@@ -31,6 +31,13 @@ def test_layout_provenance_and_xarray(tmp_path):
         assert a["status"] == "finished"
         assert runfile.scene_to_json(runfile.scene_from_json(a["scene"])) == runfile.scene_to_json(sim.scene)
         assert h5["timeseries/time"].shape == (6,)
+        # the largest overlap between samples: positive (a bed under its weight), below the stop,
+        # and the summary's is the largest of them
+        peak = h5["timeseries/peak_overlap"][()]
+        assert peak.shape == (6,) and np.all((peak > 0) & (peak < 0.25 * 0.8))
+        assert summary["peak_overlap"] == peak.max()
+        # the overlaps seen at the samples are never larger than the peak between them
+        assert sim.overlaps()["max_fraction"] * 0.8 <= peak[-1] * (1 + 1e-12)
         nz = h5["profiles/z"].shape[0]
         assert h5["profiles/tau_f"].shape == (6, nz)
         n = len(sim.grains)
@@ -41,6 +48,7 @@ def test_layout_provenance_and_xarray(tmp_path):
         np.testing.assert_allclose(h5["profiles/tau_f"][()] + h5["profiles/tau_p"][()], 1.0, rtol=0, atol=1e-12)
     xdmf = ET.parse(str(out) + ".xdmf").getroot()
     assert len(xdmf.findall(".//Grid[@GridType='Uniform']")) == 4
+    assert pysed.open(out).summary()["peak_overlap"] == summary["peak_overlap"]
     ds = pysed.open(out).to_xarray()
     assert ds["q_sat"].dims == ("time",) and ds["u"].dims == ("profile_time", "z")
 
@@ -62,6 +70,20 @@ def test_resume_is_bit_identical(tmp_path):
                 assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name
 
 
+def test_resuming_a_file_written_before_peak_overlap_was_recorded(tmp_path):
+    part = tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(1.0, output=str(part), checkpoint_interval=1.0)
+    with h5py.File(part, "r+") as h5:
+        del h5["timeseries/peak_overlap"]
+    assert np.isnan(pysed.open(part).summary()["peak_overlap"])
+    summary = pysed.resume(str(part)).run(2.0, checkpoint_interval=1.0)
+    with h5py.File(part, "r") as h5:
+        peak = h5["timeseries/peak_overlap"][()]
+        assert h5["timeseries/time"].shape == peak.shape == (4,)
+    assert np.all(np.isnan(peak[:2])) and np.all(peak[2:] > 0)
+    assert summary["peak_overlap"] == peak[2:].max() == pysed.open(part).summary()["peak_overlap"]
+
+
 def test_from_checkpoint_starts_a_new_run_from_the_state_and_leaves_the_file_alone(tmp_path):
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
     pysed.Simulation(small_scene(), threads=1).run(3.0, output=str(whole), checkpoint_interval=3.0)
@@ -80,6 +102,16 @@ def test_from_checkpoint_starts_a_new_run_from_the_state_and_leaves_the_file_alo
         pysed.from_checkpoint(str(part), simulation={"skinn": 0.35})
     with pytest.raises(pysed.ParameterError, match="skin"):
         pysed.from_checkpoint(str(part), simulation={"skin": -1.0})
+    # nested options as nested dicts; the contact law through contact= (the time step follows it)
+    stiff = pysed.from_checkpoint(str(part), simulation={"sleep": {"enabled": True}},
+                                  contact={"normal_stiffness": 4 * small_scene().bed.contact.normal_stiffness})
+    assert stiff.options.sleep.enabled and stiff.options.contact.normal_stiffness == 4 * 5000.0
+    assert stiff.time_step < 0.6 * branch.time_step and stiff.grains.x.tobytes() == other.grains.x.tobytes()
+    # simulation.contact would be replaced by the scene's bed.contact: refused, not ignored
+    with pytest.raises(pysed.ParameterError, match=r"simulation.contact is not used by a scene .*contact=\{"):
+        pysed.from_checkpoint(str(part), simulation={"contact": {"normal_stiffness": 4e4}})
+    with pytest.raises(pysed.ParameterError, match="contact: unknown option 'stiffness'"):
+        pysed.from_checkpoint(str(part), contact={"stiffness": 4e4})
 
 
 def test_until_converged_stops_at_the_requested_error(tmp_path):

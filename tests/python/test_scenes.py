@@ -43,6 +43,12 @@ def test_fields_are_changed_through_nested_dicts():
     (lambda: scenes.from_spec({"preset": "paper-water", "shields": 0.3, "fluids": {}}), "unknown key.*fluids"),
     (lambda: scenes.from_spec({"shields": 0.3}), "preset is required"),
     (lambda: scenes.from_spec({"preset": "paper-water", "shields": 0.3, "bed": 3}), "bed must be a table"),
+    # fields the scene sets itself when the run is built: refused rather than silently replaced
+    (lambda: scenes.paper_water(0.3, simulation={"contact": {"normal_stiffness": 1e5}}),
+     r"simulation.contact is not used by a scene \(the scene's contact law is bed.contact: give contact="),
+    (lambda: pysed.Scene(shields=0.3, simulation={"domain": {"length_x": 10}}), r"give domain="),
+    (lambda: scenes.from_spec({"preset": "paper-air", "shields": 0.01, "simulation": {"contact": {}}}),
+     "simulation.contact is not used"),
 ])
 def test_bad_scene_input_names_the_parameter(call, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):

@@ -139,6 +139,11 @@ class Simulation {
 
   /// The overlaps of the touching pairs now (a stability diagnostic: they should stay a few % of d).
   OverlapStats overlaps() const;
+  /// The largest overlap any contact (grain-grain or grain-wall) reached in a step since
+  /// construction, restore() or the last reset_peak_overlap() [d]: how close a run came to the
+  /// max_overlap_fraction stop (of the smaller diameter) between samples, e.g. at the fastest impacts.
+  double peak_overlap() const { return peak_overlap_; }
+  void reset_peak_overlap() { peak_overlap_ = 0.0; }
   /// Grains asleep now (0 when sleeping is off; fixed grains not counted).
   std::size_t sleeping_count() const;
 
@@ -194,6 +199,7 @@ class Simulation {
   bool pairs_renumbered_ = true;  // set by a rebuild: the previous touching set is meaningless
   Array<std::int32_t> floor_candidates_, lid_candidates_;  // grains that may touch a wall before the next rebuild
   double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
+  double peak_overlap_ = 0;  // see peak_overlap()
   double ax_ = 0, ay_ = 0, az_ = 0;  // gravity with buoyancy
   std::size_t steps_ = 0;
   PhaseTimes times_;

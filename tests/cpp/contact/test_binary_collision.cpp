@@ -15,7 +15,8 @@ namespace {
 struct Collision {
   double contact_time;
   double restitution;
-  double max_overlap;  // [d]
+  double max_overlap;   // [d], the largest seen at the end of a step
+  double peak_overlap;  // [d], Simulation::peak_overlap() after the collision
 };
 
 // Two grains approach along x at relative speed v (or one grain hits a fixed one).
@@ -46,7 +47,7 @@ Collision collide(sed::SimulationOptions o, double d1, double d2, double v, bool
   sim.step(5);
   const auto& s = sim.grains();
   const double v_after = s.vx[1] - s.vx[0];
-  return {t_end - t_start, v_after / v, f_max};
+  return {t_end - t_start, v_after / v, f_max, sim.peak_overlap()};
 }
 
 struct LinearTheory {
@@ -154,4 +155,54 @@ TEST_CASE("impact_overlap: the largest overlap of an undamped head-on impact, li
   }
   CHECK(sed::contact::impact_overlap(sed::contact::ContactOptions{}, 1.0, 2.0) ==
         Approx(2.0 * std::sqrt(0.5 / 5000.0)));  // v sqrt(m*/k_n), the default k_n
+}
+
+TEST_CASE("peak_overlap: the largest overlap of an impact, against the damped oscillator and Hertz", "[contact]") {
+  // x'' + 2 zeta w0 x' + w0^2 x = 0 from x = 0, x' = v: x_max = v / w0 exp(-zeta / sqrt(1 - zeta^2)
+  // atan(sqrt(1 - zeta^2) / zeta)) (an undamped spring: v / w0 = v sqrt(m* / k)).
+  auto o = sedtest::free_space();
+  o.time_step_fraction = 1.0 / 1000;
+  for (const double restitution : {1.0, 0.86, 0.5}) {
+    o.contact.restitution = restitution;
+    const double v = 3.0, m_eff = 0.5, k = o.contact.normal_stiffness;
+    const double w0 = std::sqrt(k / m_eff);
+    const double zeta = -std::log(restitution) / std::sqrt(M_PI * M_PI + std::log(restitution) * std::log(restitution));
+    const double x_max = zeta == 0.0 ? v / w0
+                                     : v / w0 * std::exp(-zeta / std::sqrt(1 - zeta * zeta) *
+                                                         std::atan(std::sqrt(1 - zeta * zeta) / zeta));
+    const auto c = collide(o, 1.0, 1.0, v, false);
+    INFO("restitution " << restitution);
+    CHECK(c.peak_overlap == Approx(x_max).epsilon(2e-3));
+    CHECK(c.peak_overlap == Approx(c.max_overlap).epsilon(1e-12));  // the step-end positions it was taken at
+  }
+  SECTION("hertz-mindlin, Johnson's delta_max; reset") {
+    o.contact.law = "hertz-mindlin";
+    o.contact.restitution = 1.0;
+    o.contact.young_modulus = 1e5;
+    o.contact.poisson_ratio = 0.25;
+    const double v = 2.0, e_eff = 1e5 / (2 * (1 - 0.25 * 0.25)), m_eff = 0.5, r_eff = 0.25;
+    o.contact.reference_velocity = v;
+    const double dmax = std::pow(15.0 * m_eff * v * v / (16.0 * e_eff * std::sqrt(r_eff)), 0.4);
+    CHECK(collide(o, 1.0, 1.0, v, false).peak_overlap == Approx(dmax).epsilon(2e-3));
+  }
+  SECTION("a grain dropped on the floor: the wall's overlap, and reset_peak_overlap()") {
+    o.gravity_z = -1.0;
+    o.time_step_fraction = 1.0 / 200;
+    o.contact.restitution = 0.1;
+    Grains g;
+    g.add(10.0, 10.0, 0.5 + 2.0, 1.0);  // falls 2 d: hits at v = 2
+    Simulation sim(o, g);
+    double seen = 0.0;
+    while (sim.time() < 2.5) {
+      sim.step();
+      seen = std::max(seen, 0.5 - sim.grains().z[0]);
+    }
+    REQUIRE(seen > 0.0);
+    CHECK(sim.peak_overlap() == Approx(seen).epsilon(1e-12));
+    sim.reset_peak_overlap();
+    CHECK(sim.peak_overlap() == 0.0);
+    sim.step(20000);  // 4.4 sqrt(d/g) later it rests on the floor, at the static overlap
+    CHECK(sim.peak_overlap() < 0.5 * seen);
+    CHECK(sim.peak_overlap() > 0.0);
+  }
 }
