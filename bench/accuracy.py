@@ -42,31 +42,42 @@ REFERENCE = {"contact.normal_stiffness": 1e5, "simulation.time_step_fraction": 0
              "simulation.sleep.enabled": False}
 
 
-#: Settings held fixed at every point, the reference included (filled in by :func:`with_scene`).
-FIXED: dict = {}
+#: How the preset's dashpot follows the stiffness (filled in by :func:`with_scene`): for a linear
+#: law with a fixed damping gamma_n, gamma_n = gamma_0 sqrt(k_n / k_0), which keeps every pair's
+#: damping ratio, hence its restitution, at the preset's (a fixed dashpot would make stiffer
+#: contacts more elastic: paper-water's 4.7 gives two mean grains e = 0.86 at k_n = 5000 and 0.97
+#: at 1e5, a change of physics mixed into the numerical error). Empty when the preset gives the
+#: restitution itself (paper-air), which the law then keeps at any stiffness.
+DAMPING: dict = {}
 
 
-def preset_restitution(contact) -> float:
-    """The restitution of two mean grains (m_eff = m / 2) under the preset's contact law: given, or,
-    for a linear law with a fixed damping, exp(-eta t_c) of the damped oscillator."""
-    if contact.restitution == contact.restitution:  # given (not NaN)
-        return float(contact.restitution)
-    if contact.law != "linear":
-        raise SystemExit(f"accuracy: the {contact.law!r} preset has no restitution set; give one")
+def damping_for(stiffness: float) -> dict:
+    """The contact settings that go with ``stiffness`` at every point (see DAMPING)."""
+    if not DAMPING:
+        return {}
+    return {"contact.normal_damping": round(DAMPING["gamma"] * math.sqrt(float(stiffness) / DAMPING["k"]), 9)}
+
+
+def mean_pair_restitution(stiffness: float, damping: float) -> float:
+    """Restitution of two mean grains (m_eff = m / 2) of the linear spring-dashpot: exp(-eta t_c)."""
     m_eff = 0.5
-    w0, eta = math.sqrt(contact.normal_stiffness / m_eff), contact.normal_damping / (2 * m_eff)
+    w0, eta = math.sqrt(stiffness / m_eff), damping / (2 * m_eff)
     return math.exp(-eta * math.pi / math.sqrt(w0 * w0 - eta * eta))
 
 
 def with_scene(preset: str, shields: float, size: str) -> None:
     """Sets the box length and bed thickness of the reference and their axes from the preset's
-    scene, puts the preset's own stiffness on the stiffness axis, and holds the restitution at the
-    preset's: a fixed dashpot would make stiffer contacts more elastic (paper-water's 4.7 gives
-    e = 0.86 at k_n = 5000, 0.97 at 1e5), mixing a change of physics into the numerical error."""
+    scene, puts the preset's own stiffness on the stiffness axis and couples the dashpot to the
+    stiffness (DAMPING)."""
     scene = pysed.scenes.preset(preset, shields=shields, size=size)
     length, thickness = scene.bed.domain.length_x, scene.bed.thickness
-    FIXED["contact.restitution"] = round(preset_restitution(scene.bed.contact), 6)
-    AXES["contact.normal_stiffness"] = sorted(set(AXES["contact.normal_stiffness"]) | {scene.bed.contact.normal_stiffness})
+    c = scene.bed.contact
+    DAMPING.clear()
+    if c.restitution != c.restitution:  # NaN: damping from normal_damping
+        if c.law != "linear":
+            raise SystemExit(f"accuracy: the {c.law!r} preset sets no restitution; the stiffness axis needs one")
+        DAMPING.update(gamma=c.normal_damping, k=c.normal_stiffness)
+    AXES["contact.normal_stiffness"] = sorted(set(AXES["contact.normal_stiffness"]) | {c.normal_stiffness})
     AXES["domain.length_x"] = sorted({round(f * length, 6) for f in (0.1, 0.2, 0.5, 1.0) if f * length >= 4.0})
     AXES["bed.thickness"] = sorted({min(t, thickness) for t in (4.0, 6.0)} | {thickness})
     REFERENCE["domain.length_x"], REFERENCE["bed.thickness"] = length, thickness
@@ -77,9 +88,11 @@ CHEAPER = {"contact.normal_stiffness": -1, "simulation.time_step_fraction": +1, 
 
 def points(axes: list[str], reference: dict) -> list[dict]:
     """The reference, then the reference with one setting changed, for each value of each axis
-    (every point with the FIXED settings)."""
-    return [dict(reference, **FIXED)] + [dict(reference, **FIXED, **{axis: value}) for axis in axes
-                                         for value in AXES[axis] if value != reference[axis]]
+    (each point with the dashpot of its stiffness, see DAMPING)."""
+    def point(**change):
+        p = dict(reference, **change)
+        return dict(p, **damping_for(p["contact.normal_stiffness"]))
+    return [point()] + [point(**{axis: value}) for axis in axes for value in AXES[axis] if value != reference[axis]]
 
 
 def spec_for(args, axes) -> dict:
@@ -130,12 +143,14 @@ def write_outputs(rows, cheapest, folder, target, args):
     import matplotlib.pyplot as plt
     with open(os.path.join(folder, "accuracy.json"), "w") as f:
         json.dump({"preset": args.preset, "shields": args.shields, "size": args.size, "until": args.until,
-                   "reference": REFERENCE, "fixed": FIXED, "target": target, "cheapest_under_target": cheapest, "points": rows},
+                   "reference": REFERENCE, "damping": DAMPING, "target": target, "cheapest_under_target": cheapest, "points": rows},
                   f, indent=1, default=str)
     lines = [f"# Accuracy against cost: {args.preset}, Shields {args.shields:g}, size {args.size}, "
              f"{args.until:g} sqrt(d/g) per point", "",
-             "Held at every point: " + (", ".join(f"{k} = {v}" for k, v in FIXED.items()) or "nothing") + "; "
-             "reference: " + ", ".join(f"{k} = {v}" for k, v in REFERENCE.items()), "",
+             "Reference: " + ", ".join(f"{k} = {v}" for k, v in REFERENCE.items()) + ". "
+             + (f"The dashpot follows the stiffness, normal_damping = {DAMPING['gamma']:g} sqrt(k_n / {DAMPING['k']:g}) "
+                "(every pair keeps the preset's restitution)." if DAMPING else
+                "The preset gives the restitution, kept at every stiffness."), "",
              "| setting | value | q_sat | error vs reference | wall [s] |", "|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "

@@ -6,7 +6,7 @@ or is refused before the first step with a message that says what to change.
 Each combination is a short run of a small box. Stable means: no error, every value finite, the
 touching pairs' mean overlap below 1 % of d and the largest below the run's limit (25 %), the
 largest overlap of any step (Simulation.peak_overlap) below two thirds of that limit for the
-smallest grains (0.8 d), the kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
+smallest grain, the kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
     python bench/stability_map.py --json
     python bench/stability_map.py --s 2 2000 --R 10 --kn 1e4 --time 5
 """
@@ -59,7 +59,6 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
         rec.update(outcome="refused", message=str(err))
         return rec
     worst, mean, ke_max = 0.0, 0.0, 0.0
-    sim.reset_peak_overlap()  # from the first step on (not the bed's initial overlaps)
     ustar2 = shields * (s - 1.0)
     try:
         steps = 10
@@ -75,10 +74,11 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
         return rec
     bounded = ke_max < 0.5 * 100.0 * max(ustar2, 1.0)  # grains no faster than ~10 u* on average
     # the largest overlap in any step (the fastest impacts happen between samples), in d: below the
-    # limit for the smallest grains (0.8 d) with a margin of a third, for runs longer than this probe
+    # limit for the smallest grains with a margin of a third, for runs longer than this probe
     peak = sim.peak_overlap
+    smallest = float(np.min(np.asarray(sim.grains.diameter)))
     ok = (finite and worst < sim.options.max_overlap_fraction and mean < 0.01 and bounded
-          and peak < PEAK_MARGIN * sim.options.max_overlap_fraction * 0.8)
+          and peak < PEAK_MARGIN * sim.options.max_overlap_fraction * smallest)
     rec.update(outcome="stable" if ok else "suspect", max_overlap=worst, mean_overlap=mean, peak_overlap=peak,
                kinetic_energy_per_grain=ke_max, time_step=sim.time_step, wall_seconds=time.perf_counter() - t0)
     return rec

@@ -52,7 +52,7 @@ def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:
 #: SimulationOptions fields that a scene sets from its own sections when the run is built (so a
 #: value given under ``simulation`` would be silently replaced): where to give each instead.
 SCENE_OWNED = {"contact": "the scene's contact law is bed.contact: give contact={...}",
-               "domain": "the scene's box is bed.domain: give domain={...}"}
+               "domain": "the scene's box is bed.domain (domain={...} when the scene is made)"}
 
 
 def refuse_scene_owned(values: Optional[Mapping[str, Any]], what: str) -> None:

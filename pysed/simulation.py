@@ -207,11 +207,13 @@ class Simulation:
 
     @property
     def peak_overlap(self) -> float:
-        """The largest overlap any contact (grain-grain or grain-wall) reached in a step since the
-        simulation was built or restored, or since :meth:`reset_peak_overlap` [d]: how close the run
-        came to the stop at ``max_overlap_fraction`` of the smaller diameter (the fastest impacts
-        happen between samples, where :meth:`overlaps` does not see them). :meth:`run` records it per
-        sample (``peak_overlap`` in the run file's time series, the largest in its summary)."""
+        """The largest overlap any evaluated contact (grain-grain or grain-wall) reached in a step
+        since the simulation was built or restored, or since :meth:`reset_peak_overlap` [d]: how
+        close the run came to the stop at ``max_overlap_fraction`` of the smaller diameter (the
+        fastest impacts happen between samples, where :meth:`overlaps` does not see them). Contacts
+        between two sleeping grains are not evaluated and do not count. :meth:`run` reads and resets
+        it at each sample: the values go to ``peak_overlap`` in the run file's time series, the
+        largest of the simulation's runs so far to the summary's ``peak_overlap``."""
         return self._sim.peak_overlap
 
     def reset_peak_overlap(self) -> None:
@@ -253,7 +255,8 @@ class Simulation:
         -------
         dict
             The summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
-            bed_eroded_at; with ``until="converged"`` also ``converged``: True when the stopping rule
+            bed_eroded_at, peak_overlap (the largest contact overlap in any step [d], see
+            :attr:`peak_overlap`); with ``until="converged"`` also ``converged``: True when the stopping rule
             ended the run, False when ``max_time`` (or an interruption) did.
 
         A bed eroded down to its fixed bottom (less than :data:`EROSION_MARGIN` of mobile bed left above
@@ -437,6 +440,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     if contact is not None:
         if not isinstance(contact, Mapping):
             raise _core.ParameterError(f"contact: expected a dict of options, got {type(contact).__name__}")
+        if contact.get("restitution", 0.0) is None:  # None: damping from normal_damping (as in a scene)
+            contact = dict(contact, restitution=float("nan"))
         b = scene.bed
         b.contact = from_dict(b.contact, contact, "contact")
         scene.bed = b

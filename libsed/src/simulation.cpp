@@ -702,7 +702,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
       peak = std::max(peak, strip_peak);
     }
   }
-  peak_overlap_ = std::max(peak_overlap_, peak);
+  if (dt_history > 0.0) peak_overlap_ = std::max(peak_overlap_, peak);  // steps only, not re-evaluations
 
   // Pass 2: scatter, strip by strip (even strips in parallel, then odd strips): no two threads
   // touch a grain at once and the summation order is the same for any thread count.
@@ -823,7 +823,7 @@ void Simulation::wall_forces(const Law& law, double dt_history) {
         wall_hist_rx_[i] == 0.0 && wall_hist_ry_[i] == 0.0 && wall_hist_rz_[i] == 0.0)
       continue;
     if (touching && delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
-    if (touching) peak_overlap_ = std::max(peak_overlap_, delta);
+    if (touching && dt_history > 0.0) peak_overlap_ = std::max(peak_overlap_, delta);
     const V3 nrm{0.0, 0.0, -1.0};
     const V3 w{g.wx[i], g.wy[i], g.wz[i]};
     const V3 vc = V3{g.vx[i], g.vy[i], g.vz[i]} + cross(r * w, nrm);
@@ -853,7 +853,7 @@ void Simulation::wall_forces(const Law& law, double dt_history) {
       const double delta = r - (H - g.z[i]);
       if (delta <= 0.0) continue;
       if (delta / dia[i] > worst) worst = delta / dia[i], worst_grain = i;
-      peak_overlap_ = std::max(peak_overlap_, delta);
+      if (dt_history > 0.0) peak_overlap_ = std::max(peak_overlap_, delta);
       V3 xt{0, 0, 0}, xr{0, 0, 0};
       contact::ContactOutput out;
       lid.evaluate(true, delta, V3{0.0, 0.0, 1.0}, V3{0.0, 0.0, g.vz[i]}, V3{0, 0, 0}, r, g.mass[i], dt_history, xt,

@@ -71,22 +71,26 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert {v for s, v in settings[1:]} == {50.0, 200.0, 1000.0}
     assert all(p["status"] == "finished" and p["q_sat"] == p["q_sat"] for p in r["points"])
     assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()
-    # every point holds the preset's restitution (stiffer springs under the same dashpot would be
-    # more elastic): the collision the C++ contact loop gives, to its time-step error
+    # the dashpot follows the stiffness so that every pair keeps the preset's restitution (a fixed
+    # dashpot would make stiffer contacts more elastic): the collisions the C++ contact loop gives
     sys.path.insert(0, os.path.join(repo_root, "bench"))
     try:
         import accuracy
     finally:
         sys.path.pop(0)
-    contact = pysed.scenes.paper_water(0.3).bed.contact
-    e = accuracy.preset_restitution(contact)
-    assert e == pytest.approx(pysed.contact.simulated_collision(1.0, **{
-        k: getattr(contact, k) for k in ("normal_stiffness", "normal_damping")}).restitution, rel=2e-3)
-    assert json.loads((out / "accuracy.json").read_text())["fixed"]["contact.restitution"] == pytest.approx(e, abs=1e-6)
     accuracy.with_scene("paper-water", 0.3, "small")
     assert 5000.0 in accuracy.AXES["contact.normal_stiffness"]  # the preset's own stiffness is a point
-    assert all(p["contact.restitution"] == pytest.approx(e, abs=1e-6)
-               for p in accuracy.points(["contact.normal_stiffness"], accuracy.REFERENCE))
+    pts = accuracy.points(["contact.normal_stiffness"], accuracy.REFERENCE)
+    assert len(pts) == 1 + 4
+    for d2 in (0.8, 1.0):  # a small and a mean partner: each keeps its own restitution at every stiffness
+        preset = pysed.contact.simulated_collision(1.0, d_j=d2, normal_stiffness=5000.0, normal_damping=4.7).restitution
+        for p in pts:
+            e = pysed.contact.simulated_collision(1.0, d_j=d2, normal_stiffness=p["contact.normal_stiffness"],
+                                                  normal_damping=p["contact.normal_damping"]).restitution
+            assert e == pytest.approx(preset, rel=3e-3), p
+    assert accuracy.mean_pair_restitution(5000.0, 4.7) == pytest.approx(0.8626, rel=1e-3)
+    assert accuracy.mean_pair_restitution(1e5, 4.7) > 0.96  # what a fixed dashpot would have done
+    assert json.loads((out / "accuracy.json").read_text())["damping"] == {"gamma": 4.7, "k": 5000.0}
 
 
 def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):

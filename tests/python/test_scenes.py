@@ -46,7 +46,7 @@ def test_fields_are_changed_through_nested_dicts():
     # fields the scene sets itself when the run is built: refused rather than silently replaced
     (lambda: scenes.paper_water(0.3, simulation={"contact": {"normal_stiffness": 1e5}}),
      r"simulation.contact is not used by a scene \(the scene's contact law is bed.contact: give contact="),
-    (lambda: pysed.Scene(shields=0.3, simulation={"domain": {"length_x": 10}}), r"give domain="),
+    (lambda: pysed.Scene(shields=0.3, simulation={"domain": {"length_x": 10}}), r"bed.domain \(domain=\{"),
     (lambda: scenes.from_spec({"preset": "paper-air", "shields": 0.01, "simulation": {"contact": {}}}),
      "simulation.contact is not used"),
 ])

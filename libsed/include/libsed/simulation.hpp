@@ -139,9 +139,12 @@ class Simulation {
 
   /// The overlaps of the touching pairs now (a stability diagnostic: they should stay a few % of d).
   OverlapStats overlaps() const;
-  /// The largest overlap any contact (grain-grain or grain-wall) reached in a step since
-  /// construction, restore() or the last reset_peak_overlap() [d]: how close a run came to the
-  /// max_overlap_fraction stop (of the smaller diameter) between samples, e.g. at the fastest impacts.
+  /// The largest overlap any evaluated contact (grain-grain or grain-wall) reached in a step
+  /// since construction, restore() or the last reset_peak_overlap() [d]: how close a run came to
+  /// the max_overlap_fraction stop (a fraction of the smaller diameter) between samples, e.g. at
+  /// the fastest impacts. Load re-evaluations without a step (construction, add_force_term) do not
+  /// count, nor do contacts between two sleeping grains (not evaluated). pysed's Simulation.run
+  /// reads and resets it at each sample.
   double peak_overlap() const { return peak_overlap_; }
   void reset_peak_overlap() { peak_overlap_ = 0.0; }
   /// Grains asleep now (0 when sleeping is off; fixed grains not counted).

@@ -175,7 +175,7 @@ TEST_CASE("peak_overlap: the largest overlap of an impact, against the damped os
     CHECK(c.peak_overlap == Approx(x_max).epsilon(2e-3));
     CHECK(c.peak_overlap == Approx(c.max_overlap).epsilon(1e-12));  // the step-end positions it was taken at
   }
-  SECTION("hertz-mindlin, Johnson's delta_max; reset") {
+  SECTION("hertz-mindlin, Johnson's delta_max") {
     o.contact.law = "hertz-mindlin";
     o.contact.restitution = 1.0;
     o.contact.young_modulus = 1e5;
@@ -192,6 +192,14 @@ TEST_CASE("peak_overlap: the largest overlap of an impact, against the damped os
     Grains g;
     g.add(10.0, 10.0, 0.5 + 2.0, 1.0);  // falls 2 d: hits at v = 2
     Simulation sim(o, g);
+    {  // loads evaluated at construction are not a step: they do not count
+      Grains pressed;
+      pressed.add(10.0, 10.0, 0.495, 1.0);
+      Simulation on_floor(o, pressed);
+      CHECK(on_floor.peak_overlap() == 0.0);
+      on_floor.step();
+      CHECK(on_floor.peak_overlap() > 0.004);
+    }
     double seen = 0.0;
     while (sim.time() < 2.5) {
       sim.step();
@@ -201,7 +209,7 @@ TEST_CASE("peak_overlap: the largest overlap of an impact, against the damped os
     CHECK(sim.peak_overlap() == Approx(seen).epsilon(1e-12));
     sim.reset_peak_overlap();
     CHECK(sim.peak_overlap() == 0.0);
-    sim.step(20000);  // 4.4 sqrt(d/g) later it rests on the floor, at the static overlap
+    sim.step(20000);  // 3.9 sqrt(d/g) later it rests on the floor, at the static overlap
     CHECK(sim.peak_overlap() < 0.5 * seen);
     CHECK(sim.peak_overlap() > 0.0);
   }
