@@ -55,8 +55,10 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
   s.bed.domain.height_z = s.fluid.height;
   s.fluid.column = "steady";  // the paper's model
   if (air) {
-    // impacts speed up with the wind: stiffer contacts above Shields 0.03 keep overlaps ~10 % of d
-    s.bed.contact.normal_stiffness = 2e4 * std::max(1.0, shields / 0.03);
+    // The fastest impacts set the stiffness (see scene.hpp): 6e4 keeps those of developed saltation
+    // near threshold (up to ~50 sqrt(g d)) below 2/3 of the stop; above Shields 0.09 the stiffness
+    // grows with the Shields number as before (the early impacts speed up with u*).
+    s.bed.contact.normal_stiffness = std::max(6e4, 2e4 * shields / 0.03);
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
     s.launch_fraction = 1.0 / 16.0;

@@ -61,8 +61,9 @@ TEST_CASE("a built scene seeds saltation and couples the fluid", "[scene]") {
   const auto run = sed::build_run(scene);
   REQUIRE(run.fluid);
   CHECK(run.simulation->options().density_ratio == 2000.0);
-  CHECK(run.simulation->options().contact.normal_stiffness == Approx(2e4 * 0.05 / 0.03));
-  CHECK(sed::scene_preset("paper-air", 0.01).bed.contact.normal_stiffness == 2e4);
+  CHECK(run.simulation->options().contact.normal_stiffness == 6e4);
+  CHECK(sed::scene_preset("paper-air", 0.01).bed.contact.normal_stiffness == 6e4);
+  CHECK(sed::scene_preset("paper-air", 0.12).bed.contact.normal_stiffness == Approx(2e4 * 0.12 / 0.03));
   const auto& g = run.simulation->grains();
   std::size_t launched = 0;
   for (std::size_t i = 0; i < g.size(); ++i)

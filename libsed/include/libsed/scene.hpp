@@ -48,10 +48,16 @@ struct Scene {
 /// The fluid column reaches 60 d (small) or 200 d (paper) above the bottom for water and viscous,
 /// 300 d or 1000 d for air (saltation hops reach tens of d).
 /// Contacts: the paper's linear law (k_n = 5000 m g/d, damping 4.7), except for paper-air, where
-/// saltating grains land at 20 sqrt(g d) and would overlap by a quarter of d at that stiffness:
-/// there k_n = 2e4 m g/d up to Shields 0.03 and 2e4 Theta / 0.03 above (impacts at 26 and 44
-/// sqrt(g d) overlapped by 25 % of d at 2e4 for Shields 0.06 and 0.1, measured), with restitution
-/// 0.86 (the paper's restitution between free grains).
+/// saltating grains land at 20 to 50 sqrt(g d) and would overlap by a quarter of d or more at that
+/// stiffness: there k_n = max(6e4, 2e4 Theta / 0.03) m g/d, with restitution 0.86 (the paper's
+/// restitution between free grains). Measured in developed saltation (paper size, Shields 0.01,
+/// from t = 400, Simulation::peak_overlap per 0.5 sqrt(d/g)): the overlaps go as k_n^(-1/2) (the
+/// median, 90 % and 95 % points of 2e4 and 4e4 agree once scaled), at 2e4 the largest of each
+/// 50 sqrt(d/g) was 0.14 to 0.17 d and a 300 sqrt(d/g) run stopped at 25 % of a smaller diameter
+/// (an impact at 50 sqrt(g d)); the tail extrapolates to ~0.25 d at 2e4 over 1000 sqrt(d/g), so
+/// 6e4 keeps such runs near 0.14 d, below the 0.2 d stop of the smallest (0.8 d) grains. Above
+/// Shields 0.09 the older rule, 2e4 Theta / 0.03, is the larger (impacts at 26 and 44 sqrt(g d)
+/// overlapped by 25 % at 2e4 for Shields 0.06 and 0.1).
 /// Fluid: the paper's steady column (a transient column, with the fluid's inertia, takes
 /// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
 /// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds
