@@ -116,24 +116,39 @@ namespace {
 // additions for any thread count.
 constexpr std::size_t kCouplingBlocks = 16;
 
-// Pass 1 over grains [begin, end): the fluid velocity at each centre (linear between the faces)
-// and the drag conductance. A function of restrict pointers, not a lambda: through a lambda's
-// captures GCC lost the no-aliasing and left the single-thread loop scalar (perf, 2026-12-16).
+// Pass 1 for grain i: the fluid velocity at its centre (linear between the faces) and its drag
+// conductance.
 template <class Law>
+inline void fluid_at_grain(const Law& law, double rho_f, double nu, double inv_dz, double last_face,
+                           const double* __restrict u_face, const double* __restrict z, const double* __restrict dia,
+                           const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+                           double* __restrict dk, double* __restrict dux, std::size_t i) {
+  const double s = std::min(z[i] * inv_dz, last_face);
+  const double kf = std::min(std::floor(s), last_face - 1.0);
+  const std::size_t k = static_cast<std::size_t>(kf);
+  const double uf = u_face[k] + (s - kf) * (u_face[k + 1] - u_face[k]);
+  const double wx = uf - vx[i], wy = -vy[i], wz = -vz[i];
+  const double speed = std::sqrt(wx * wx + wy * wy + wz * wz);
+  dk[i] = drag::DragForce::conductance(law, rho_f, nu, dia[i], speed);
+  dux[i] = uf;
+}
+
+// Pass 1 over grains [begin, end), vectorised (Simd) or in order (a drag law written in Python,
+// which may throw: no exception may leave a simd loop). A function of restrict pointers, not a
+// lambda: through a lambda's captures GCC lost the no-aliasing and left the single-thread loop
+// scalar (perf, 2026-12-16).
+template <bool Simd, class Law>
 void fluid_at_grains(const Law law, double rho_f, double nu, double inv_dz, double last_face,
                      const double* __restrict u_face, const double* __restrict z, const double* __restrict dia,
                      const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
                      double* __restrict dk, double* __restrict dux, std::size_t begin, std::size_t end) {
+  if constexpr (Simd) {
 #pragma omp simd
-  for (std::size_t i = begin; i < end; ++i) {
-    const double s = std::min(z[i] * inv_dz, last_face);
-    const double kf = std::min(std::floor(s), last_face - 1.0);
-    const std::size_t k = static_cast<std::size_t>(kf);
-    const double uf = u_face[k] + (s - kf) * (u_face[k + 1] - u_face[k]);
-    const double wx = uf - vx[i], wy = -vy[i], wz = -vz[i];
-    const double speed = std::sqrt(wx * wx + wy * wy + wz * wz);
-    dk[i] = drag::DragForce::conductance(law, rho_f, nu, dia[i], speed);
-    dux[i] = uf;
+    for (std::size_t i = begin; i < end; ++i)
+      fluid_at_grain(law, rho_f, nu, inv_dz, last_face, u_face, z, dia, vx, vy, vz, dk, dux, i);
+  } else {
+    for (std::size_t i = begin; i < end; ++i)
+      fluid_at_grain(law, rho_f, nu, inv_dz, last_face, u_face, z, dia, vx, vy, vz, dk, dux, i);
   }
 }
 
@@ -174,22 +189,12 @@ void CoupledFluid::add(Grains& g, double time) {
   std::visit(
       [&](const auto& model) {
         const auto law = model;  // a local copy: no store in the loop can change its constants
-        auto one = [&](std::size_t i) {
-          const double s = std::min(z[i] * inv_dz, last_face);
-          const double kf = std::min(std::floor(s), last_face - 1.0);
-          const std::size_t k = static_cast<std::size_t>(kf);
-          const double uf = u_face[k] + (s - kf) * (u_face[k + 1] - u_face[k]);
-          const double wx = uf - vx[i], wy = -vy[i], wz = -vz[i];
-          const double speed = std::sqrt(wx * wx + wy * wy + wz * wz);
-          dk[i] = drag::DragForce::conductance(law, rho_f, nu, dia[i], speed);
-          dux[i] = uf;
-        };
         if (python_law) {
-          for (std::size_t i = 0; i < n; ++i) one(i);
+          fluid_at_grains<false>(law, rho_f, nu, inv_dz, last_face, u_face, z, dia, vx, vy, vz, dk, dux, 0, n);
           return;
         }
         auto block = [&](std::size_t begin, std::size_t end) {
-          fluid_at_grains(law, rho_f, nu, inv_dz, last_face, u_face, z, dia, vx, vy, vz, dk, dux, begin, end);
+          fluid_at_grains<true>(law, rho_f, nu, inv_dz, last_face, u_face, z, dia, vx, vy, vz, dk, dux, begin, end);
         };
         if (serial) {
           block(0, n);
