@@ -157,6 +157,14 @@ def write_outputs(rows, cheapest, folder, target, args):
                      f"{100 * r['error']:+.1f} % +- {100 * r['error_uncertainty']:.1f} | {r['wall_seconds']:.0f} |")
     lines += ["", f"Cheapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
+    sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"]) and r["setting"] != "reference")
+    if sigmas and 2 * sigmas[len(sigmas) // 2] > 0.5 * target:
+        # the noise, not the settings, decides: say how much longer the runs must be
+        factor = (2 * sigmas[len(sigmas) // 2] / (0.5 * target)) ** 2
+        lines += ["", f"The runs are too short to resolve the target: the median 2-sigma uncertainty of an error is "
+                  f"{200 * sigmas[len(sigmas) // 2]:.1f} %, so only errors below {100 * (target - 2 * sigmas[len(sigmas) // 2]):.1f} % "
+                  f"could pass. Errors up to half the target need runs about {factor:.1f} times longer "
+                  f"(--until {args.until * factor:.0f}; the uncertainty falls as the square root of the run)."]
     with open(os.path.join(folder, "accuracy.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(7, 4.5))

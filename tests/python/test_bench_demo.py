@@ -91,6 +91,18 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert accuracy.mean_pair_restitution(5000.0, 4.7) == pytest.approx(0.8626, rel=1e-3)
     assert accuracy.mean_pair_restitution(1e5, 4.7) > 0.96  # what a fixed dashpot would have done
     assert json.loads((out / "accuracy.json").read_text())["damping"] == {"gamma": 4.7, "k": 5000.0}
+    # runs too short for the target say so, and how much longer they must be: 2 sigma = 6 % against
+    # a 5 % target, errors up to 2.5 % need (6 / 2.5)^2 = 5.76 times the run
+    import argparse
+    rows = [{"setting": s, "value": v, "q_sat": 0.3, "q_sat_stderr": 0.006, "wall_seconds": 10.0, "status": "finished",
+             "error": e, "error_uncertainty": 0.03} for s, v, e in
+            (("reference", None, 0.0), ("fluid.update_interval", 50, 0.01), ("fluid.update_interval", 200, -0.02))]
+    folder = tmp_path / "short"
+    folder.mkdir()
+    accuracy.write_outputs(rows, {}, str(folder), 0.05, argparse.Namespace(preset="paper-water", shields=0.3,
+                                                                          size="paper", until=300.0))
+    text = (folder / "accuracy.md").read_text()
+    assert "none resolved" in text and "too short to resolve" in text and "--until 1728" in text
 
 
 def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):
