@@ -62,6 +62,15 @@ def refuse_scene_owned(values: Optional[Mapping[str, Any]], what: str) -> None:
             raise ParameterError(f"{what}.{key} is not used by a scene ({SCENE_OWNED[key]})")
 
 
+def contact_changes(values: Mapping[str, Any]) -> dict:
+    """Contact fields to set on a scene's ``bed.contact``; ``restitution=None`` means damping from
+    ``normal_damping`` (stored as NaN)."""
+    c = dict(values)
+    if "restitution" in c and c["restitution"] is None:
+        c["restitution"] = math.nan
+    return c
+
+
 def contact_options(values: Optional[Mapping[str, Any]] = None) -> _core.ContactOptions:
     """``restitution=None`` (the default) means: damping from ``normal_damping``."""
     if values is not None and isinstance(values, Mapping) and values.get("restitution", 0.0) is None:

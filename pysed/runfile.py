@@ -253,8 +253,9 @@ def load_checkpoint(path: str | os.PathLike):
 
 def _nanmax(values) -> float:
     """The largest finite value (nan if none: a file written before the series existed)."""
-    finite = np.asarray(values, dtype=float)[np.isfinite(np.asarray(values, dtype=float))] if values is not None else []
-    return float(np.max(finite)) if len(finite) else math.nan
+    v = np.asarray(values if values is not None else [], dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.max()) if v.size else math.nan
 
 
 class Result:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Optional
 
 from . import _core
-from ._options import as_float, from_dict, refuse_scene_owned
+from ._options import as_float, contact_changes, from_dict, refuse_scene_owned
 
 
 def names() -> list[str]:
@@ -34,10 +34,7 @@ def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launc
     if domain:
         b["domain"] = dict(domain)
     if contact:
-        c = dict(contact)
-        if "restitution" in c and c["restitution"] is None:  # None: damping from normal_damping
-            c["restitution"] = float("nan")
-        b["contact"] = c
+        b["contact"] = contact_changes(contact)
     if b:
         changes["bed"] = b
     if fluid:

@@ -427,7 +427,7 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     example ``{"normal_stiffness": 4e4}``; the time step follows from it); changing the time step
     or the contact law makes it a different run, not a continuation. The file is only read."""
     from .runfile import load_checkpoint
-    from ._options import from_dict, refuse_scene_owned
+    from ._options import contact_changes, from_dict, refuse_scene_owned
     scene, bed, ck, _ = load_checkpoint(path)
     o = scene.simulation
     if threads is not None:
@@ -440,10 +440,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     if contact is not None:
         if not isinstance(contact, Mapping):
             raise _core.ParameterError(f"contact: expected a dict of options, got {type(contact).__name__}")
-        if contact.get("restitution", 0.0) is None:  # None: damping from normal_damping (as in a scene)
-            contact = dict(contact, restitution=float("nan"))
         b = scene.bed
-        b.contact = from_dict(b.contact, contact, "contact")
+        b.contact = from_dict(b.contact, contact_changes(contact), "contact")
         scene.bed = b
     scene.validate()
     sim = Simulation(scene, bed=bed)
@@ -467,9 +465,10 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
         keep = ts["time"][()] <= sim.time + 1e-12
         sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
         if "peak_overlap" in ts:  # (run files written before it was recorded lack it)
-            kept = [v for v in ts["peak_overlap"][()][keep] if math.isfinite(v)]
-            if kept:
-                sim._peak_overlap = float(max(kept))
+            from .runfile import _nanmax
+            peak = _nanmax(ts["peak_overlap"][()][keep])
+            if math.isfinite(peak):
+                sim._peak_overlap = peak
     file = RunFile(path, sim, resume=True)
     _truncate_after(file.h5, sim.time)
     sim._resumed_file = file
