@@ -58,13 +58,6 @@ def damping_for(stiffness: float) -> dict:
     return {"contact.normal_damping": round(DAMPING["gamma"] * math.sqrt(float(stiffness) / DAMPING["k"]), 9)}
 
 
-def mean_pair_restitution(stiffness: float, damping: float) -> float:
-    """Restitution of two mean grains (m_eff = m / 2) of the linear spring-dashpot: exp(-eta t_c)."""
-    m_eff = 0.5
-    w0, eta = math.sqrt(stiffness / m_eff), damping / (2 * m_eff)
-    return math.exp(-eta * math.pi / math.sqrt(w0 * w0 - eta * eta))
-
-
 def with_scene(preset: str, shields: float, size: str) -> None:
     """Sets the box length and bed thickness of the reference and their axes from the preset's
     scene, puts the preset's own stiffness on the stiffness axis and couples the dashpot to the
@@ -158,13 +151,14 @@ def write_outputs(rows, cheapest, folder, target, args):
     lines += ["", f"Cheapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"]) and r["setting"] != "reference")
-    if sigmas and 2 * sigmas[len(sigmas) // 2] > 0.5 * target:
+    two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's
+    if two_sigma > 0.5 * target:
         # the noise, not the settings, decides: say how much longer the runs must be
-        factor = (2 * sigmas[len(sigmas) // 2] / (0.5 * target)) ** 2
+        factor = (two_sigma / (0.5 * target)) ** 2
         lines += ["", f"The runs are too short to resolve the target: the median 2-sigma uncertainty of an error is "
-                  f"{200 * sigmas[len(sigmas) // 2]:.1f} %, so only errors below {100 * (target - 2 * sigmas[len(sigmas) // 2]):.1f} % "
-                  f"could pass. Errors up to half the target need runs about {factor:.1f} times longer "
-                  f"(--until {args.until * factor:.0f}; the uncertainty falls as the square root of the run)."]
+                  f"{100 * two_sigma:.1f} %, so only errors below {100 * (target - two_sigma):.1f} % could pass. Errors up "
+                  f"to half the target need runs about {factor:.1f} times longer (--until {args.until * factor:.0f}; the "
+                  "uncertainty falls as the square root of the run)."]
     with open(os.path.join(folder, "accuracy.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(7, 4.5))

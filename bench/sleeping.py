@@ -101,7 +101,8 @@ def run_from(job: tuple) -> dict:
         with open(kept_path) as f:
             kept = json.load(f)
         if kept["until"] >= until and kept["summary"].get("status") == "finished":
-            kept["run"] = {k: math.nan if v is None else v for k, v in kept["run"].items()}  # null: NaN
+            # null: NaN for the numbers (the error message stays None)
+            kept["run"] = {k: math.nan if v is None and k != "error" else v for k, v in kept["run"].items()}
             return kept
     scene, _, checkpoint, _ = load_checkpoint(source)  # read only: no simulation built for it
     start, sleep = float(checkpoint["time"]), scene.simulation.sleep  # the scene's sleep options, switched
@@ -210,8 +211,16 @@ def main(argv=None) -> int:
         ds = pysed.sweep(spec_for(args), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
                          workers=args.workers, progress=not args.json)
         result = analyse(ds, args.tolerance)
-    result.update(preset=args.preset, shields=args.shields, size=args.size, until=args.until,
-                  threads=args.threads, pysed=pysed.__version__)
+    if args.runfiles:  # each state's own scene, not the command line's --preset/--shields/--size
+        result["states"] = {}
+        for path in args.runfiles:
+            scene = load_checkpoint(path)[0]
+            result["states"][os.path.splitext(os.path.basename(path))[0]] = {
+                "preset": scene.preset, "shields": scene.fluid.shields, "size": scene.size,
+                "normal_stiffness": scene.bed.contact.normal_stiffness}
+    else:
+        result.update(preset=args.preset, shields=args.shields, size=args.size)
+    result.update(until=args.until, threads=args.threads, pysed=pysed.__version__)
     report = "sleeping-from" if args.runfiles else "sleeping"
     with open(os.path.join(args.output, report + ".json"), "w") as f:
         json.dump(_nan_to_none(result), f, indent=1)  # strict JSON: NaN as null

@@ -420,8 +420,9 @@ PYBIND11_MODULE(_core, m) {
       }, "The touching pairs' overlaps as fractions of the smaller diameter: {contacts, max_fraction, mean_fraction, "
          "worst_pair}")
       .def_property_readonly("peak_overlap", &Simulation::peak_overlap,
-                             "The largest overlap any contact reached in a step since construction, a restore or "
-                             "reset_peak_overlap() [d]")
+                             "The largest overlap any evaluated contact reached in a step since construction, a "
+                             "restore or reset_peak_overlap() [d] (not load re-evaluations; pysed's run() resets it "
+                             "at each sample)")
       .def("reset_peak_overlap", &Simulation::reset_peak_overlap)
       .def_property_readonly("sleeping", &Simulation::sleeping_count,
                              "Grains asleep now (0 with sleeping off; fixed grains not counted)")

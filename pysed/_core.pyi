@@ -746,7 +746,7 @@ class Simulation:
     @property
     def peak_overlap(self) -> float:
         """
-        The largest overlap any contact reached in a step since construction, a restore or reset_peak_overlap() [d]
+        The largest overlap any evaluated contact reached in a step since construction, a restore or reset_peak_overlap() [d] (not load re-evaluations; pysed's run() resets it at each sample)
         """
     @property
     def phase_times(self) -> PhaseTimes:

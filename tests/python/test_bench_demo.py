@@ -88,8 +88,9 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
             e = pysed.contact.simulated_collision(1.0, d_j=d2, normal_stiffness=p["contact.normal_stiffness"],
                                                   normal_damping=p["contact.normal_damping"]).restitution
             assert e == pytest.approx(preset, rel=3e-3), p
-    assert accuracy.mean_pair_restitution(5000.0, 4.7) == pytest.approx(0.8626, rel=1e-3)
-    assert accuracy.mean_pair_restitution(1e5, 4.7) > 0.96  # what a fixed dashpot would have done
+    assert pysed.contact.simulated_collision(1.0, normal_stiffness=5000.0, normal_damping=4.7).restitution == \
+        pytest.approx(0.8626, rel=1e-3)
+    assert pysed.contact.simulated_collision(1.0, normal_stiffness=1e5, normal_damping=4.7).restitution > 0.96  # what a fixed dashpot would have done
     assert json.loads((out / "accuracy.json").read_text())["damping"] == {"gamma": 4.7, "k": 5000.0}
     # runs too short for the target say so, and how much longer they must be: 2 sigma = 6 % against
     # a 5 % target, errors up to 2.5 % need (6 / 2.5)^2 = 5.76 times the run
@@ -145,7 +146,11 @@ def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_pat
     assert kept["sleep"] is True and kept["start_time"] == pytest.approx(2.0, abs=0.01)
     assert kept["summary"]["time"] == pytest.approx(3.5, abs=0.01)
     assert "developed states" in (out / "sleeping-from.md").read_text()
+    states = json.loads((out / "sleeping-from.json").read_text())["states"]
+    assert states["state"]["preset"] == "paper-water" and states["state"]["shields"] == 0.4 and "size" not in \
+        json.loads((out / "sleeping-from.json").read_text())
     for f in (out / "from").glob("*.h5"):
         f.unlink()
     again = _bench(repo_root, "sleeping.py", "--from", str(state), "--until", "1.5", "-o", str(out), "--json")
     assert again["pairs"][0]["change"] == pair["change"]
+    assert "failed" not in (out / "sleeping-from.md").read_text()  # a kept summary's null error is no failure
