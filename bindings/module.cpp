@@ -361,6 +361,11 @@ PYBIND11_MODULE(_core, m) {
 #define X(name) d[#name] = st.name;
         SED_FLUID_SCALARS(X) SED_FLUID_COUNTS(X)
 #undef X
+        if (!st.frozen.empty()) {  // only with sleeping on (a checkpoint without them: rebuilt)
+          d["frozen_volume"] = copy_of(st.frozen_volume);
+          d["frozen_conductance"] = copy_of(st.frozen_conductance);
+          d["frozen"] = copy_of(st.frozen);
+        }
         return d;
       }, "The fluid's checkpoint state (copies)")
       .def("restore", [](fluid::CoupledFluid& f, const py::dict& d) {
@@ -374,6 +379,11 @@ PYBIND11_MODULE(_core, m) {
 #define X(name) st.name = d[#name].cast<std::size_t>();
         SED_FLUID_COUNTS(X)
 #undef X
+        if (d.contains("frozen")) {
+          fill_from(st.frozen_volume, d, "frozen_volume");
+          fill_from(st.frozen_conductance, d, "frozen_conductance");
+          fill_from(st.frozen, d, "frozen");
+        }
         f.restore(st);
       }, py::arg("state"));
   m.def("fluid_preset", &fluid::preset, py::arg("name"), py::arg("shields"));

@@ -65,6 +65,7 @@ def test_resume_is_bit_identical(tmp_path):
             assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
         for name in a["checkpoint/fluid"]:
             assert np.array_equal(a["checkpoint/fluid"][name][()], b["checkpoint/fluid"][name][()]), name
+        assert "frozen" not in a["checkpoint/fluid"]  # sleeping's frozen sums only with sleeping on
         for name in a["timeseries"]:
             if name != "wall_seconds":
                 assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name

@@ -32,8 +32,12 @@ def test_a_scene_sleeps_its_bed_and_resumes_exactly(tmp_path):
     resumed.run(6.0, checkpoint_interval=3.0)
     with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
         assert "sleep_state" in a["checkpoint/grains"]
-        for name in a["checkpoint/grains"]:
-            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+        # the sleeping grains' shares of the coupling window (the frozen sums) go with the fluid
+        assert {"frozen", "frozen_volume", "frozen_conductance"} <= set(a["checkpoint/fluid"])
+        assert a["checkpoint/fluid/frozen"][()].sum() >= sim.sleeping
+        for group in ("checkpoint/grains", "checkpoint/fluid"):
+            for name in a[group]:
+                assert a[group][name][()].tobytes() == b[group][name][()].tobytes(), (group, name)
     with pytest.raises(pysed.ParameterError, match="sleep.speed"):
         pysed.Simulation(scenes.paper_water(0.3, domain={"length_x": 12.0}, simulation={"sleep": {"speed": 2.0}}))
     with pytest.raises(pysed.ParameterError, match="unknown option 'sped'"):

@@ -89,6 +89,8 @@ CoupledFluid::CoupledFluid(const FluidOptions& options, double area) : options_(
   sum_volume_.assign(layers_, 0.0);
   sum_k_.assign(layers_, 0.0);
   sum_kv_.assign(layers_, 0.0);
+  frozen_volume_.assign(layers_, 0.0);
+  frozen_k_.assign(layers_, 0.0);
   {
     TransientColumnOptions t;
     t.closure = options_.closure;
@@ -214,11 +216,14 @@ void CoupledFluid::add(Grains& g, double time) {
 
   // Pass 2, per grain: its volume in each layer it spans (exact sphere slabs, from the cap volume
   // below each face: one cubic per face), the hindrance of its conductance, the Archimedes shear
-  // V_p dtau_f/dz by the same volume weights, and its block's coupling sums.
+  // V_p dtau_f/dz by the same volume weights, and its block's coupling sums. A sleeping grain's
+  // shares go into the frozen sums once per window (the header's top comment); not with
+  // hindrance, whose conductance (written here) also decides whether the drag wakes a grain.
   const std::size_t span = static_cast<std::size_t>(std::floor(largest * inv_dz)) + 2;  // layers per grain, at most
   const std::size_t blocks = std::min(kCouplingBlocks, n);
-  if (block_sums_.size() != blocks * 3 * layers_) {
-    block_sums_.assign(blocks * 3 * layers_, 0.0);
+  constexpr std::size_t arrays = 5;  // per block and layer: volume, K, K u_p; the frozen sums' change: volume, K
+  if (block_sums_.size() != blocks * arrays * layers_) {
+    block_sums_.assign(blocks * arrays * layers_, 0.0);
     block_lo_.assign(blocks, 0);
     block_hi_.assign(blocks, layers_);  // all dirty
   }
@@ -228,17 +233,43 @@ void CoupledFluid::add(Grains& g, double time) {
   double* __restrict gfx = g.fx.data();
   const std::uint8_t* __restrict fixed = g.fixed.data();
   const bool archimedes_shear = options_.archimedes_shear;
+  const bool freeze = hindrance == 0.0 && g.sleep_state.size() == n;
+  if (freeze ? frozen_.size() != n : (!frozen_.empty() || frozen_hi_ > frozen_lo_)) frozen_rebuild_ = true;
+  // a new window (the fluid at the sleeping grains changed), other grains, or sleeping switched
+  const bool rebuild = frozen_rebuild_ || (freeze && samples_ == 0);
+  if (rebuild) {
+    if (freeze) frozen_.assign(n, 0);
+    else frozen_.clear();
+    std::fill(frozen_volume_.begin(), frozen_volume_.end(), 0.0);
+    std::fill(frozen_k_.begin(), frozen_k_.end(), 0.0);
+    frozen_lo_ = layers_, frozen_hi_ = 0;
+    frozen_rebuild_ = false;
+  }
+  const double* __restrict sleep = freeze ? g.sleep_state.data() : nullptr;
+  std::uint8_t* __restrict frozen = frozen_.data();
   // Without hindrance a grain's conductance is known before its layers are: its shares go into
   // the sums as they are computed (one loop); with it, phi over the layers comes first.
-  auto grain_block = [&](std::size_t b, auto hindered_constant) {
+  // Freeze (never with hindrance) is a template argument: the plain loop stays as tight as without
+  // sleeping (a run-time test per grain cost a fifth of the pass).
+  auto grain_block = [&](std::size_t b, auto hindered_constant, auto freeze_constant) {
     constexpr bool hindered = decltype(hindered_constant)::value;
-    double* __restrict sv = &block_sums_[b * 3 * layers_];
+    constexpr bool frozen_sums = decltype(freeze_constant)::value;
+    double* __restrict sv = &block_sums_[b * arrays * layers_];
     double* __restrict sk = sv + layers_;
     double* __restrict skv = sk + layers_;
-    for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) sv[q] = sk[q] = skv[q] = 0.0;
+    double* __restrict fv = skv + layers_;
+    double* __restrict fk = fv + layers_;
+    for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) sv[q] = sk[q] = skv[q] = fv[q] = fk[q] = 0.0;
     double* __restrict share = &shares_[b * span];
     std::size_t lo_all = layers_, hi_all = 0;
     for (std::size_t i = n * b / blocks, end = n * (b + 1) / blocks; i < end; ++i) {
+      bool asleep = false, was_frozen = false;
+      if constexpr (frozen_sums) {
+        asleep = sleep[i] > 0.0;
+        was_frozen = frozen[i] != 0;
+        frozen[i] = asleep ? 1 : 0;
+        if (asleep && was_frozen) continue;  // its shares are in the frozen sums
+      }
       const double r = 0.5 * dia[i], zc = z[i];
       const std::size_t lo = static_cast<std::size_t>((zc - r) * inv_dz);
       const std::size_t hi = std::min(layers_ - 1, static_cast<std::size_t>((zc + r) * inv_dz));
@@ -248,6 +279,26 @@ void CoupledFluid::add(Grains& g, double time) {
       const double volume = pi / 6.0 * dia[i] * dia[i] * dia[i];
       double k = dk[i];
       double kf = k / volume, kfv = kf * vx[i];
+      if constexpr (frozen_sums) {
+        if (asleep || was_frozen) {
+          // Into the frozen sums (fell asleep, or a new window) or out of them (woke: not moved
+          // yet, the same shares and conductance as when they went in).
+          const double sign = asleep ? 1.0 : -1.0;
+          double below = 0.0;
+          for (std::size_t c = 0; c < count; ++c) {
+            const std::size_t q = lo + c;
+            const double h = c + 1 == count ? r : std::max(std::min((q + 1) * dz - zc, r), -r);
+            const double cap = pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
+            const double v = std::max(cap - below, 0.0);
+            below = cap;
+            fv[q] += sign * v;
+            fk[q] += sign * (kf * v);
+          }
+          lo_all = std::min(lo_all, lo);
+          hi_all = std::max(hi_all, lo + count);
+          if (asleep) continue;
+        }
+      }
       double below = 0.0, archimedes = 0.0, phi = 0.0;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t q = lo + c;
@@ -285,8 +336,9 @@ void CoupledFluid::add(Grains& g, double time) {
     block_hi_[b] = hi_all;  // layers [lo, hi) hold this step's sums; zeroed at the next call
   };
   auto one_block = [&](std::size_t b) {
-    if (hindrance > 0.0) grain_block(b, std::true_type{});
-    else grain_block(b, std::false_type{});
+    if (hindrance > 0.0) grain_block(b, std::true_type{}, std::false_type{});
+    else if (freeze) grain_block(b, std::false_type{}, std::true_type{});
+    else grain_block(b, std::false_type{}, std::false_type{});
   };
   if (serial) {
     for (std::size_t b = 0; b < blocks; ++b) one_block(b);
@@ -294,8 +346,26 @@ void CoupledFluid::add(Grains& g, double time) {
 #pragma omp parallel for num_threads(threads()) schedule(static)
     for (std::size_t b = 0; b < blocks; ++b) one_block(b);
   }
+  if (freeze) {
+    for (std::size_t b = 0; b < blocks; ++b) {  // the frozen sums' changes, in block order
+      const double* fv = &block_sums_[(b * arrays + 3) * layers_];
+      const double* fk = fv + layers_;
+      for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) {
+        frozen_volume_[q] += fv[q];
+        frozen_k_[q] += fk[q];
+      }
+      if (block_hi_[b] > block_lo_[b]) {
+        frozen_lo_ = std::min(frozen_lo_, block_lo_[b]);
+        frozen_hi_ = std::max(frozen_hi_, block_hi_[b]);
+      }
+    }
+  }
+  for (std::size_t q = frozen_lo_; q < frozen_hi_; ++q) {  // the sleeping grains, at every step
+    sum_volume_[q] += frozen_volume_[q];
+    sum_k_[q] += frozen_k_[q];
+  }
   for (std::size_t b = 0; b < blocks; ++b) {  // the blocks' sums, in block order
-    const double* sv = &block_sums_[b * 3 * layers_];
+    const double* sv = &block_sums_[b * arrays * layers_];
     const double *sk = sv + layers_, *skv = sk + layers_;
     for (std::size_t q = block_lo_[b]; q < block_hi_[b]; ++q) {
       sum_volume_[q] += sv[q];
@@ -379,6 +449,9 @@ FluidState CoupledFluid::state() const {
   s.sum_conductance = sum_k_;
   s.sum_conductance_velocity = sum_kv_;
   s.column_u = column_->u();
+  s.frozen_volume = frozen_volume_;
+  s.frozen_conductance = frozen_k_;
+  s.frozen.assign(frozen_.begin(), frozen_.end());
   s.column_time = column_->time();
   s.column_step = column_->next_initial_step();
   s.last_update_time = last_update_time_;
@@ -413,6 +486,23 @@ void CoupledFluid::restore(const FluidState& s) {
   sum_k_ = s.sum_conductance;
   sum_kv_ = s.sum_conductance_velocity;
   column_->restore(s.column_u, s.column_time, s.column_step);
+  if (s.frozen.empty()) {  // a checkpoint without sleeping (or from before the frozen sums): rebuilt
+    std::fill(frozen_volume_.begin(), frozen_volume_.end(), 0.0);
+    std::fill(frozen_k_.begin(), frozen_k_.end(), 0.0);
+    frozen_.clear();
+    frozen_lo_ = layers_, frozen_hi_ = 0;
+    frozen_rebuild_ = true;
+  } else {
+    check(s.frozen_volume, n, "frozen_volume");
+    check(s.frozen_conductance, n, "frozen_conductance");
+    frozen_volume_ = s.frozen_volume;
+    frozen_k_ = s.frozen_conductance;
+    frozen_.assign(s.frozen.begin(), s.frozen.end());
+    frozen_lo_ = layers_, frozen_hi_ = 0;  // where they are nonzero (adding the zeros elsewhere changes nothing)
+    for (std::size_t q = 0; q < n; ++q)
+      if (frozen_volume_[q] != 0.0 || frozen_k_[q] != 0.0) frozen_lo_ = std::min(frozen_lo_, q), frozen_hi_ = q + 1;
+    frozen_rebuild_ = false;
+  }
   last_update_time_ = s.last_update_time;
   time_ = s.time;
   samples_ = s.samples;

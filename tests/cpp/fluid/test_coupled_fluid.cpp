@@ -249,3 +249,93 @@ TEST_CASE("the coupling spreads each grain by its exact slab volumes: volume, dr
     CHECK(b.fx[i] == Approx(expected).epsilon(1e-10).margin(1e-14));
   }
 }
+
+TEST_CASE("sleeping grains' shares, taken once per window, give the sums of every grain at every step",
+          "[fluid][coupled][sleep]") {
+  // The grains of a bed fall asleep and wake over three windows (a sleeping grain has v = 0 and does
+  // not move; a woken one moves from the call after it woke, as in Simulation). A fluid that sees
+  // the sleep states keeps the sleepers' shares in its frozen sums; one that does not (no sleep
+  // states) spreads every grain at every call: the same phi, K, u_p and fluid, to rounding, the
+  // same drag, and the same Archimedes force on the awake grains; and for any thread count.
+  sed::BedOptions b;
+  b.domain.length_x = 20;
+  b.domain.height_z = 40;
+  b.thickness = 4;
+  const auto bed = sed::prepare_bed(b);
+  const std::size_t n = bed.grains.size();
+  sed::fluid::FluidOptions f;
+  f.height = 30.0;
+  f.update_interval = 4;
+  sed::fluid::CoupledFluid frozen(f, bed.domain.area()), every(f, bed.domain.area()), two(f, bed.domain.area());
+  two.set_threads(2);
+  sed::Grains g = bed.grains;
+  g.sleep_state.assign(n, 0.0);
+  g.sleep_clock.assign(n, 0.0);
+  std::vector<int> woke(n, -10);
+  std::size_t asleep_calls = 0, woken = 0;
+  for (int call = 0; call < 14; ++call) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (g.fixed[i]) {
+        g.sleep_state[i] = 1.0;
+        continue;
+      }
+      const bool was_asleep = g.sleep_state[i] > 0.0;
+      const int phase = static_cast<int>((i * 7 + call * 3) % 11);
+      if (!was_asleep && phase < 3 && call - woke[i] > 1) {  // falls asleep: stops where it is
+        g.sleep_state[i] = 1.0;
+      } else if (was_asleep && phase == 5) {  // wakes: at rest this call, moves from the next
+        g.sleep_state[i] = 0.0;
+        woke[i] = call;
+        ++woken;
+      } else if (!was_asleep && call > woke[i]) {  // awake: moves
+        g.vx[i] = 0.2 * std::sin(0.7 * i + call);
+        g.vz[i] = 0.05 * std::cos(1.3 * i + call);
+        g.z[i] += 1e-3 * g.vz[i];
+        g.x[i] += 1e-3 * g.vx[i];
+      }
+      if (g.sleep_state[i] > 0.0 || woke[i] == call) g.vx[i] = g.vy[i] = g.vz[i] = 0.0;
+      asleep_calls += g.sleep_state[i] > 0.0;
+    }
+    sed::Grains a = g, c = g, e = g;
+    e.sleep_state.clear();
+    e.sleep_clock.clear();
+    a.clear_loads(), c.clear_loads(), e.clear_loads();
+    frozen.add(a, 0.1 * call);
+    two.add(c, 0.1 * call);
+    every.add(e, 0.1 * call);
+    REQUIRE(a.drag_k == c.drag_k);
+    REQUIRE(a.fx == c.fx);
+    for (std::size_t i = 0; i < n; ++i) {  // the fluids differ by rounding after the first update
+      REQUIRE(a.drag_k[i] == Approx(e.drag_k[i]).epsilon(1e-9));
+      if (g.sleep_state[i] == 0.0) REQUIRE(a.fx[i] == Approx(e.fx[i]).epsilon(1e-9).margin(1e-12));
+    }
+    const auto sa = frozen.state(), sc = two.state(), se = every.state();
+    REQUIRE(sa.sum_volume == sc.sum_volume);
+    REQUIRE(sa.frozen_volume == sc.frozen_volume);
+    for (std::size_t q = 0; q < sa.sum_volume.size(); ++q) {
+      REQUIRE(sa.sum_volume[q] == Approx(se.sum_volume[q]).epsilon(1e-12).margin(1e-12));
+      REQUIRE(sa.sum_conductance[q] == Approx(se.sum_conductance[q]).epsilon(1e-12).margin(1e-12));
+      REQUIRE(sa.sum_conductance_velocity[q] == Approx(se.sum_conductance_velocity[q]).epsilon(1e-12).margin(1e-12));
+      REQUIRE(frozen.phi()[q] == Approx(every.phi()[q]).epsilon(1e-12).margin(1e-15));
+      REQUIRE(frozen.conductance()[q] == Approx(every.conductance()[q]).epsilon(1e-12).margin(1e-15));
+      REQUIRE(frozen.grain_velocity()[q] == Approx(every.grain_velocity()[q]).epsilon(1e-9).margin(1e-15));
+    }
+    REQUIRE(frozen.phi() == two.phi());
+    REQUIRE(frozen.u() == two.u());
+    for (std::size_t k = 0; k < frozen.u().size(); ++k) REQUIRE(frozen.u()[k] == Approx(every.u()[k]).epsilon(1e-9).margin(1e-12));
+  }
+  CHECK(asleep_calls > 3 * n);  // the test exercised sleeping, waking and new windows
+  CHECK(woken > n / 4);
+  CHECK(frozen.updates() >= 4);
+  // A restored fluid continues with the same frozen sums, bit for bit.
+  sed::fluid::CoupledFluid copy(f, bed.domain.area());
+  copy.restore(frozen.state());
+  for (int call = 14; call < 17; ++call) {
+    sed::Grains a = g, c = g;
+    frozen.add(a, 0.1 * call);
+    copy.add(c, 0.1 * call);
+    REQUIRE(frozen.state().sum_volume == copy.state().sum_volume);
+    REQUIRE(frozen.state().sum_conductance == copy.state().sum_conductance);
+    REQUIRE(frozen.u() == copy.u());
+  }
+}

@@ -9,6 +9,11 @@
 // the density ratio in SimulationOptions. With drag.hindrance_exponent n > 0 each grain's
 // conductance is multiplied by (1 - phi)^(-n), phi the last window's volume fraction over the
 // layers the grain spans (the fluid sink uses the same hindered conductance).
+// A sleeping grain (Grains::sleep_state > 0, sleeping on and no hindrance) neither moves nor feels
+// its loads, and the fluid at its height changes only at updates: its shares are taken once per
+// window into the frozen sums (added to the window at every step), not recomputed every step, and
+// it gets no Archimedes force (unused while it sleeps). It leaves them when it wakes. A sleeping
+// grain moved from outside (Python writing z) keeps its old share until the next update.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -90,6 +95,10 @@ struct FluidState {
   std::vector<double> u, tau, mixing_length, phi, conductance, grain_velocity, dtau_dz;
   std::vector<double> sum_volume, sum_conductance, sum_conductance_velocity;
   std::vector<double> column_u;
+  /// The sleeping grains' shares (volume and conductance per layer, added at every step) and, per
+  /// grain, 1 when its share is in them. Empty in a checkpoint without sleeping: rebuilt then.
+  std::vector<double> frozen_volume, frozen_conductance;
+  std::vector<std::uint8_t> frozen;
   double column_time = 0.0, column_step = 0.0, last_update_time = 0.0, time = 0.0;
   std::size_t samples = 0, calls = 0, updates = 0;
 };
@@ -132,8 +141,16 @@ class CoupledFluid final : public ForceTerm {
   std::vector<double> sum_volume_, sum_k_, sum_kv_;
   // The coupling sums per block of grains (kCouplingBlocks fixed blocks, volume, K, K u_p per
   // layer), the layers each block wrote last step, and each block's scratch for one grain's shares.
+  // Per block also the change of the frozen sums (volume, K): 5 arrays of layers per block.
   std::vector<double> block_sums_, shares_;
   std::vector<std::size_t> block_lo_, block_hi_;
+  // The sleeping grains' shares per step (see the top of this file), the layers where they may be
+  // nonzero, which grains they hold, and whether to rebuild them at the next step (after an
+  // update: the fluid at the grains has changed; after a restore without them).
+  std::vector<double> frozen_volume_, frozen_k_;
+  std::size_t frozen_lo_ = 0, frozen_hi_ = 0;
+  std::vector<std::uint8_t> frozen_;
+  bool frozen_rebuild_ = true;
   std::size_t samples_ = 0, calls_ = 0, updates_ = 0;
   std::unique_ptr<TransientColumn> column_;
   double last_update_time_ = 0.0, time_ = 0.0;
