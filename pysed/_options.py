@@ -73,8 +73,8 @@ def contact_changes(values: Mapping[str, Any]) -> dict:
 
 def contact_options(values: Optional[Mapping[str, Any]] = None) -> _core.ContactOptions:
     """``restitution=None`` (the default) means: damping from ``normal_damping``."""
-    if values is not None and isinstance(values, Mapping) and values.get("restitution", 0.0) is None:
-        values = {k: v for k, v in values.items() if k != "restitution"}
+    if isinstance(values, Mapping):
+        values = contact_changes(values)
     opts = fill(_core.ContactOptions(), values, "contact")
     opts.validate()
     return opts

@@ -274,8 +274,13 @@ void CoupledFluid::add(Grains& g, double time) {
       const std::size_t lo = static_cast<std::size_t>((zc - r) * inv_dz);
       const std::size_t hi = std::min(layers_ - 1, static_cast<std::size_t>((zc + r) * inv_dz));
       const std::size_t count = std::min(hi - lo + 1, span);
-      // the cap volume below zc + h, h in [-r, r]: pi (r^2 h - h^3 / 3 + 2 r^3 / 3)
+      // the cap volume below the top face of the grain's layer c (all of it at the last layer):
+      // below zc + h, h in [-r, r]: pi (r^2 h - h^3 / 3 + 2 r^3 / 3)
       const double r2 = r * r, cap0 = 2.0 * r2 * r / 3.0;
+      auto cap_below = [&](std::size_t c) {
+        const double h = c + 1 == count ? r : std::max(std::min((lo + c + 1) * dz - zc, r), -r);
+        return pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
+      };
       const double volume = pi / 6.0 * dia[i] * dia[i] * dia[i];
       double k = dk[i];
       double kf = k / volume, kfv = kf * vx[i];
@@ -287,8 +292,7 @@ void CoupledFluid::add(Grains& g, double time) {
           double below = 0.0;
           for (std::size_t c = 0; c < count; ++c) {
             const std::size_t q = lo + c;
-            const double h = c + 1 == count ? r : std::max(std::min((q + 1) * dz - zc, r), -r);
-            const double cap = pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
+            const double cap = cap_below(c);
             const double v = std::max(cap - below, 0.0);
             below = cap;
             fv[q] += sign * v;
@@ -302,8 +306,7 @@ void CoupledFluid::add(Grains& g, double time) {
       double below = 0.0, archimedes = 0.0, phi = 0.0;
       for (std::size_t c = 0; c < count; ++c) {
         const std::size_t q = lo + c;
-        const double h = c + 1 == count ? r : std::max(std::min((q + 1) * dz - zc, r), -r);
-        const double cap = pi * (r2 * h - h * h * h * (1.0 / 3.0) + cap0);
+        const double cap = cap_below(c);
         const double v = std::max(cap - below, 0.0);  // >= 0 also where rounding put a face at the sphere's end
         below = cap;
         archimedes += v * dtau[q];
