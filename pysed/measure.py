@@ -8,6 +8,11 @@
   u+ = u/u*, l+ = l/d, tau_f+ = tau_f/(rho_f u*^2) with its viscous nu du/dz / u*^2 and turbulent
   (l du/dz)^2 / u*^2 parts, tau_p+ = 1 - tau_f+, the grain velocity (drag-conductance weighted)
   and the flux density phi u_p / phi_b.
+* Ceased transport: ``moving_grains``, the number of mobile grains faster than
+  :data:`MOVING_FRACTION` of their settling velocity (:func:`moving_speed`), and
+  :func:`ceased_since`: when no grain has moved for :data:`CESSATION_TIME` the bed has come to rest
+  (below threshold, or transport near it died out by a fluctuation: rest is absorbing, since nothing
+  restarts a resting bed below its static threshold), and the saturated flux is 0.
 """
 from __future__ import annotations
 
@@ -17,11 +22,63 @@ from typing import Optional
 import numpy as np
 
 SCALARS = ("time", "q_sat", "n", "ubar", "kinetic_energy", "bed_surface")
+#: A grain counts as moving when faster than this fraction of its settling velocity in fluid at rest
+#: (water-like s = 2, R = 10: 0.035 sqrt(g d); a resting bed creeps at 1e-4 and bedload moves at 0.5
+#: to 3; viscous R = 0.1: 5.5e-4 against ~1e-2 for the bedload; air: 1.5 against the saltons' 10 to 40).
+MOVING_FRACTION = 0.1
+#: Transport has ceased when no grain has been moving (see MOVING_FRACTION) at any sample for this
+#: long [sqrt(d/g)]: tens of hop times of bedload, several of saltation.
+CESSATION_TIME = 50.0
 PROFILES = ("phi", "u", "mixing_length", "tau_f", "tau_viscous", "tau_turbulent", "tau_p", "grain_velocity",
             "flux_density")
 
 
-def scalars(sim, phi_b: float, density_ratio: float) -> dict:
+def moving_speed(scene=None) -> float:
+    """The speed above which a grain counts as moving [sqrt(g d)]: :data:`MOVING_FRACTION` of the
+    settling velocity of a grain of the mean diameter in the scene's fluid, from its drag law (the
+    paper's for a law given in Python); without a scene or a fluid, of sqrt(g d)."""
+    from . import _core
+    if scene is None or not scene.with_fluid:
+        return MOVING_FRACTION
+    f = scene.fluid
+    law = f.drag.law if f.drag.law in _core.drag_names() and f.drag.law != "user" else "ferguson-church"
+    return MOVING_FRACTION * _core.terminal_velocity(law, 1.0, f.density_ratio, f.galileo_number)
+
+
+def ceased_since(time, moving, span: float = CESSATION_TIME) -> float:
+    """The time of the first sample of the last stretch of samples without a moving grain, when that
+    stretch reaches the last sample and spans at least ``span`` (a sample's ``moving`` of nan, from
+    a file written before it was recorded, counts as moving); else nan."""
+    t = np.asarray(time, dtype=float)
+    m = np.asarray(moving, dtype=float)
+    if len(t) == 0 or len(m) != len(t):
+        return math.nan
+    active = np.nonzero(~(m == 0))[0]  # nan != 0: counts as moving
+    first = int(active[-1]) + 1 if len(active) else 0
+    if first >= len(t) or t[-1] - t[first] < span - 1e-9:
+        return math.nan
+    return float(t[first])
+
+
+def cessation_span(scene) -> float:
+    """How long [sqrt(d/g)] no grain must move before transport counts as ceased: CESSATION_TIME,
+    plus 5 averaging times of the fluid's drag (``fluid.averaging_time``: the wind's memory of the
+    grains), so the fluid has recovered from them first."""
+    return CESSATION_TIME + 5.0 * float(scene.fluid.averaging_time)
+
+
+def at_rest(summary: dict, ceased_at: float) -> dict:
+    """``summary`` with ``transport_ceased_at`` (nan: transport went on to the end); when transport
+    has ceased, the steady state is a bed at rest: Q = 0 and n = 0 (with errors 0), ubar undefined
+    (nan), whatever the samples before the bed came to rest averaged to."""
+    summary["transport_ceased_at"] = float(ceased_at)
+    if math.isfinite(ceased_at):
+        summary.update(q_sat=0.0, q_sat_stderr=0.0, n=0.0, n_stderr=0.0, ubar=math.nan, ubar_stderr=math.nan)
+    return summary
+
+
+def scalars(sim, phi_b: float, density_ratio: float, moving_speed: Optional[float] = None) -> dict:
+    """The scalars of one sample (SCALARS, and ``moving_grains`` when ``moving_speed`` is given)."""
     g = sim.grains
     mobile = np.asarray(g.fixed) == 0
     vx = np.asarray(g.vx)[mobile]
@@ -32,8 +89,12 @@ def scalars(sim, phi_b: float, density_ratio: float) -> dict:
     s1 = float(np.sum(vx))
     s2 = float(np.sum(vx * vx))
     scale = math.sqrt(density_ratio - 1.0) if math.isfinite(density_ratio) else 1.0
-    return {"time": sim.time, "q_sat": q / scale, "n": (s1 * s1 / (area * s2)) if s2 > 0 else 0.0,
-            "ubar": s2 / s1 if s1 > 0 else 0.0, "kinetic_energy": sim.kinetic_energy()}
+    out = {"time": sim.time, "q_sat": q / scale, "n": (s1 * s1 / (area * s2)) if s2 > 0 else 0.0,
+           "ubar": s2 / s1 if s1 > 0 else 0.0, "kinetic_energy": sim.kinetic_energy()}
+    if moving_speed is not None:
+        vy, vz = np.asarray(g.vy)[mobile], np.asarray(g.vz)[mobile]
+        out["moving_grains"] = float(np.count_nonzero(vx * vx + vy * vy + vz * vz > moving_speed * moving_speed))
+    return out
 
 
 def surface_height(phi: np.ndarray, z_centres: np.ndarray, phi_b: float) -> float:
@@ -89,4 +150,6 @@ def profiles(fluid, phi_b: float) -> dict:
             "tau_p": 1.0 - tau_f, "grain_velocity": up, "flux_density": phi * up / phi_b}
 
 
-__all__ = ["PROFILES", "SCALARS", "fixed_top", "profiles", "scalars", "surface_height"]
+__all__ = ["CESSATION_TIME", "MOVING_FRACTION", "PROFILES", "SCALARS", "at_rest", "ceased_since",
+           "cessation_span", "fixed_top", "moving_speed",
+           "profiles", "scalars", "surface_height"]

@@ -7,7 +7,9 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
     ``scene`` (the full scene as JSON, reduced units), ``status`` (running | finished |
     interrupted), ``wall_seconds``, ``cpu_seconds`` (sweeps), ``sample_interval``,
     ``checkpoint_interval``, ``snapshot_interval``, ``bed_eroded_at`` (only when the bed was eroded
-    down to its fixed bottom: the time, see :meth:`pysed.Simulation.run`).
+    down to its fixed bottom: the time, see :meth:`pysed.Simulation.run`), ``transport_ceased_at``
+    (only when the run ended with the bed at rest: the time from which no grain moved, see
+    :func:`pysed.measure.ceased_since`).
 ``/bed``
     the initial bed: ``grains/<array>`` and attributes ``volume_fraction``, ``surface_height``,
     ``bottom_height``, ``seed``.
@@ -15,7 +17,9 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
     one value per sample: ``time`` [sqrt(d/g)], ``q_sat`` (Q = q_sat / sqrt((s-1) g d^3)), ``n``
     [1/d^2], ``ubar`` [sqrt(g d)], ``kinetic_energy`` [m g d], ``bed_surface`` [d], ``steps``,
     ``wall_seconds``, ``peak_overlap`` [d] (the largest contact overlap in any step since the
-    previous sample; nan in samples written before it was recorded).
+    previous sample; nan in samples written before it was recorded), ``moving_grains`` (how many
+    mobile grains move faster than :data:`pysed.measure.MOVING_FRACTION` of the settling velocity,
+    or of sqrt(g d) without a fluid; nan in samples written before it was recorded).
 ``/profiles/z``, ``/profiles/time``, ``/profiles/<name>`` (time x z)
     on the fluid grid, z from the bottom [d]; names in :data:`pysed.measure.PROFILES`.
 ``/particles/all`` (H5MD 1.1 layout, ``/h5md`` holds its version and creator)
@@ -46,7 +50,7 @@ from .statistics import mean_and_error
 
 FORMAT = "pysed-run"
 FORMAT_VERSION = 1
-_SERIES = measure.SCALARS + ("steps", "wall_seconds", "peak_overlap")
+_SERIES = measure.SCALARS + ("steps", "wall_seconds", "peak_overlap", "moving_grains")
 
 
 def git_commit() -> str:
@@ -283,14 +287,24 @@ class Result:
         f = self.scene.fluid
         t = self.timeseries["time"]
         steps = self.timeseries["steps"]
-        return {"q_sat": q.mean, "q_sat_stderr": q.stderr, "n": n.mean, "n_stderr": n.stderr, "ubar": u.mean,
-                "ubar_stderr": u.stderr, "shields": f.shields, "density_ratio": f.density_ratio,
-                "grain_reynolds": f.galileo_number, "time": float(t[-1]) if len(t) else 0.0,
-                "steps": int(steps[-1]) if len(steps) else 0, "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
-                "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
-                "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
-                "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
-                "peak_overlap": _nanmax(self.timeseries.get("peak_overlap"))}
+        summary = {"q_sat": q.mean, "q_sat_stderr": q.stderr, "n": n.mean, "n_stderr": n.stderr, "ubar": u.mean,
+                   "ubar_stderr": u.stderr, "shields": f.shields, "density_ratio": f.density_ratio,
+                   "grain_reynolds": f.galileo_number, "time": float(t[-1]) if len(t) else 0.0,
+                   "steps": int(steps[-1]) if len(steps) else 0,
+                   "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
+                   "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
+                   "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
+                   "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
+                   "peak_overlap": _nanmax(self.timeseries.get("peak_overlap"))}
+        return measure.at_rest(summary, self.transport_ceased_at())
+
+    def transport_ceased_at(self) -> float:
+        """When the run's bed came to rest for good (nan: transport went on to its end), from the
+        ``moving_grains`` series (see :func:`pysed.measure.ceased_since`)."""
+        ts = self.timeseries
+        if "moving_grains" not in ts or not self.scene.with_fluid:
+            return math.nan
+        return measure.ceased_since(ts["time"], ts["moving_grains"], measure.cessation_span(self.scene))
 
     def to_xarray(self):
         """Time series and profiles as an ``xarray.Dataset`` (coordinates ``time``, ``profile_time``, ``z``)."""

@@ -13,6 +13,11 @@ class BedErodedWarning(UserWarning):
     the supply of grains and is not the saturated flux (see :meth:`Simulation.run`)."""
 
 
+class TransportCeasedWarning(UserWarning):
+    """No grain has moved for :data:`pysed.measure.CESSATION_TIME` (plus the fluid's averaging
+    time): the bed has come to rest, the saturated flux is 0 (see :meth:`Simulation.run`)."""
+
+
 #: The bed counts as eroded when less than this thickness of mobile bed [d] is left above the top of
 #: the fixed grains (the bed surface is where phi = phi_b / 2).
 EROSION_MARGIN = 1.0
@@ -293,10 +298,18 @@ class Simulation:
         from .statistics import mean_and_error
         phi_b = self.bed.volume_fraction if self.bed is not None else 0.6
         s = self.options.density_ratio
-        series = getattr(self, "_series", None) or {k: [] for k in ("time", "q_sat", "n", "ubar")}
+        series = getattr(self, "_series", None) or {k: [] for k in ("time", "q_sat", "n", "ubar", "moving_grains")}
+        series.setdefault("moving_grains", [math.nan] * len(series["time"]))
         self._series = series
         wall0 = _time.perf_counter() - getattr(self, "_wall_before", 0.0)
         fixed_top = measure.fixed_top(self)
+        # ceased transport: detected only with a fluid (without one nothing drives the grains)
+        moving_speed = measure.moving_speed(self.scene if self.fluid is not None else None)
+        rest_span = measure.cessation_span(self.scene) if self.fluid is not None else math.inf
+        # a converged run stops when the bed has come to rest, unless the fluid column has inertia (a
+        # transient column recovers from the grains' drag over hundreds of sqrt(d/g) and may restart them)
+        stop_at_rest = converged and self.fluid is not None and self.scene.fluid.column == "steady"
+        warned_rest = False
         if file is not None and "bed_eroded_at" in file.h5.attrs:
             self._bed_eroded_at = float(file.h5.attrs["bed_eroded_at"])
 
@@ -338,7 +351,7 @@ class Simulation:
                 peak = self._sim.peak_overlap
                 self._sim.reset_peak_overlap()
                 self._sim.canonicalize()
-                values = measure.scalars(self, phi_b, s)
+                values = measure.scalars(self, phi_b, s, moving_speed)
                 values["peak_overlap"] = peak
                 self._peak_overlap = max(getattr(self, "_peak_overlap", 0.0), peak)
                 values["steps"] = self.steps
@@ -374,8 +387,23 @@ class Simulation:
                 if bar is not None:
                     bar.update(min(self.time, end) - bar.n)
                     bar.set_postfix_str(f"Q={values['q_sat']:.4g}")
+                ceased_at = measure.ceased_since(series["time"], series["moving_grains"], rest_span)
+                if math.isfinite(ceased_at) and not warned_rest:
+                    import warnings
+                    warned_rest = True
+                    f = self.scene.fluid
+                    warnings.warn(
+                        f"t = {self.time:.4g}: no grain has moved faster than {moving_speed:.3g} sqrt(g d) (a tenth of the "
+                        f"settling velocity) since t = {ceased_at:.4g}: transport has ceased at Shields {f.shields:g} "
+                        "(below the threshold this bed sustains, or near it and died out), the saturated flux is 0"
+                        + ("; the run stops" if stop_at_rest else ""), TransportCeasedWarning, stacklevel=3)
+                elif not math.isfinite(ceased_at):
+                    warned_rest = False
                 if interrupted:
                     raise KeyboardInterrupt
+                if stop_at_rest and math.isfinite(ceased_at):
+                    reached = True
+                    break
                 if stop is not None and stop():
                     status = "interrupted"
                     break
@@ -397,7 +425,12 @@ class Simulation:
                 bar.close()
         wall = _time.perf_counter() - wall0
         self._wall_before = wall
+        ceased_at = measure.ceased_since(series["time"], series["moving_grains"], rest_span)
         if file is not None:
+            if math.isfinite(ceased_at):
+                file.h5.attrs["transport_ceased_at"] = ceased_at
+            elif "transport_ceased_at" in file.h5.attrs:
+                del file.h5.attrs["transport_ceased_at"]
             file.checkpoint(wall)
             file.close(status, wall)
             self._resumed_file = None
@@ -407,6 +440,7 @@ class Simulation:
                    "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status,
                    "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan),
                    "peak_overlap": getattr(self, "_peak_overlap", math.nan)}
+        measure.at_rest(summary, ceased_at)
         if converged:
             summary["converged"] = reached
         if self.scene is not None:
@@ -464,6 +498,9 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
         ts = h5["timeseries"]
         keep = ts["time"][()] <= sim.time + 1e-12
         sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
+        # (files written before moving grains were counted: nan, counted as moving)
+        sim._series["moving_grains"] = list(ts["moving_grains"][()][keep]) if "moving_grains" in ts else \
+            [math.nan] * len(sim._series["time"])
         if "peak_overlap" in ts:  # (run files written before it was recorded lack it)
             from .runfile import _nanmax
             peak = _nanmax(ts["peak_overlap"][()][keep])

@@ -157,6 +157,16 @@ def _leave_out_eroded(ds):
     return ds, eroded
 
 
+def _at_rest(ds):
+    """The points whose bed came to rest (transport ceased: Q = 0, kept in the fits' data but not in
+    the threshold fits, which use Q > 0) as (file, time) pairs for the report."""
+    import numpy as np
+    if "transport_ceased_at" not in ds:
+        return []
+    at = ds["transport_ceased_at"].values.ravel()
+    return [(str(f), float(t)) for f, t in zip(ds["file"].values.ravel(), at) if np.isfinite(t)]
+
+
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
@@ -216,7 +226,8 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                                                                    ds["error"].values.ravel()) if str(st) != "finished"]
             sections.append({"case": case, "ds": ds, "measured": measured, "figures": figures, "checks": case_checks,
                              "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
-                             "error": error, "failed_points": failed_points, "eroded_points": eroded})
+                             "error": error, "failed_points": failed_points, "eroded_points": eroded,
+                             "rest_points": _at_rest(ds)})
     finally:
         if conn is not None:
             conn.close()

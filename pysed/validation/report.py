@@ -106,6 +106,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
             w("<p class='note'>left out of the fits, the bed eroded down to its fixed bottom (a supply-limited flux, "
               "not the saturated one):<br>" + "<br>".join(
                 f"{html.escape(n)}: at t = {t:.4g}" for n, t in sec["eroded_points"]) + "</p>")
+        if sec.get("rest_points"):
+            w("<p class='note'>transport ceased: no grain moved from the time given on, the bed came to rest, Q = 0 "
+              "(below the threshold this bed sustains, or near it and died out; the threshold fits use Q &gt; 0):<br>"
+              + "<br>".join(f"{html.escape(n)}: from t = {t:.4g}" for n, t in sec["rest_points"]) + "</p>")
         for path, caption in sec["figures"]:
             rel = os.path.relpath(path, output)
             w(f"<figure><img src='{html.escape(rel)}' alt='{html.escape(caption)}'><figcaption>"
