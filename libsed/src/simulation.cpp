@@ -474,6 +474,7 @@ struct PairArrays {
   double *__restrict rx, *__restrict ry, *__restrict rz;
   double *__restrict nhx, *__restrict nhy, *__restrict nhz, *__restrict nrx, *__restrict nry, *__restrict nrz;
   const double* __restrict sleep;  // Grains::sleep_state (with Sleep)
+  std::int32_t *__restrict ci, *__restrict cj;  // the grains of each touching pair, compacted (pair_kernel)
 };
 
 // 1 when at least one grain of a pair is awake (sleep state 0), else 0: both sleep states are read
@@ -573,6 +574,7 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
   double *__restrict rx = a.rx, *__restrict ry = a.ry, *__restrict rz = a.rz;
   double *__restrict nhx = a.nhx, *__restrict nhy = a.nhy, *__restrict nhz = a.nhz;
   double *__restrict nrx = a.nrx, *__restrict nry = a.nry, *__restrict nrz = a.nrz;
+  std::int32_t *__restrict ci = a.ci, *__restrict cj = a.cj;
   double worst = -1.0, peak = 0.0;
 #pragma omp simd reduction(max : worst, peak)
   for (std::size_t k = begin; k < end; ++k) {
@@ -599,7 +601,10 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     lw.evaluate(1.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
                  r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz, ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
     // Results go to the compacted slot k (contiguous stores vectorise; scattered ones would not);
-    // the new history is copied back to its pair afterwards.
+    // the new history is copied back to its pair afterwards. The pair's grains go there too: the
+    // scatter then reads them in sequence instead of through list[k] and the pair arrays.
+    ci[k] = i;
+    cj[k] = j;
     nhx[k] = xtx;
     nhy[k] = xty;
     nhz[k] = xtz;
@@ -637,6 +642,79 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
   return worst;
 }
 
+// The grains' loads: the per-pair results of pair_kernel summed into both grains of each pair of
+// one strip. Pairs of one owner are contiguous: its loads are summed in registers and written
+// once. A free function with restrict pointers taken by value: as a lambda capturing them by
+// reference, every pair reloaded each pointer through the closure (perf: the pass was 22 % of a
+// step). With Sleep, a sleeping grain touched by one that moves faster than the sleep speed wakes
+// (state 2: from the next step on); strip-local like the loads, and idempotent: the same for any
+// thread count.
+struct ScatterArrays {
+  double *__restrict fx, *__restrict fy, *__restrict fz, *__restrict tx, *__restrict ty, *__restrict tz;
+  double* __restrict sleep;  // Grains::sleep_state (with Sleep)
+  double wake2;              // the squared sleep speed (with Sleep)
+};
+
+template <class Law, bool Sleep>
+void scatter_strip(const PairArrays& a, const ScatterArrays& o, std::size_t begin, std::size_t end) {
+  const std::int32_t *__restrict ci = a.ci, *__restrict cj = a.cj;
+  const double *__restrict dia = a.dia, *__restrict im = a.im;
+  const double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
+  const double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  const double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
+  const double *__restrict rx = a.rx, *__restrict ry = a.ry, *__restrict rz = a.rz;
+  double *__restrict gfx = o.fx, *__restrict gfy = o.fy, *__restrict gfz = o.fz;
+  double *__restrict gtx = o.tx, *__restrict gty = o.ty, *__restrict gtz = o.tz;
+  double* __restrict sl = o.sleep;
+  const double wake2 = o.wake2;
+  auto wake = [sl, im, vx, vy, vz, wake2](std::int32_t sleeper, std::int32_t other) {
+    if (sl[sleeper] == 1.0 && im[sleeper] > 0.0 &&
+        vx[other] * vx[other] + vy[other] * vy[other] + vz[other] * vz[other] > wake2)
+      sl[sleeper] = 2.0;
+  };
+  std::size_t k = begin;
+  while (k < end) {
+    const std::int32_t i = ci[k];
+    double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0, srx = 0, sry = 0, srz = 0;
+    for (; k < end && ci[k] == i; ++k) {
+      const std::int32_t j = cj[k];
+      const double rj = 0.5 * dia[j];
+      if constexpr (Sleep) {
+        wake(j, i);
+        wake(i, j);
+      }
+      sfx += fx[k];
+      sfy += fy[k];
+      sfz += fz[k];
+      stx += tx[k];
+      sty += ty[k];
+      stz += tz[k];
+      gfx[j] -= fx[k];
+      gfy[j] -= fy[k];
+      gfz[j] -= fz[k];
+      if constexpr (Law::has_rolling) {
+        srx += rx[k];
+        sry += ry[k];
+        srz += rz[k];
+        gtx[j] += rj * tx[k] - rx[k];
+        gty[j] += rj * ty[k] - ry[k];
+        gtz[j] += rj * tz[k] - rz[k];
+      } else {
+        gtx[j] += rj * tx[k];
+        gty[j] += rj * ty[k];
+        gtz[j] += rj * tz[k];
+      }
+    }
+    const double ri = 0.5 * dia[i];
+    gfx[i] += sfx;
+    gfy[i] += sfy;
+    gfz[i] += sfz;
+    gtx[i] += ri * stx + srx;
+    gty[i] += ri * sty + sry;
+    gtz[i] += ri * stz + srz;
+  }
+}
+
 }  // namespace
 
 template <class Law>
@@ -655,6 +733,8 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   for (auto* b : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &pr_x_, &pr_y_, &pr_z_, &nh_x_, &nh_y_, &nh_z_,
                   &nr_x_, &nr_y_, &nr_z_})
     if (b->size() < np) b->resize(np);
+  for (auto* b : {&pc_i_, &pc_j_})
+    if (b->size() < np) b->resize(np);
   const double dt = dt_history;
   const std::int32_t *pi = L.pair_i.data(), *pj = L.pair_j.data();
   const double *ox = L.offset_x.data(), *oy = L.offset_y.data();
@@ -671,7 +751,8 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
   const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
                           fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
-                          nr_x_.data(), nr_y_.data(), nr_z_.data(), g.sleep_state.data()};
+                          nr_x_.data(), nr_y_.data(), nr_z_.data(), g.sleep_state.data(), pc_i_.data(),
+                          pc_j_.data()};
 
   // Pass 0: which pairs touch (typically under half of the listed ones); only those get the full
   // contact law and the scatter. Pass 1: loads per touching pair (independent, vectorised).
@@ -706,62 +787,9 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
 
   // Pass 2: scatter, strip by strip (even strips in parallel, then odd strips): no two threads
   // touch a grain at once and the summation order is the same for any thread count.
-  double *gfx = g.fx.data(), *gfy = g.fy.data(), *gfz = g.fz.data();
-  double *gtx = g.tx.data(), *gty = g.ty.data(), *gtz = g.tz.data();
-  double* sl = g.sleep_state.data();
-  const double wake2 = options_.sleep.speed * options_.sleep.speed;
-  // A sleeping grain touched by one that moves faster than the sleep speed wakes (state 2: from the
-  // next step on). Strip-local like the loads, and idempotent: the same for any thread count.
-  auto wake = [&](std::int32_t sleeper, std::int32_t other) {
-    if (sl[sleeper] == 1.0 && im[sleeper] > 0.0 &&
-        vx[other] * vx[other] + vy[other] * vy[other] + vz[other] * vz[other] > wake2)
-      sl[sleeper] = 2.0;
-  };
-  // Pairs of one owner are contiguous: its loads are summed in registers and written once.
-  auto scatter = [&](int s) {
-    std::size_t k = sb[s];
-    const std::size_t end = touching_end_[s];
-    while (k < end) {
-      const std::int32_t i = pi[list[k]];
-      double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0, srx = 0, sry = 0, srz = 0;
-      for (; k < end && pi[list[k]] == i; ++k) {
-        const std::int32_t j = pj[list[k]];
-        const double rj = 0.5 * dia[j];
-        if constexpr (Sleep) {
-          wake(j, i);
-          wake(i, j);
-        }
-        sfx += fx[k];
-        sfy += fy[k];
-        sfz += fz[k];
-        stx += tx[k];
-        sty += ty[k];
-        stz += tz[k];
-        gfx[j] -= fx[k];
-        gfy[j] -= fy[k];
-        gfz[j] -= fz[k];
-        if constexpr (Law::has_rolling) {
-          srx += rx[k];
-          sry += ry[k];
-          srz += rz[k];
-          gtx[j] += rj * tx[k] - rx[k];
-          gty[j] += rj * ty[k] - ry[k];
-          gtz[j] += rj * tz[k] - rz[k];
-        } else {
-          gtx[j] += rj * tx[k];
-          gty[j] += rj * ty[k];
-          gtz[j] += rj * tz[k];
-        }
-      }
-      const double ri = 0.5 * dia[i];
-      gfx[i] += sfx;
-      gfy[i] += sfy;
-      gfz[i] += sfz;
-      gtx[i] += ri * stx + srx;
-      gty[i] += ri * sty + sry;
-      gtz[i] += ri * stz + srz;
-    }
-  };
+  const ScatterArrays out{g.fx.data(), g.fy.data(), g.fz.data(), g.tx.data(), g.ty.data(), g.tz.data(),
+                          g.sleep_state.data(), options_.sleep.speed * options_.sleep.speed};
+  auto scatter = [&](int s) { scatter_strip<Law, Sleep>(arrays, out, sb[s], touching_end_[s]); };
   if (ns == 1) {
     scatter(0);
   } else {

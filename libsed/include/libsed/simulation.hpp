@@ -209,6 +209,7 @@ class Simulation {
   // per-pair loads from the vectorised pass, scattered in the second pass
   Array<double> pf_x_, pf_y_, pf_z_, pt_x_, pt_y_, pt_z_, pr_x_, pr_y_, pr_z_;
   Array<double> nh_x_, nh_y_, nh_z_, nr_x_, nr_y_, nr_z_;  // new history of the touching pairs
+  Array<std::int32_t> pc_i_, pc_j_;  // the grains of each touching pair, in the compacted order
   Array<double> wall_hist_tx_, wall_hist_ty_, wall_hist_tz_, wall_hist_rx_, wall_hist_ry_, wall_hist_rz_;
 };
 
