@@ -164,18 +164,31 @@ def summary_path(folder: str, name: str) -> str:
     return os.path.join(folder, name + ".summary.json")
 
 
+def _without_threads(scene: dict) -> str:
+    """A scene's JSON without its thread counts (``simulation.threads``, ``bed.threads``): results
+    do not depend on them (bit for bit, ``test_same_seed_same_bytes_any_thread_count``)."""
+    scene = {k: (dict(v) if isinstance(v, dict) else v) for k, v in scene.items()}
+    for section in ("simulation", "bed"):
+        if isinstance(scene.get(section), dict):
+            scene[section].pop("threads", None)
+    return json.dumps(scene, sort_keys=True)
+
+
 def same_scene(stored: Optional[str], scene_json: str) -> bool:
     """Whether a scene stored with a result (its JSON) is the scene ``scene_json``: the same text, or
     the same once read by this version, where a field added since the result was written takes its
     default (a result does not go stale because an option appeared; one whose value differs from
-    the stored scene's, a changed default included, does)."""
+    the stored scene's, a changed default included, does). The thread counts are not compared:
+    a point run on 2 threads is the same result on 1."""
     if stored is None:
         return False
     if stored == scene_json:
         return True
     from .runfile import scene_from_json, scene_to_json
     try:
-        return scene_to_json(scene_from_json(stored)) == scene_json
+        wanted = _without_threads(json.loads(scene_json))
+        return (_without_threads(json.loads(stored)) == wanted
+                or _without_threads(json.loads(scene_to_json(scene_from_json(stored)))) == wanted)
     except Exception:  # noqa: BLE001 - a scene this version cannot read (a field removed): not the same
         return False
 
@@ -294,7 +307,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
             try:
                 r = Result(path)
                 if same_scene(r.attrs.get("scene"), scene_json) and math.isfinite(r.checkpoint_time):
-                    sim = resume(path)
+                    sim = resume(path, threads=scene.simulation.threads)  # the requested threads
                     record["action"] = f"resumed at t = {r.checkpoint_time:g}"
                     for key in ("sample_interval", "checkpoint_interval"):
                         run.setdefault(key, float(r.attrs[key]))

@@ -70,6 +70,12 @@ def test_a_stored_scene_without_a_newer_option_is_the_same_scene():
     assert not same_scene(json.dumps({**older, "simulation": {**older["simulation"], "skin": 0.7}}), current)
     assert not same_scene(json.dumps({**older, "simulation": {**older["simulation"], "skinn": 0.2}}), current)
     assert not same_scene("not json", current)
+    # the thread counts do not change results (bit for bit): a point run on 2 threads is kept for 1
+    two = json.loads(current)
+    two["simulation"]["threads"] = two["bed"]["threads"] = 2
+    assert same_scene(json.dumps(two, sort_keys=True), current)
+    del older["simulation"]["threads"]
+    assert same_scene(json.dumps(older, sort_keys=True), current)
 
 
 @pytest.mark.parametrize("spec, message", [
