@@ -82,7 +82,7 @@ docs: python
 # Accuracy against cost (hours on 2 cores; rerun to resume): bench/results/accuracy*/ (commit the
 # summaries: a later session goes on from them)
 bench-accuracy: python
-	$(PY) bench/accuracy.py -o bench/results/accuracy
+	$(PY) bench/accuracy.py --until 1500 -o bench/results/accuracy
 	$(PY) bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
 
 # The full validation suite (the quick one runs inside make test); rerun to resume.

@@ -2,16 +2,26 @@
 """Accuracy against cost (issue 6's benchmark 4; not a test).
 
 Measures how far q_sat moves from a converged reference when one numerical setting at a time is
-made cheaper: the contact stiffness k_n, the time step dt / t_c, the fluid update interval, the
-averaging window, the box length, the bed depth and grain sleeping. Every run is a point of one
-pysed.sweep (cached and resumable in the output folder: rerun the same command to go on), so the
-points run in parallel on the Dask workers. Writes into the output folder:
-  accuracy.json  one record per point: setting, value, q_sat +- stderr, error and its uncertainty
-                 against the reference, wall and CPU seconds
-  accuracy.md    the same as a table, with the cheapest value of each setting whose error stays
-                 under --target (5 %) at two standard errors
+changed, in two groups (a design that keeps the sweep affordable at the paper's size, where a
+difference of two runs is resolved to 2.5 % only after some 1500 sqrt(d/g) per run):
+
+* resolution, around the REFERENCE (stiff contacts 4 k_0, dt = t_c/40, the fluid updated every 10
+  steps; k_0 the preset's stiffness): the contact stiffness k_n (0.2 to 20 k_0) and dt / t_c (1/10
+  to 1/80). The points beyond the reference (20 k_0, t_c/80) check that it has converged.
+* cost, around the PRESET itself (k_0, t_c/20, every 50 steps): the fluid update interval, the
+  averaging window, the box length, the bed depth and grain sleeping, each a point at a quarter of
+  the reference's cost per sqrt(d/g). Their errors against the reference contain the preset's own
+  (its point is "preset"); their change from the preset is each setting's own effect.
+
+Every run is a point of one pysed.sweep (cached and resumable in the output folder: rerun the same
+command to go on), so the points run in parallel on the Dask workers. Writes into the output folder:
+  accuracy.json  one record per point: group, setting, value, q_sat +- stderr, error and its
+                 uncertainty against the reference, change from the preset, wall and CPU seconds
+  accuracy.md    the same as a table; the cheapest value of each setting whose error stays under
+                 --target (5 %) at two standard errors, whether the reference has converged, and
+                 the "fast" combination (each setting at its cheapest) with its estimated error
   pareto.png     error against wall time, one colour per setting, the Pareto front drawn
-    python bench/accuracy.py -o bench/results/accuracy                      # paper-water, Shields 0.3
+    python bench/accuracy.py --until 1500 -o bench/results/accuracy         # paper-water, Shields 0.3
     python bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
     python bench/accuracy.py --size small --until 30 --only fluid.update_interval -o /tmp/acc  # a quick look
 """
@@ -25,22 +35,26 @@ import sys
 
 import pysed
 
-#: The settings varied one at a time, and their values (the reference's value is one of them).
-AXES = {
-    "contact.normal_stiffness": [1e3, 1e4, 1e5, 1e6],
-    "simulation.time_step_fraction": [0.1, 0.05, 0.02, 0.01],
-    "fluid.update_interval": [10, 50, 200, 1000],
-    "fluid.averaging_time": [0.0, 1.0, 10.0],
-    "domain.length_x": [0.1, 0.2, 0.5, 1.0],  # times the preset's box length (1000 d at the paper's size)
-    "bed.thickness": [4.0, 6.0, 1.0],         # d; 1.0: the preset's thickness (11 d at the paper's size)
-    "simulation.sleep.enabled": [False, True],
+#: The resolution settings, varied around the reference (filled in by :func:`with_scene`).
+RESOLUTION_AXES = {
+    "contact.normal_stiffness": [0.2, 0.5, 1.0, 20.0],   # times the preset's stiffness k_0 (the reference: 4)
+    "simulation.time_step_fraction": [0.1, 0.05, 0.0125],  # dt / t_c (the reference: 1/40)
 }
-#: The converged reference: stiff contacts, a fine step, a fluid updated often, the preset's box
-#: and bed (filled in by :func:`with_scene`).
-REFERENCE = {"contact.normal_stiffness": 1e5, "simulation.time_step_fraction": 0.02, "fluid.update_interval": 10,
-             "fluid.averaging_time": 0.0, "domain.length_x": None, "bed.thickness": None,
-             "simulation.sleep.enabled": False}
-
+#: The cost settings, varied around the preset (filled in by :func:`with_scene`).
+COST_AXES = {
+    "fluid.update_interval": [10, 200, 1000],
+    "fluid.averaging_time": [1.0, 10.0],
+    "domain.length_x": [0.1, 0.2, 0.5],  # times the preset's box length (1000 d at the paper's size)
+    "bed.thickness": [4.0, 6.0],         # d (the preset's: 11 d at the paper's size)
+    "simulation.sleep.enabled": [True],
+}
+#: Both groups, as filled in by :func:`with_scene`: the values of every axis.
+AXES: dict = {}
+#: The converged reference and the preset (filled in by :func:`with_scene`).
+REFERENCE: dict = {}
+PRESET: dict = {}
+KEYS = ("contact.normal_stiffness", "simulation.time_step_fraction", "fluid.update_interval", "fluid.averaging_time",
+        "domain.length_x", "bed.thickness", "simulation.sleep.enabled")
 
 #: How the preset's dashpot follows the stiffness (filled in by :func:`with_scene`): for a linear
 #: law with a fixed damping gamma_n, gamma_n = gamma_0 sqrt(k_n / k_0), which keeps every pair's
@@ -59,8 +73,8 @@ def damping_for(stiffness: float) -> dict:
 
 
 def with_scene(preset: str, shields: float, size: str) -> None:
-    """Sets the box length and bed thickness of the reference and their axes from the preset's
-    scene, puts the preset's own stiffness on the stiffness axis and couples the dashpot to the
+    """Fills in the preset's and the reference's settings and the axes' values from the preset's
+    scene (its stiffness k_0, step, update interval, box and bed), and couples the dashpot to the
     stiffness (DAMPING)."""
     scene = pysed.scenes.preset(preset, shields=shields, size=size)
     length, thickness = scene.bed.domain.length_x, scene.bed.thickness
@@ -70,27 +84,49 @@ def with_scene(preset: str, shields: float, size: str) -> None:
         if c.law != "linear":
             raise SystemExit(f"accuracy: the {c.law!r} preset sets no restitution; the stiffness axis needs one")
         DAMPING.update(gamma=c.normal_damping, k=c.normal_stiffness)
-    AXES["contact.normal_stiffness"] = sorted(set(AXES["contact.normal_stiffness"]) | {c.normal_stiffness})
-    AXES["domain.length_x"] = sorted({round(f * length, 6) for f in (0.1, 0.2, 0.5, 1.0) if f * length >= 4.0})
-    AXES["bed.thickness"] = sorted({min(t, thickness) for t in (4.0, 6.0)} | {thickness})
-    REFERENCE["domain.length_x"], REFERENCE["bed.thickness"] = length, thickness
+    k0 = c.normal_stiffness
+    PRESET.clear()
+    PRESET.update({"contact.normal_stiffness": k0, "simulation.time_step_fraction": scene.simulation.time_step_fraction,
+                   "fluid.update_interval": scene.fluid.update_interval, "fluid.averaging_time": scene.fluid.averaging_time,
+                   "domain.length_x": length, "bed.thickness": thickness, "simulation.sleep.enabled": False})
+    REFERENCE.clear()
+    REFERENCE.update(PRESET, **{"contact.normal_stiffness": 4.0 * k0, "simulation.time_step_fraction": 0.025,
+                                "fluid.update_interval": 10})
+    AXES.clear()
+    AXES["contact.normal_stiffness"] = [round(f * k0, 6) for f in RESOLUTION_AXES["contact.normal_stiffness"]]
+    AXES["simulation.time_step_fraction"] = list(RESOLUTION_AXES["simulation.time_step_fraction"])
+    AXES["fluid.update_interval"] = [v for v in COST_AXES["fluid.update_interval"] if v != PRESET["fluid.update_interval"]]
+    AXES["fluid.averaging_time"] = [v for v in COST_AXES["fluid.averaging_time"] if v != PRESET["fluid.averaging_time"]]
+    AXES["domain.length_x"] = sorted({round(f * length, 6) for f in COST_AXES["domain.length_x"] if f * length >= 4.0})
+    AXES["bed.thickness"] = sorted({t for t in COST_AXES["bed.thickness"] if t < thickness})
+    AXES["simulation.sleep.enabled"] = list(COST_AXES["simulation.sleep.enabled"])
+
+
 #: Which way is cheaper along each setting (for the "cheapest under the target" choice).
 CHEAPER = {"contact.normal_stiffness": -1, "simulation.time_step_fraction": +1, "fluid.update_interval": +1,
            "fluid.averaging_time": 0, "domain.length_x": -1, "bed.thickness": -1, "simulation.sleep.enabled": +1}
 
 
-def points(axes: list[str], reference: dict) -> list[dict]:
-    """The reference, then the reference with one setting changed, for each value of each axis
-    (each point with the dashpot of its stiffness, see DAMPING)."""
-    def point(**change):
-        p = dict(reference, **change)
+def group_of(axis: str) -> str:
+    return "resolution" if axis in RESOLUTION_AXES else "cost"
+
+
+def points(axes: list[str]) -> list[dict]:
+    """The reference, the preset, then each resolution axis's values around the reference and each
+    cost axis's around the preset (each point with the dashpot of its stiffness, see DAMPING)."""
+    def point(base, **change):
+        p = dict(base, **change)
         return dict(p, **damping_for(p["contact.normal_stiffness"]))
-    return [point()] + [point(**{axis: value}) for axis in axes for value in AXES[axis] if value != reference[axis]]
+    out = [point(REFERENCE), point(PRESET)]
+    for axis in axes:
+        base = REFERENCE if group_of(axis) == "resolution" else PRESET
+        out += [point(base, **{axis: value}) for value in AXES[axis] if value != base[axis]]
+    return out
 
 
-def spec_for(args, axes) -> dict:
+def spec_for(args, axes, extra=()) -> dict:
     return {"scene": {"preset": args.preset, "shields": args.shields, "size": args.size},
-            "points": points(axes, REFERENCE),
+            "points": points(axes) + list(extra),
             "run": {"until": args.until, "sample_interval": 0.5, "checkpoint_interval": 50.0, "threads": args.threads}}
 
 
@@ -100,56 +136,125 @@ def _same(a, b) -> bool:
     return float(a) == float(b)
 
 
+def _differs(setting: dict, base: dict) -> list:
+    return [key for key in KEYS if not _same(setting[key], base[key])]
+
+
 def analyse(ds, axes, target: float) -> tuple[list[dict], dict]:
+    """The rows (one per point) and the cheapest value of each axis whose error against the
+    reference stays under ``target`` at two standard errors."""
     rows = []
-    keys = list(REFERENCE)
-    coords = {k: ds[k].values if k in ds.coords else None for k in keys}
-    ref_k = None
+    coords = {k: ds[k].values if k in ds.coords else None for k in KEYS}
+    index = {}
     for k in range(ds.sizes["point"]):
-        setting = {key: (coords[key][k] if coords[key] is not None else REFERENCE[key]) for key in keys}
-        diff = [key for key in keys if not _same(setting[key], REFERENCE[key])]
-        rows.append({"setting": diff[0] if diff else "reference", "value": setting[diff[0]] if diff else None,
+        setting = {key: (coords[key][k] if coords[key] is not None else REFERENCE[key]) for key in KEYS}
+        from_ref, from_preset = _differs(setting, REFERENCE), _differs(setting, PRESET)
+        if not from_ref:
+            name, value, group = "reference", None, "reference"
+        elif not from_preset:
+            name, value, group = "preset", None, "preset"
+        elif len(from_ref) == 1 and group_of(from_ref[0]) == "resolution":
+            name, value, group = from_ref[0], setting[from_ref[0]], "resolution"
+        elif len(from_preset) == 1:
+            name, value, group = from_preset[0], setting[from_preset[0]], "cost"
+        else:
+            name, value, group = "fast", None, "combined"  # every cost setting at its cheapest (see main)
+        rows.append({"group": group, "setting": name, "value": value,
                      "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
                      "wall_seconds": float(ds["wall_seconds"].values[k]), "status": str(ds["status"].values[k])})
-        if not diff:
-            ref_k = k
-    ref = rows[ref_k] if ref_k is not None else None
+        index.setdefault(name, rows[-1])
+    ref, pre = index.get("reference"), index.get("preset")
     for r in rows:
+        r["error"] = r["error_uncertainty"] = r["change_from_preset"] = r["change_uncertainty"] = math.nan
         if ref and ref["q_sat"] > 0 and math.isfinite(r["q_sat"]):
             r["error"] = (r["q_sat"] - ref["q_sat"]) / ref["q_sat"]
-            r["error_uncertainty"] = math.hypot(r["q_sat_stderr"], ref["q_sat_stderr"]) / ref["q_sat"]
-        else:
-            r["error"] = r["error_uncertainty"] = math.nan
+            r["error_uncertainty"] = (math.hypot(r["q_sat_stderr"], ref["q_sat_stderr"]) / ref["q_sat"]
+                                      if r is not ref else 0.0)
+        if r["group"] == "cost" and pre and pre["q_sat"] > 0 and math.isfinite(r["q_sat"]):
+            r["change_from_preset"] = (r["q_sat"] - pre["q_sat"]) / pre["q_sat"]
+            r["change_uncertainty"] = math.hypot(r["q_sat_stderr"], pre["q_sat_stderr"]) / pre["q_sat"]
         r["value"] = r["value"].item() if hasattr(r["value"], "item") else r["value"]
     cheapest = {}
     for axis in axes:
         cands = [r for r in rows if r["setting"] == axis and abs(r["error"]) + 2 * r["error_uncertainty"] < target]
+        base = REFERENCE if group_of(axis) == "resolution" else PRESET
+        if group_of(axis) == "resolution" and ref:
+            cands.append({"value": base[axis]})  # the reference's own value: no error by definition
+        if pre and group_of(axis) == "cost" and abs(pre["error"]) + 2 * pre["error_uncertainty"] < target:
+            cands.append({"value": base[axis]})  # the preset's own value passes too
         if CHEAPER[axis] and cands:
             pick = max(cands, key=lambda r: CHEAPER[axis] * float(r["value"]))
             cheapest[axis] = pick["value"]
     return rows, cheapest
 
 
+def convergence(rows, target: float) -> dict:
+    """Whether the reference has converged along the resolution axes: its refined point (beyond the
+    reference: stiffer, a finer step) is within half the target of it at two standard errors
+    ("converged"), differs from it by more than two standard errors ("not converged"), or neither
+    ("unresolved": longer runs needed). {axis: (value, error, uncertainty, verdict)}"""
+    out = {}
+    for axis, finer in (("contact.normal_stiffness", max), ("simulation.time_step_fraction", min)):
+        sel = [r for r in rows if r["setting"] == axis and math.isfinite(r["error"])]
+        if not sel:
+            continue
+        r = finer(sel, key=lambda r: float(r["value"]))
+        if (axis == "contact.normal_stiffness" and float(r["value"]) <= REFERENCE[axis]) or \
+                (axis == "simulation.time_step_fraction" and float(r["value"]) >= REFERENCE[axis]):
+            continue
+        if abs(r["error"]) + 2 * r["error_uncertainty"] < 0.5 * target:
+            verdict = "converged"
+        elif abs(r["error"]) > 2 * r["error_uncertainty"]:
+            verdict = "not converged"
+        else:
+            verdict = "unresolved"
+        out[axis] = (r["value"], r["error"], r["error_uncertainty"], verdict)
+    return out
+
+
+def fast_point(cheapest: dict) -> dict:
+    """The "fast" combination: the preset with every cost setting and the stiffness and step at
+    their cheapest values under the target."""
+    p = dict(PRESET)
+    p.update({k: v for k, v in cheapest.items()})
+    return dict(p, **damping_for(p["contact.normal_stiffness"]))
+
+
 def write_outputs(rows, cheapest, folder, target, args):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    conv = convergence(rows, target)
+    fast = next((r for r in rows if r["setting"] == "fast"), None)
     with open(os.path.join(folder, "accuracy.json"), "w") as f:
         json.dump({"preset": args.preset, "shields": args.shields, "size": args.size, "until": args.until,
-                   "reference": REFERENCE, "damping": DAMPING, "target": target, "cheapest_under_target": cheapest, "points": rows},
-                  f, indent=1, default=str)
+                   "reference": REFERENCE, "preset_settings": PRESET, "damping": DAMPING, "target": target,
+                   "cheapest_under_target": cheapest, "reference_convergence": conv,
+                   "fast": fast_point(cheapest) if fast else None, "points": rows}, f, indent=1, default=str)
     lines = [f"# Accuracy against cost: {args.preset}, Shields {args.shields:g}, size {args.size}, "
              f"{args.until:g} sqrt(d/g) per point", "",
-             "Reference: " + ", ".join(f"{k} = {v}" for k, v in REFERENCE.items()) + ". "
+             "Reference: " + ", ".join(f"{k} = {v}" for k, v in REFERENCE.items()) + ". ",
+             "Preset: " + ", ".join(f"{k} = {v}" for k, v in PRESET.items()) + ". "
              + (f"The dashpot follows the stiffness, normal_damping = {DAMPING['gamma']:g} sqrt(k_n / {DAMPING['k']:g}) "
                 "(every pair keeps the preset's restitution)." if DAMPING else
                 "The preset gives the restitution, kept at every stiffness."), "",
-             "| setting | value | q_sat | error vs reference | wall [s] |", "|---|---|---|---|---|"]
+             "Resolution settings vary around the reference, cost settings around the preset (their error against the "
+             "reference contains the preset's own; the last column is the setting's own effect).", "",
+             "| group | setting | value | q_sat | error vs reference | change from preset | wall [s] |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "
-                     f"{100 * r['error']:+.1f} % +- {100 * r['error_uncertainty']:.1f} | {r['wall_seconds']:.0f} |")
+        change = (f"{100 * r['change_from_preset']:+.1f} % +- {100 * r['change_uncertainty']:.1f}"
+                  if math.isfinite(r["change_from_preset"]) else "")
+        lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "
+                     f"{100 * r['error']:+.1f} % +- {100 * r['error_uncertainty']:.1f} | {change} | "
+                     f"{r['wall_seconds']:.0f} |")
     lines += ["", f"Cheapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
+    for axis, (value, err, unc, verdict) in conv.items():
+        lines.append(f"Reference along {axis}: {verdict} (at {value}: {100 * err:+.2f} % +- {100 * unc:.2f})")
+    if fast is not None:
+        lines.append(f"Fast combination (every setting at its cheapest): error {100 * fast['error']:+.1f} % +- "
+                     f"{100 * fast['error_uncertainty']:.1f} against the reference, {fast['wall_seconds']:.0f} s wall")
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"]) and r["setting"] != "reference")
     two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's
     if two_sigma > 0.5 * target:
@@ -187,8 +292,9 @@ def main(argv=None) -> int:
     ap.add_argument("--preset", default="paper-water")
     ap.add_argument("--shields", type=float, default=0.3)
     ap.add_argument("--size", default="paper")
-    ap.add_argument("--until", type=float, default=300.0, help="simulated time per point [sqrt(d/g)]")
-    ap.add_argument("--only", nargs="+", choices=list(AXES), help="vary only these settings")
+    ap.add_argument("--until", type=float, default=300.0,
+                    help="simulated time per point [sqrt(d/g)]; at the paper's size 1500 resolves errors up to 2.5 %%")
+    ap.add_argument("--only", nargs="+", choices=list(KEYS), help="vary only these settings")
     ap.add_argument("--target", type=float, default=0.05, help="the error to stay under (fraction)")
     ap.add_argument("--threads", type=int, default=1, help="threads per point")
     ap.add_argument("--workers", type=int, default=None, help="Dask workers (default: one per core)")
@@ -198,12 +304,21 @@ def main(argv=None) -> int:
                     "goes on from them; the run files stay out of git)")
     ap.add_argument("--json", action="store_true", help="print the records as JSON")
     args = ap.parse_args(argv)
-    axes = args.only or list(AXES)
     with_scene(args.preset, args.shields, args.size)
+    axes = args.only or list(AXES)
     os.makedirs(args.output, exist_ok=True)
-    ds = pysed.sweep(spec_for(args, axes), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
-                     workers=args.workers, progress=not args.json)
-    rows, cheapest = analyse(ds, axes, args.target)
+
+    def run(extra=()):
+        ds = pysed.sweep(spec_for(args, axes, extra), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
+                         workers=args.workers, progress=not args.json)
+        return ds, *analyse(ds, axes, args.target)
+    ds, rows, cheapest = run()
+    # every axis chosen (the averaging window has no cheaper side): the combination is run too, to
+    # see that the settings' errors do not add up past the target
+    # (not when it is the preset, or the preset with one setting changed: a point already run)
+    every = [a for a in AXES if CHEAPER[a]]
+    if set(axes) >= set(every) and all(a in cheapest for a in every) and len(_differs(fast_point(cheapest), PRESET)) >= 2:
+        ds, rows, cheapest = run([fast_point(cheapest)])
     write_outputs(rows, cheapest, args.output, args.target, args)
     if args.json:
         print(json.dumps({"points": rows, "cheapest_under_target": cheapest}, default=str))

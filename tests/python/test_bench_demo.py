@@ -1,5 +1,6 @@
 """The benchmark script's interface and the demo's measurements."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -67,8 +68,15 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     r = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "1.5", "--only", "fluid.update_interval",
                "--workers", "2", "-o", str(out), "--json")
     settings = [(p["setting"], p["value"]) for p in r["points"]]
-    assert settings[0] == ("reference", None) and len(settings) == 4  # the reference and 3 other intervals
-    assert {v for s, v in settings[1:]} == {50.0, 200.0, 1000.0}
+    # the reference, the preset (updated every 50 steps) and 3 other intervals around the preset
+    assert settings[:2] == [("reference", None), ("preset", None)] and len(settings) == 5
+    assert {v for s, v in settings[2:]} == {10.0, 200.0, 1000.0}
+    assert all(p["group"] == "cost" for p in r["points"][2:])
+    # a cost setting's own effect is its change from the preset; its error is against the reference
+    pre = r["points"][1]
+    for p in r["points"][2:]:
+        assert p["change_from_preset"] == pytest.approx(p["q_sat"] / pre["q_sat"] - 1.0)
+        assert p["error"] == pytest.approx(p["q_sat"] / r["points"][0]["q_sat"] - 1.0)
     assert all(p["status"] == "finished" and p["q_sat"] == p["q_sat"] for p in r["points"])
     assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()
     # the dashpot follows the stiffness so that every pair keeps the preset's restitution (a fixed
@@ -80,8 +88,10 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
         sys.path.pop(0)
     accuracy.with_scene("paper-water", 0.3, "small")
     assert 5000.0 in accuracy.AXES["contact.normal_stiffness"]  # the preset's own stiffness is a point
-    pts = accuracy.points(["contact.normal_stiffness"], accuracy.REFERENCE)
-    assert len(pts) == 1 + 4
+    assert accuracy.REFERENCE["contact.normal_stiffness"] == 2e4 and accuracy.PRESET["fluid.update_interval"] == 50
+    pts = accuracy.points(["contact.normal_stiffness"])
+    assert len(pts) == 2 + 4  # the reference, the preset, 0.2, 0.5, 1 and 20 k_0 at the reference's step
+    assert all(p["simulation.time_step_fraction"] == 0.025 for p in pts[2:])
     for d2 in (0.8, 1.0):  # a small and a mean partner: each keeps its own restitution at every stiffness
         preset = pysed.contact.simulated_collision(1.0, d_j=d2, normal_stiffness=5000.0, normal_damping=4.7).restitution
         for p in pts:
@@ -95,15 +105,28 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     # runs too short for the target say so, and how much longer they must be: 2 sigma = 6 % against
     # a 5 % target, errors up to 2.5 % need (6 / 2.5)^2 = 5.76 times the run
     import argparse
-    rows = [{"setting": s, "value": v, "q_sat": 0.3, "q_sat_stderr": 0.006, "wall_seconds": 10.0, "status": "finished",
-             "error": e, "error_uncertainty": 0.03} for s, v, e in
-            (("reference", None, 0.0), ("fluid.update_interval", 50, 0.01), ("fluid.update_interval", 200, -0.02))]
+    rows = [{"group": g, "setting": s, "value": v, "q_sat": 0.3, "q_sat_stderr": 0.006, "wall_seconds": 10.0,
+             "status": "finished", "error": e, "error_uncertainty": 0.03, "change_from_preset": math.nan,
+             "change_uncertainty": math.nan} for g, s, v, e in
+            (("reference", "reference", None, 0.0), ("cost", "fluid.update_interval", 50, 0.01),
+             ("cost", "fluid.update_interval", 200, -0.02))]
     folder = tmp_path / "short"
     folder.mkdir()
     accuracy.write_outputs(rows, {}, str(folder), 0.05, argparse.Namespace(preset="paper-water", shields=0.3,
                                                                           size="paper", until=300.0))
     text = (folder / "accuracy.md").read_text()
     assert "none resolved" in text and "too short to resolve" in text and "--until 1728" in text
+    # the reference's convergence, judged at its refined points (20 k_0, t_c/80) against half the target
+    def row(setting, value, error, sigma):
+        return {"group": "resolution", "setting": setting, "value": value, "error": error, "error_uncertainty": sigma}
+    k0 = accuracy.PRESET["contact.normal_stiffness"]
+    conv = accuracy.convergence([row("contact.normal_stiffness", 20 * k0, 0.004, 0.008),
+                                 row("contact.normal_stiffness", 0.2 * k0, -0.2, 0.01),
+                                 row("simulation.time_step_fraction", 0.0125, 0.04, 0.01)], 0.05)
+    assert conv["contact.normal_stiffness"][3] == "converged"        # 0.4 % + 1.6 % < 2.5 %
+    assert conv["simulation.time_step_fraction"][3] == "not converged"  # 4 % > 2 x 1 %
+    assert accuracy.convergence([row("contact.normal_stiffness", 20 * k0, 0.01, 0.01)], 0.05)[
+        "contact.normal_stiffness"][3] == "unresolved"
 
 
 def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):
