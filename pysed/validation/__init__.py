@@ -197,11 +197,19 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     conn = None if render_only else _Connection(scheduler, workers)
     sections = []
     checks = []
+    selected = {c.name for c in all_cases}
+    # The report shows every case of the suite: the ones asked for are run (or re-rendered), the
+    # others are re-rendered from their cached runs, and a case never run is listed as such (a full
+    # suite run case by case over several sessions shows all it has so far).
     try:
-        for case in all_cases:
+        for case in load_cases(suite):
             t0 = _time.perf_counter()
             runs = os.path.join(output, "runs", f"{case.name}-{mode}")
-            if render_only:
+            cached = os.path.exists(os.path.join(runs, "sweep.nc"))
+            if (render_only or case.name not in selected) and not cached:
+                sections.append({"case": case, "pending": True})
+                continue
+            if render_only or case.name not in selected:
                 ds = open_sweep(runs)
             else:
                 ds = sweep(case.sweep_spec(mode), output=runs, scheduler=conn.client, progress=progress)

@@ -69,6 +69,12 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
                  ("machine", f"{platform.node()}, {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")):
         w(f"<tr><th>{k}</th><td>{html.escape(str(v))}</td></tr>")
     w("</table>")
+    pending = [sec["case"].name for sec in sections if sec.get("pending")]
+    if pending:
+        w(f"<p class='note' id='pending'>Not run yet in this mode ({len(pending)} of {len(sections)} cases, no checks "
+          f"from them below): {html.escape(', '.join(pending))}. Run <code>pysed validate --{mode} -o "
+          f"{html.escape(os.path.basename(os.path.abspath(output)) or output)}</code> (or with <code>--case NAME</code>) "
+          "to add them; finished runs are kept.</p>")
     w(f"<p><b>{passed} of {len(checks)} checks passed.</b> Each check states the measured value, the expected value "
       "and its tolerance; the source of the expected value is the paper (Duran, Andreotti &amp; Claudin 2014), an "
       "experiment, or a law, as named.</p>")
@@ -85,6 +91,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
     for sec in sections:
         case = sec["case"]
         w(f"<h2 id='case-{html.escape(case.name)}'>{html.escape(case.title)}</h2>")
+        if sec.get("pending"):
+            w(f"<p class='note'>not run yet in {html.escape(mode)} mode: <code>pysed validate --{html.escape(mode)} "
+              f"--case {html.escape(case.name)}</code></p>")
+            continue
         if case.reference:
             w(f"<p>{html.escape(case.reference)}</p>")
         if case.spec.get("notes"):

@@ -164,3 +164,39 @@ range = [0.0, 1.0]
     assert manifest["shields-0.5"]["action"].startswith("resumed at t = ")
     checks = json.loads((out / "checks.json").read_text())
     assert checks[0]["passed"] and (out / "index.html").exists()
+
+
+def test_a_suite_run_case_by_case_reports_every_case_it_has(tmp_path):
+    """`--case` runs only that case, yet the report keeps the others' cached results and lists the
+    cases not run yet (a full suite is run case by case over several sessions)."""
+    suite = tmp_path / "suite"
+    (suite / "cases").mkdir(parents=True)
+    (suite / "data").mkdir()
+    for name in ("alpha", "beta", "gamma"):
+        (suite / "cases" / f"{name}.toml").write_text(f"""
+title = "case {name}"
+analysis = "flux-curve"
+[quick]
+scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 8.0 }} }}
+grid = {{ shields = [0.4, 0.6] }}
+run = {{ until = 2.0 }}
+[[checks]]
+name = "{name}: threshold"
+quantity = "threshold"
+range = [-10.0, 10.0]
+""")
+    out = tmp_path / "report"
+    kw = dict(progress=False, workers=1)
+    checks = pysed.validation.run_suite(str(suite), "quick", str(out), cases=["alpha"], **kw)
+    assert {c["case"] for c in checks} == {"alpha"}
+    html = (out / "index.html").read_text()
+    assert "id='pending'" in html and "beta, gamma" in html and "--case beta" in html
+    runs = out / "runs" / "alpha-quick"
+    mtimes = {p: p.stat().st_mtime_ns for p in runs.rglob("*.h5")}
+    checks = pysed.validation.run_suite(str(suite), "quick", str(out), cases=["beta"], **kw)
+    assert {c["case"] for c in checks} == {"alpha", "beta"}  # alpha re-rendered from its cached runs ...
+    assert {p: p.stat().st_mtime_ns for p in runs.rglob("*.h5")} == mtimes  # ... not rerun
+    html = (out / "index.html").read_text()
+    assert "case alpha" in html and "case beta" in html and "Not run yet in this mode (1 of 3 cases" in html
+    checks = pysed.validation.run_suite(str(suite), "quick", str(out), render_only=True, **kw)
+    assert {c["case"] for c in checks} == {"alpha", "beta"}  # gamma: listed, no crash
