@@ -260,9 +260,17 @@ class Simulation:
         -------
         dict
             The summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
-            bed_eroded_at, peak_overlap (the largest contact overlap in any step [d], see
-            :attr:`peak_overlap`); with ``until="converged"`` also ``converged``: True when the stopping rule
-            ended the run, False when ``max_time`` (or an interruption) did.
+            bed_eroded_at, transport_ceased_at, peak_overlap (the largest contact overlap in any step [d],
+            see :attr:`peak_overlap`); with ``until="converged"`` also ``converged``: True when the
+            stopping rule (or the bed's coming to rest) ended the run, False when ``max_time`` (or an
+            interruption) did.
+
+        A bed that comes to rest (no grain faster than a tenth of its settling velocity for
+        :func:`pysed.measure.cessation_span`, 50 sqrt(d/g) plus 5 fluid averaging times) is detected
+        the same way: a :class:`TransportCeasedWarning`, ``transport_ceased_at`` (the time from which
+        nothing moved; nan while transport goes on) in the summary and the run file, and Q = 0, n =
+        0, ubar = nan, the steady state being rest. With the steady fluid column nothing restarts it,
+        so a ``"converged"`` run stops there; with the transient column it runs on.
 
         A bed eroded down to its fixed bottom (less than :data:`EROSION_MARGIN` of mobile bed left above
         the fixed grains) is detected at the sample where it happens: a :class:`BedErodedWarning` says
