@@ -178,7 +178,7 @@ def analyse(ds, axes, target: float) -> tuple[list[dict], dict]:
     for axis in axes:
         cands = [r for r in rows if r["setting"] == axis and abs(r["error"]) + 2 * r["error_uncertainty"] < target]
         base = REFERENCE if group_of(axis) == "resolution" else PRESET
-        if group_of(axis) == "resolution" and ref:
+        if group_of(axis) == "resolution" and ref and math.isfinite(ref["q_sat"]) and ref["q_sat"] > 0:
             cands.append({"value": base[axis]})  # the reference's own value: no error by definition
         if pre and group_of(axis) == "cost" and abs(pre["error"]) + 2 * pre["error_uncertainty"] < target:
             cands.append({"value": base[axis]})  # the preset's own value passes too
@@ -315,10 +315,11 @@ def main(argv=None) -> int:
     ds, rows, cheapest = run()
     # every axis chosen (the averaging window has no cheaper side): the combination is run too, to
     # see that the settings' errors do not add up past the target
-    # (not when it is the preset, or the preset with one setting changed: a point already run)
+    # (not when it is a point already run: the preset, the reference, or one of an axis's points)
     every = [a for a in AXES if CHEAPER[a]]
-    if set(axes) >= set(every) and all(a in cheapest for a in every) and len(_differs(fast_point(cheapest), PRESET)) >= 2:
-        ds, rows, cheapest = run([fast_point(cheapest)])
+    fast = fast_point(cheapest) if all(a in cheapest for a in every) else None
+    if set(axes) >= set(every) and fast is not None and all(_differs(fast, p) for p in points(axes)):
+        ds, rows, cheapest = run([fast])
     write_outputs(rows, cheapest, args.output, args.target, args)
     if args.json:
         print(json.dumps({"points": rows, "cheapest_under_target": cheapest}, default=str))

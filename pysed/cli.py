@@ -146,6 +146,8 @@ def cmd_validate(args) -> int:
     mode = "full" if args.full else "quick"
     checks = run_suite(suite, mode, args.output, cases=args.case or None, scheduler=args.scheduler,
                        workers=args.workers, progress=not args.quiet, render_only=args.render_only)
+    if args.case:  # the report shows every case it has; the verdict is on the cases asked for
+        checks = [c for c in checks if c["case"] in args.case]
     failed = [c for c in checks if not c["passed"]]
     print(f"{len(checks) - len(failed)} of {len(checks)} checks passed; report: {os.path.join(args.output, 'index.html')}")
     for c in failed:
@@ -220,7 +222,8 @@ def main(argv=None) -> int:
     g.add_argument("--full", action="store_true", help="the paper-size science runs (hours; resumable)")
     va.add_argument("-o", "--output", default="report", help="the report folder (default report/)")
     va.add_argument("--suite", default=None, help="the suite folder (default ./validation)")
-    va.add_argument("--case", action="append", help="only this case (repeatable)")
+    va.add_argument("--case", action="append", help="run only this case (repeatable); the report still shows "
+                    "the others' cached results, the exit status is this case's")
     va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")

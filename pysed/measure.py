@@ -10,7 +10,8 @@
   and the flux density phi u_p / phi_b.
 * Ceased transport: ``moving_grains``, the number of mobile grains faster than
   :data:`MOVING_FRACTION` of their settling velocity (:func:`moving_speed`), and
-  :func:`ceased_since`: when no grain has moved for :data:`CESSATION_TIME` the bed has come to rest
+  :func:`ceased_since`: when no grain has moved for :data:`CESSATION_TIME` (plus 5 fluid averaging
+  times, :func:`cessation_span`; at least :data:`CESSATION_SAMPLES` samples) the bed has come to rest
   (below threshold, or transport near it died out by a fluctuation: rest is absorbing, since nothing
   restarts a resting bed below its static threshold), and the saturated flux is 0.
 """
@@ -35,8 +36,9 @@ PROFILES = ("phi", "u", "mixing_length", "tau_f", "tau_viscous", "tau_turbulent"
 
 def moving_speed(scene=None) -> float:
     """The speed above which a grain counts as moving [sqrt(g d)]: :data:`MOVING_FRACTION` of the
-    settling velocity of a grain of the mean diameter in the scene's fluid, from its drag law (the
-    paper's for a law given in Python); without a scene or a fluid, of sqrt(g d)."""
+    settling velocity of a grain of the mean diameter in the scene's fluid, from its drag law with
+    the law's default constants (the paper's law for one given in Python); without a scene or a
+    fluid, of sqrt(g d)."""
     from . import _core
     if scene is None or not scene.with_fluid:
         return MOVING_FRACTION
@@ -45,17 +47,23 @@ def moving_speed(scene=None) -> float:
     return MOVING_FRACTION * _core.terminal_velocity(law, 1.0, f.density_ratio, f.galileo_number)
 
 
-def ceased_since(time, moving, span: float = CESSATION_TIME) -> float:
+#: The quiet stretch must also hold at least this many samples (a sample sees one instant: with
+#: sparse samples a short hop between them would go unseen).
+CESSATION_SAMPLES = 20
+
+
+def ceased_since(time, moving, span: float = CESSATION_TIME, min_samples: int = CESSATION_SAMPLES) -> float:
     """The time of the first sample of the last stretch of samples without a moving grain, when that
-    stretch reaches the last sample and spans at least ``span`` (a sample's ``moving`` of nan, from
-    a file written before it was recorded, counts as moving); else nan."""
+    stretch reaches the last sample, spans at least ``span`` and holds at least ``min_samples``
+    samples (a sample's ``moving`` of nan, from a file written before it was recorded, counts as
+    moving); else nan."""
     t = np.asarray(time, dtype=float)
     m = np.asarray(moving, dtype=float)
     if len(t) == 0 or len(m) != len(t):
         return math.nan
     active = np.nonzero(~(m == 0))[0]  # nan != 0: counts as moving
     first = int(active[-1]) + 1 if len(active) else 0
-    if first >= len(t) or t[-1] - t[first] < span - 1e-9:
+    if first >= len(t) or t[-1] - t[first] < span - 1e-9 or len(t) - first < min_samples:
         return math.nan
     return float(t[first])
 
@@ -151,5 +159,5 @@ def profiles(fluid, phi_b: float) -> dict:
 
 
 __all__ = ["CESSATION_TIME", "MOVING_FRACTION", "PROFILES", "SCALARS", "at_rest", "ceased_since",
-           "cessation_span", "fixed_top", "moving_speed",
+           "CESSATION_SAMPLES", "cessation_span", "fixed_top", "moving_speed",
            "profiles", "scalars", "surface_height"]

@@ -14,8 +14,9 @@ class BedErodedWarning(UserWarning):
 
 
 class TransportCeasedWarning(UserWarning):
-    """No grain has moved for :data:`pysed.measure.CESSATION_TIME` (plus the fluid's averaging
-    time): the bed has come to rest, the saturated flux is 0 (see :meth:`Simulation.run`)."""
+    """No grain has moved for :func:`pysed.measure.cessation_span` (50 sqrt(d/g) plus 5 fluid
+    averaging times, at least 20 samples): the bed has come to rest, the saturated flux is 0 (see
+    :meth:`Simulation.run`)."""
 
 
 #: The bed counts as eroded when less than this thickness of mobile bed [d] is left above the top of
@@ -266,7 +267,8 @@ class Simulation:
             interruption) did.
 
         A bed that comes to rest (no grain faster than a tenth of its settling velocity for
-        :func:`pysed.measure.cessation_span`, 50 sqrt(d/g) plus 5 fluid averaging times) is detected
+        :func:`pysed.measure.cessation_span`, 50 sqrt(d/g) plus 5 fluid averaging times, and at least
+        20 samples) is detected
         the same way: a :class:`TransportCeasedWarning`, ``transport_ceased_at`` (the time from which
         nothing moved; nan while transport goes on) in the summary and the run file, and Q = 0, n =
         0, ubar = nan, the steady state being rest. With the steady fluid column nothing restarts it,

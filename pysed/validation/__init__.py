@@ -167,6 +167,23 @@ def _at_rest(ds):
     return [(str(f), float(t)) for f, t in zip(ds["file"].values.ravel(), at) if np.isfinite(t)]
 
 
+def _same_spec(stored, spec) -> bool:
+    """Whether a cached sweep (its Dataset's ``spec`` attribute, JSON) was run for ``spec``, the
+    case's current sweep (thread counts aside: results do not depend on them)."""
+    import json
+
+    from ..sweeps import _check_spec
+    if not stored:
+        return False
+    try:
+        a, b = json.loads(stored), json.loads(json.dumps(_check_spec(spec), default=str))
+    except Exception:  # noqa: BLE001 - unreadable: not the same
+        return False
+    for d in (a, b):
+        (d.get("run") or {}).pop("threads", None)
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
@@ -207,10 +224,14 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
             runs = os.path.join(output, "runs", f"{case.name}-{mode}")
             cached = os.path.exists(os.path.join(runs, "sweep.nc"))
             if (render_only or case.name not in selected) and not cached:
-                sections.append({"case": case, "pending": True})
+                sections.append({"case": case, "pending": "not run yet"})
                 continue
             if render_only or case.name not in selected:
                 ds = open_sweep(runs)
+                if not _same_spec(ds.attrs.get("spec"), case.sweep_spec(mode)):
+                    sections.append({"case": case, "pending": "its cached runs are for another specification of the "
+                                                              "case: run it again"})
+                    continue
             else:
                 ds = sweep(case.sweep_spec(mode), output=runs, scheduler=conn.client, progress=progress)
             elapsed = _time.perf_counter() - t0

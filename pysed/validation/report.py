@@ -71,7 +71,7 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
     w("</table>")
     pending = [sec["case"].name for sec in sections if sec.get("pending")]
     if pending:
-        w(f"<p class='note' id='pending'>Not run yet in this mode ({len(pending)} of {len(sections)} cases, no checks "
+        w(f"<p class='note' id='pending'>Not run yet in this mode, or stale ({len(pending)} of {len(sections)} cases, no checks "
           f"from them below): {html.escape(', '.join(pending))}. Run <code>pysed validate --{mode} -o "
           f"{html.escape(os.path.basename(os.path.abspath(output)) or output)}</code> (or with <code>--case NAME</code>) "
           "to add them; finished runs are kept.</p>")
@@ -92,8 +92,9 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
         case = sec["case"]
         w(f"<h2 id='case-{html.escape(case.name)}'>{html.escape(case.title)}</h2>")
         if sec.get("pending"):
-            w(f"<p class='note'>not run yet in {html.escape(mode)} mode: <code>pysed validate --{html.escape(mode)} "
-              f"--case {html.escape(case.name)}</code></p>")
+            w(f"<p class='note'>{html.escape(sec['pending'])} ({html.escape(mode)} mode): <code>pysed validate "
+              f"--{html.escape(mode)} -o {html.escape(os.path.basename(os.path.abspath(output)) or output)} --case "
+              f"{html.escape(case.name)}</code></p>")
             continue
         if case.reference:
             w(f"<p>{html.escape(case.reference)}</p>")

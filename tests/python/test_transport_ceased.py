@@ -21,7 +21,9 @@ def test_ceased_since_needs_a_whole_quiet_stretch_at_the_end():
     assert measure.ceased_since(t, moving, 50.0) == 30.0
     assert math.isnan(measure.ceased_since(t, moving, 80.0))   # at rest for 69 only
     moving[90] = 1.0                                           # a grain moved again: not ceased
-    assert measure.ceased_since(t, moving, 5.0) == 91.0
+    assert measure.ceased_since(t, moving, 5.0, min_samples=9) == 91.0
+    assert math.isnan(measure.ceased_since(t, moving, 5.0))  # 9 samples: too few to be sure
+    assert math.isnan(measure.ceased_since(t[::10], np.zeros(10), 50.0))  # 90 sqrt(d/g) in 10 samples
     assert math.isnan(measure.ceased_since(t, moving, 50.0))
     assert math.isnan(measure.ceased_since(t, np.full(len(t), np.nan), 1.0))  # not recorded: counts as moving
     assert math.isnan(measure.ceased_since([], [], 1.0))

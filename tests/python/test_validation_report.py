@@ -197,6 +197,12 @@ range = [-10.0, 10.0]
     assert {c["case"] for c in checks} == {"alpha", "beta"}  # alpha re-rendered from its cached runs ...
     assert {p: p.stat().st_mtime_ns for p in runs.rglob("*.h5")} == mtimes  # ... not rerun
     html = (out / "index.html").read_text()
-    assert "case alpha" in html and "case beta" in html and "Not run yet in this mode (1 of 3 cases" in html
+    assert "case alpha" in html and "case beta" in html and "Not run yet in this mode, or stale (1 of 3 cases" in html
     checks = pysed.validation.run_suite(str(suite), "quick", str(out), render_only=True, **kw)
     assert {c["case"] for c in checks} == {"alpha", "beta"}  # gamma: listed, no crash
+    # a case whose cached runs were made for another grid is not shown as if current
+    toml = suite / "cases" / "alpha.toml"
+    toml.write_text(toml.read_text().replace("[0.4, 0.6]", "[0.4, 0.7]"))
+    checks = pysed.validation.run_suite(str(suite), "quick", str(out), render_only=True, **kw)
+    assert {c["case"] for c in checks} == {"beta"}
+    assert "its cached runs are for another specification" in (out / "index.html").read_text()
