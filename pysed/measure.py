@@ -81,7 +81,8 @@ def at_rest(summary: dict, ceased_at: float) -> dict:
     (nan), whatever the samples before the bed came to rest averaged to."""
     summary["transport_ceased_at"] = float(ceased_at)
     if math.isfinite(ceased_at):
-        summary.update(q_sat=0.0, q_sat_stderr=0.0, n=0.0, n_stderr=0.0, ubar=math.nan, ubar_stderr=math.nan)
+        summary.update(q_sat=0.0, q_sat_stderr=0.0, q_sat_drift=0.0, n=0.0, n_stderr=0.0, ubar=math.nan,
+                       ubar_stderr=math.nan)
     return summary
 
 

@@ -293,6 +293,7 @@ class Result:
                    "steps": int(steps[-1]) if len(steps) else 0,
                    "wall_seconds": float(self.attrs.get("wall_seconds", 0.0)),
                    "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
+                   "q_sat_drift": q.drift,
                    "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
                    "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
                    "peak_overlap": _nanmax(self.timeseries.get("peak_overlap"))}

@@ -260,7 +260,9 @@ class Simulation:
         Returns
         -------
         dict
-            The summary: q_sat, q_sat_stderr, n, ubar (with errors), time, steps, wall_seconds,
+            The summary: q_sat, q_sat_stderr, q_sat_drift (the two halves of its steady part apart
+            in standard errors, :func:`pysed.statistics.drift_score`: beyond 2 the flux was still
+            drifting), n, ubar (with errors), time, steps, wall_seconds,
             bed_eroded_at, transport_ceased_at, peak_overlap (the largest contact overlap in any step [d],
             see :attr:`peak_overlap`); with ``until="converged"`` also ``converged``: True when the
             stopping rule (or the bed's coming to rest) ended the run, False when ``max_time`` (or an
@@ -445,7 +447,8 @@ class Simulation:
             file.close(status, wall)
             self._resumed_file = None
         est = {k: mean_and_error(series[k]) for k in ("q_sat", "n", "ubar")}
-        summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "n": est["n"].mean,
+        summary = {"q_sat": est["q_sat"].mean, "q_sat_stderr": est["q_sat"].stderr, "q_sat_drift": est["q_sat"].drift,
+                   "n": est["n"].mean,
                    "n_stderr": est["n"].stderr, "ubar": est["ubar"].mean, "ubar_stderr": est["ubar"].stderr,
                    "time": self.time, "steps": self.steps, "wall_seconds": wall, "status": status,
                    "bed_eroded_at": getattr(self, "_bed_eroded_at", math.nan),

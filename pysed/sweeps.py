@@ -509,7 +509,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     import numpy as np
     import xarray as xr
     fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds",
-                                                                                   "bed_eroded_at", "transport_ceased_at",
+                                                                                   "bed_eroded_at", "transport_ceased_at", "q_sat_drift",
                                                                                    "peak_overlap"]
     values = {f: np.full(len(points), np.nan) for f in fields}
     status = np.array(["missing"] * len(points), dtype=object)
@@ -557,6 +557,8 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
                                     "recorded)", units="d")
     ds["bed_eroded_at"].attrs.update(long_name="time the bed was eroded down to its fixed bottom (nan: it held); "
                                      "the flux of such a point is supply-limited", units="sqrt(d/g)")
+    ds["q_sat_drift"].attrs.update(long_name="the two halves of q_sat's steady part apart, in standard errors: beyond "
+                                   "2 the flux was still drifting when the run ended (pysed.statistics.drift_score)")
     ds["transport_ceased_at"].attrs.update(long_name="time from which no grain moved: the bed came to rest and the "
                                            "saturated flux is 0 (nan: transport went on)", units="sqrt(d/g)")
     return ds

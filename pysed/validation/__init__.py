@@ -184,6 +184,22 @@ def _same_spec(stored, spec) -> bool:
     return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
+#: A point whose flux's two halves (of its steady part) differ by more than this many standard
+#: errors was still drifting when it ended (pysed.statistics.drift_score).
+DRIFT_LIMIT = 2.0
+
+
+def _drifting(ds):
+    """The points whose flux was still drifting at the end of their run (its steady part's two
+    halves apart by more than DRIFT_LIMIT standard errors) as (file, drift, end time) for the report."""
+    import numpy as np
+    if "q_sat_drift" not in ds:
+        return []
+    drift, end = ds["q_sat_drift"].values.ravel(), ds["time"].values.ravel()
+    return [(str(f), float(d), float(t)) for f, d, t in zip(ds["file"].values.ravel(), drift, end)
+            if np.isfinite(d) and abs(d) > DRIFT_LIMIT]
+
+
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
@@ -256,7 +272,7 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
             sections.append({"case": case, "ds": ds, "measured": measured, "figures": figures, "checks": case_checks,
                              "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
                              "error": error, "failed_points": failed_points, "eroded_points": eroded,
-                             "rest_points": _at_rest(ds)})
+                             "rest_points": _at_rest(ds), "drifting_points": _drifting(ds)})
     finally:
         if conn is not None:
             conn.close()

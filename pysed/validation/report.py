@@ -121,6 +121,11 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
             w("<p class='note'>transport ceased: no grain moved from the time given on, the bed came to rest, Q = 0 "
               "(below the threshold this bed sustains, or near it and died out; the threshold fits use Q &gt; 0):<br>"
               + "<br>".join(f"{html.escape(n)}: from t = {t:.4g}" for n, t in sec["rest_points"]) + "</p>")
+        if sec.get("drifting_points"):
+            w("<p class='note'>still drifting when the run ended (the two halves of the flux's steady part differ by more "
+              "than 2 standard errors: its Q is an average over a changing state, its error bar too small):<br>"
+              + "<br>".join(f"{html.escape(n)}: {d:+.1f} standard errors at t = {t:.4g}"
+                            for n, d, t in sec["drifting_points"]) + "</p>")
         for path, caption in sec["figures"]:
             rel = os.path.relpath(path, output)
             w(f"<figure><img src='{html.escape(rel)}' alt='{html.escape(caption)}'><figcaption>"

@@ -206,3 +206,22 @@ range = [-10.0, 10.0]
     checks = pysed.validation.run_suite(str(suite), "quick", str(out), render_only=True, **kw)
     assert {c["case"] for c in checks} == {"beta"}
     assert "its cached runs are for another specification" in (out / "index.html").read_text()
+
+
+def test_the_report_lists_the_points_still_drifting():
+    """A flux whose steady part's two halves differ by more than 2 standard errors was still changing
+    when its run ended: the report says so (its error bar is too small)."""
+    import numpy as np
+    import xarray as xr
+
+    from pysed.statistics import drift_score, mean_and_error
+    from pysed.validation import _drifting
+    rng = np.random.default_rng(1)
+    steady = 1.0 + 0.05 * rng.standard_normal(400)
+    decaying = np.exp(-np.arange(400) / 300.0) + 0.05 * rng.standard_normal(400)
+    drifts = [mean_and_error(x).drift for x in (steady, decaying)]
+    assert abs(drifts[0]) < 2 < abs(drifts[1])
+    assert drifts[1] == drift_score(decaying[mean_and_error(decaying).start:], mean_and_error(decaying).tau_int)
+    ds = xr.Dataset({"q_sat_drift": ("point", drifts), "time": ("point", [400.0, 400.0]),
+                     "file": ("point", ["points/a.h5", "points/b.h5"])})
+    assert _drifting(ds) == [("points/b.h5", drifts[1], 400.0)]
