@@ -405,8 +405,8 @@ class Simulation:
                     warned_rest = True
                     f = self.scene.fluid
                     warnings.warn(
-                        f"t = {self.time:.4g}: no grain has moved faster than {moving_speed:.3g} sqrt(g d) (a tenth of the "
-                        f"settling velocity) since t = {ceased_at:.4g}: transport has ceased at Shields {f.shields:g} "
+                        f"t = {self.time:.4g}: no grain has moved faster than {moving_speed:.3g} sqrt(g d) (a tenth "
+                        f"of the settling velocity) since t = {ceased_at:.4g}: transport has ceased at Shields {f.shields:g} "
                         "(below the threshold this bed sustains, or near it and died out), the saturated flux is 0"
                         + ("; the run stops" if stop_at_rest else ""), TransportCeasedWarning, stacklevel=3)
                 elif not math.isfinite(ceased_at):

@@ -508,9 +508,8 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     parameter; otherwise a ``point`` dimension with each parameter as a coordinate."""
     import numpy as np
     import xarray as xr
-    fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + ["time", "wall_seconds",
-                                                                                   "bed_eroded_at", "transport_ceased_at", "q_sat_drift",
-                                                                                   "peak_overlap"]
+    fields = [f"{q}{suffix}" for q in QUANTITIES for suffix in ("", "_stderr")] + [
+        "time", "wall_seconds", "bed_eroded_at", "transport_ceased_at", "q_sat_drift", "peak_overlap"]
     values = {f: np.full(len(points), np.nan) for f in fields}
     status = np.array(["missing"] * len(points), dtype=object)
     error = np.array([""] * len(points), dtype=object)

@@ -71,10 +71,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
     w("</table>")
     pending = [sec["case"].name for sec in sections if sec.get("pending")]
     if pending:
-        w(f"<p class='note' id='pending'>Not run yet in this mode, or stale ({len(pending)} of {len(sections)} cases, no checks "
-          f"from them below): {html.escape(', '.join(pending))}. Run <code>pysed validate --{mode} -o "
-          f"{html.escape(os.path.basename(os.path.abspath(output)) or output)}</code> (or with <code>--case NAME</code>) "
-          "to add them; finished runs are kept.</p>")
+        w(f"<p class='note' id='pending'>Not run yet in this mode, or stale ({len(pending)} of {len(sections)} cases, "
+          f"no checks from them below): {html.escape(', '.join(pending))}. Run <code>pysed validate --{mode} -o "
+          f"{html.escape(os.path.basename(os.path.abspath(output)) or output)}</code> (or with "
+          "<code>--case NAME</code>) to add them; finished runs are kept.</p>")
     w(f"<p><b>{passed} of {len(checks)} checks passed.</b> Each check states the measured value, the expected value "
       "and its tolerance; the source of the expected value is the paper (Duran, Andreotti &amp; Claudin 2014), an "
       "experiment, or a law, as named.</p>")
@@ -122,8 +122,9 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
               "(below the threshold this bed sustains, or near it and died out; the threshold fits use Q &gt; 0):<br>"
               + "<br>".join(f"{html.escape(n)}: from t = {t:.4g}" for n, t in sec["rest_points"]) + "</p>")
         if sec.get("drifting_points"):
-            w("<p class='note'>still drifting when the run ended (the two halves of the flux's steady part differ by more "
-              "than 2 standard errors: its Q is an average over a changing state, its error bar too small):<br>"
+            w("<p class='note'>still drifting when the run ended (the two halves of the flux's steady part differ by "
+              "more than 2 standard errors: its Q is an average over a changing state, its error bar too small):"
+              "<br>"
               + "<br>".join(f"{html.escape(n)}: {d:+.1f} standard errors at t = {t:.4g}"
                             for n, d, t in sec["drifting_points"]) + "</p>")
         for path, caption in sec["figures"]:
