@@ -311,7 +311,7 @@ class Simulation:
         phi_b = self.bed.volume_fraction if self.bed is not None else 0.6
         s = self.options.density_ratio
         series = getattr(self, "_series", None) or {k: [] for k in ("time", "q_sat", "n", "ubar", "moving_grains")}
-        series.setdefault("moving_grains", [math.nan] * len(series["time"]))
+        series.setdefault("moving_grains", [math.nan] * len(series["time"]))  # nan: counted as moving
         self._series = series
         wall0 = _time.perf_counter() - getattr(self, "_wall_before", 0.0)
         fixed_top = measure.fixed_top(self)
@@ -511,9 +511,8 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
         ts = h5["timeseries"]
         keep = ts["time"][()] <= sim.time + 1e-12
         sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
-        # (files written before moving grains were counted: nan, counted as moving)
-        sim._series["moving_grains"] = list(ts["moving_grains"][()][keep]) if "moving_grains" in ts else \
-            [math.nan] * len(sim._series["time"])
+        if "moving_grains" in ts:  # (older files lack it: _run_loop counts their samples as moving)
+            sim._series["moving_grains"] = list(ts["moving_grains"][()][keep])
         if "peak_overlap" in ts:  # (run files written before it was recorded lack it)
             from .runfile import _nanmax
             peak = _nanmax(ts["peak_overlap"][()][keep])
