@@ -392,100 +392,132 @@ def sweep(spec: Union[Mapping[str, Any], str, os.PathLike], *, output: Optional[
     Finished points are skipped, interrupted ones resumed; failures are recorded (``status`` and
     ``error`` in the dataset and ``sweep.json``) without stopping the others.
     """
-    if isinstance(spec, (str, os.PathLike)):
-        if output is None:
-            output = os.path.splitext(os.fspath(spec))[0]
-        spec = load_spec(spec)
-    spec = _check_spec(spec)
-    output = os.fspath(output or "sweep")
-    folder = os.path.join(output, "points")
-    os.makedirs(folder, exist_ok=True)
-    points = expand(spec)
-    names = [point_name(p) for p in points]
-    if len(set(names)) != len(names):
-        raise _core.ParameterError("sweep: two points have the same parameters")
-    records: dict[str, dict] = {}
-    manifest = {"spec": spec, "points": [{"name": n, "parameters": p} for n, p in zip(names, points)]}
+    job = _SweepJob(spec, output=output, progress=progress)
+    try:
+        job.submit(scheduler, workers)
+        return job.finish()
+    except KeyboardInterrupt:
+        job.interrupt()
+        raise
+    finally:
+        job.close()
 
-    def save_manifest():
-        for entry in manifest["points"]:
-            rec = records.get(entry["name"])
+
+class _SweepJob:
+    """One sweep in three steps, so that several can share a cluster (the validation suite sends
+    all its cases' points at once, and no worker waits while a case's last points run): the
+    constructor skips the finished points; :meth:`submit` sends the others to Dask, each ``priority``
+    (higher first; the suite gives its cases falling priorities, so they run in order); :meth:`finish`
+    waits for them and gathers the dataset. :meth:`interrupt` (Ctrl-C) lets the points in flight
+    checkpoint and stop, and cancels the ones not started."""
+
+    def __init__(self, spec: Union[Mapping[str, Any], str, os.PathLike], *,
+                 output: Optional[Union[str, os.PathLike]] = None, progress: bool = True) -> None:
+        if isinstance(spec, (str, os.PathLike)):
+            if output is None:
+                output = os.path.splitext(os.fspath(spec))[0]
+            spec = load_spec(spec)
+        self.spec = spec = _check_spec(spec)
+        self.output = output = os.fspath(output or "sweep")
+        self.folder = folder = os.path.join(output, "points")
+        os.makedirs(folder, exist_ok=True)
+        self.points = points = expand(spec)
+        self.names = names = [point_name(p) for p in points]
+        if len(set(names)) != len(names):
+            raise _core.ParameterError("sweep: two points have the same parameters")
+        self.records: dict[str, dict] = {}
+        self.manifest = {"spec": spec, "points": [{"name": n, "parameters": p} for n, p in zip(names, points)]}
+        self.bar = None
+        if progress:
+            from tqdm import tqdm
+            self.bar = tqdm(total=len(points), unit="point", desc="sweep")
+        # points already finished for the same scene are not even sent to a worker
+        self.todo = []
+        for name, params in zip(names, points):
+            rec = _skip_if_finished(name, point_spec(spec["scene"], params), spec["run"], folder)
+            if rec is not None:
+                self.records[name] = rec
+                if self.bar is not None:
+                    self.bar.update(1)
+            else:
+                self.todo.append((name, params))
+        self.futures: dict = {}
+        self.conn = None
+        self.stop_name = f"pysed-sweep-stop-{os.getpid()}-{_time.time_ns()}"
+        self.save_manifest()
+
+    def save_manifest(self) -> None:
+        for entry in self.manifest["points"]:
+            rec = self.records.get(entry["name"])
             if rec:
                 entry.update(status=rec["status"], error=rec.get("error"), action=rec.get("action"),
-                             file=os.path.relpath(rec["file"], output))
-        tmp = os.path.join(output, "sweep.json.tmp")
+                             file=os.path.relpath(rec["file"], self.output))
+        tmp = os.path.join(self.output, "sweep.json.tmp")
         with open(tmp, "w") as f:
-            json.dump(manifest, f, indent=2, default=str)
-        os.replace(tmp, os.path.join(output, "sweep.json"))
+            json.dump(self.manifest, f, indent=2, default=str)
+        os.replace(tmp, os.path.join(self.output, "sweep.json"))
 
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(points), unit="point", desc="sweep")
-    # points already finished for the same scene are not even sent to a worker
-    todo = []
-    for name, params in zip(names, points):
-        rec = _skip_if_finished(name, point_spec(spec["scene"], params), spec["run"], folder)
-        if rec is not None:
-            records[name] = rec
-            if bar is not None:
-                bar.update(1)
-        else:
-            todo.append((name, params))
-    save_manifest()
-    if todo:
-        from distributed import as_completed
-        from distributed import Event
-        conn = _Connection(scheduler, workers)
-        token = f"{os.getpid()}-{_time.time_ns()}"
-        stop_name = f"pysed-sweep-stop-{token}"
-        futures: dict = {}
+    def submit(self, scheduler: Any = None, workers: Optional[int] = None, priority: int = 0) -> None:
+        """Sends the points not finished yet to the cluster (a connection made here is closed by
+        :meth:`close`)."""
+        if not self.todo:
+            return
+        self.conn = _Connection(scheduler, workers)
+        token = self.stop_name.removeprefix("pysed-sweep-stop-")
+        for name, params in self.todo:
+            fut = self.conn.client.submit(run_point, name, point_spec(self.spec["scene"], params), self.spec["run"],
+                                          os.path.abspath(self.folder), self.stop_name,
+                                          key=f"pysed-point-{name}-{token}", pure=False, priority=priority)
+            self.futures[fut] = name
 
-        def collect(fut):
-            name = futures[fut]
-            try:
-                rec = fut.result()
-            except Exception as err:  # noqa: BLE001 - e.g. KilledWorker after repeated worker deaths
-                rec = {"name": name, "file": os.path.join(folder, name + ".h5"), "status": "failed",
-                       "error": f"{type(err).__name__}: {err}", "action": "lost"}
-            records[name] = rec
-            save_manifest()
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str(f"{name}: {rec['status']}")
-
+    def _collect(self, fut) -> None:
+        name = self.futures[fut]
         try:
-            for name, params in todo:
-                fut = conn.client.submit(run_point, name, point_spec(spec["scene"], params), spec["run"],
-                                         os.path.abspath(folder), stop_name, key=f"pysed-point-{name}-{token}",
-                                         pure=False)
-                futures[fut] = name
-            for fut in as_completed(list(futures)):
-                collect(fut)
-        except KeyboardInterrupt:
-            # Ctrl-C: the points in flight checkpoint and stop (resumed by the next run of the sweep),
-            # the points not started are cancelled; a second Ctrl-C stops at once.
-            if bar is not None:
-                bar.write("interrupted: the points in flight are writing their checkpoints ...")
-            Event(stop_name, client=conn.client).set()
-            from distributed import wait
-            pending = [f for f in futures if futures[f] not in records]
-            wait(pending, timeout=120)
-            for f in pending:
-                if f.status in ("finished", "error"):
-                    collect(f)
-            save_manifest()
-            raise
-        finally:
-            conn.close()
-            if bar is not None:
-                bar.close()
-    elif bar is not None:
-        bar.close()
-    save_manifest()
-    ds = gather(spec, names, points, records)
-    ds.to_netcdf(os.path.join(output, "sweep.nc"), engine="h5netcdf")
-    return ds
+            rec = fut.result()
+        except Exception as err:  # noqa: BLE001 - e.g. KilledWorker after repeated worker deaths
+            rec = {"name": name, "file": os.path.join(self.folder, name + ".h5"), "status": "failed",
+                   "error": f"{type(err).__name__}: {err}", "action": "lost"}
+        self.records[name] = rec
+        self.save_manifest()
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix_str(f"{name}: {rec['status']}")
+
+    def finish(self):
+        """Waits for the submitted points, then gathers (and saves) the dataset."""
+        if self.futures:
+            from distributed import as_completed
+            for fut in as_completed([f for f in self.futures if self.futures[f] not in self.records]):
+                self._collect(fut)
+        if self.bar is not None:
+            self.bar.close()
+        self.save_manifest()
+        ds = gather(self.spec, self.names, self.points, self.records)
+        ds.to_netcdf(os.path.join(self.output, "sweep.nc"), engine="h5netcdf")
+        return ds
+
+    def interrupt(self) -> None:
+        """Ctrl-C: the points in flight checkpoint and stop (resumed by the next run of the sweep),
+        the points not started are cancelled; a second Ctrl-C stops at once."""
+        pending = [f for f in self.futures if self.futures[f] not in self.records]
+        if not pending:
+            return
+        from distributed import Event, wait
+        if self.bar is not None:
+            self.bar.write("interrupted: the points in flight are writing their checkpoints ...")
+        Event(self.stop_name, client=self.conn.client).set()
+        wait(pending, timeout=120)
+        for f in pending:
+            if f.status in ("finished", "error"):
+                self._collect(f)
+        self.save_manifest()
+
+    def close(self) -> None:
+        if self.conn is not None:
+            self.conn.close()
+            self.conn = None
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:

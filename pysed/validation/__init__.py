@@ -213,7 +213,7 @@ def _cost(results: dict) -> dict:
 def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases: Optional[list] = None,
               scheduler: Any = None, workers: Optional[int] = None, progress: bool = True, render_only: bool = False):
     """Runs (or reuses) every case, evaluates the checks, writes the report; returns the checks."""
-    from ..sweeps import _Connection, open_sweep, sweep
+    from ..sweeps import _Connection, _SweepJob, open_sweep
     if mode not in MODES:
         raise _core.ParameterError(f"mode = {mode!r} is invalid; valid: {', '.join(MODES)}")
     suite = os.path.abspath(suite)
@@ -234,9 +234,19 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     # The report shows every case of the suite: the ones asked for are run (or re-rendered), the
     # others are re-rendered from their cached runs, and a case never run is listed as such (a full
     # suite run case by case over several sessions shows all it has so far).
+    # The cases asked for send all their points to the cluster at once, each case at a lower
+    # priority than the one before: the points run case by case, and when a case's last points run
+    # the idle workers already start the next case's.
+    t0 = _time.perf_counter()
+    jobs: dict = {}
     try:
+        if not render_only:
+            for k, case in enumerate(c for c in load_cases(suite) if c.name in selected):
+                job = _SweepJob(case.sweep_spec(mode), output=os.path.join(output, "runs", f"{case.name}-{mode}"),
+                                progress=progress)
+                jobs[case.name] = job
+                job.submit(conn.client, priority=-k)
         for case in load_cases(suite):
-            t0 = _time.perf_counter()
             runs = os.path.join(output, "runs", f"{case.name}-{mode}")
             cached = os.path.exists(os.path.join(runs, "sweep.nc"))
             if (render_only or case.name not in selected) and not cached:
@@ -249,8 +259,8 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                                                               "case: run it again"})
                     continue
             else:
-                ds = sweep(case.sweep_spec(mode), output=runs, scheduler=conn.client, progress=progress)
-            elapsed = _time.perf_counter() - t0
+                ds = jobs[case.name].finish()
+            elapsed = _time.perf_counter() - t0  # since the call began: the cases run side by side
             all_results = _results(ds, runs)
             ds, eroded = _leave_out_eroded(ds)
             results = {k: r for k, r in all_results.items() if k not in dict(eroded)}
@@ -273,7 +283,13 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                              "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
                              "error": error, "failed_points": failed_points, "eroded_points": eroded,
                              "rest_points": _at_rest(ds), "drifting_points": _drifting(ds)})
+    except KeyboardInterrupt:
+        for job in jobs.values():
+            job.interrupt()
+        raise
     finally:
+        for job in jobs.values():
+            job.close()
         if conn is not None:
             conn.close()
     from .report import write_report

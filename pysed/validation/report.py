@@ -106,7 +106,7 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
         cost = sec["cost"]
         w(f"<tr><th>cost</th><td>{cost['points']} point(s): wall {cost['wall_seconds']:.0f} s, CPU "
           f"{_fmt(cost['cpu_seconds'])} s in all (summed over the runs, cached runs included); "
-          f"{cost['elapsed_this_call']:.0f} s elapsed in this call</td></tr>")
+          f"done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
         w("</table>")
         if sec["error"]:
             w(f"<pre class='note'>analysis failed: {html.escape(sec['error'])}</pre>")

@@ -208,6 +208,45 @@ range = [-10.0, 10.0]
     assert "its cached runs are for another specification" in (out / "index.html").read_text()
 
 
+def test_the_cases_points_share_the_workers_in_case_order(tmp_path):
+    """A suite sends every case's points to the cluster at once, each case after the one before: on
+    one worker they run case by case; on two, the next case starts while a case's last point runs."""
+    import h5py
+    suite = tmp_path / "suite"
+    (suite / "cases").mkdir(parents=True)
+    (suite / "data").mkdir()
+    names = ("alpha", "beta", "gamma")
+    for name in names:
+        (suite / "cases" / f"{name}.toml").write_text(f"""
+title = "case {name}"
+analysis = "flux-curve"
+[quick]
+scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 40.0 }} }}
+grid = {{ shields = [0.5] }}
+run = {{ until = 40.0 }}
+""")
+
+    def spans(out):
+        """(start, end) of each case's point run [s]: its file's last write, less its wall time."""
+        result = {}
+        for name in names:
+            path = out / "runs" / f"{name}-quick" / "points" / "shields-0.5.h5"
+            with h5py.File(path, "r") as h5:
+                wall = float(h5.attrs["wall_seconds"])
+            end = path.stat().st_mtime
+            result[name] = (end - wall, end)
+        return result
+
+    pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "one"), progress=False, workers=1)
+    one = spans(tmp_path / "one")
+    assert min(e - s for s, e in one.values()) > 0.5
+    assert one["alpha"][1] <= one["beta"][0] + 0.2 and one["beta"][1] <= one["gamma"][0] + 0.2  # in case order
+    pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "two"), progress=False, workers=2)
+    two = spans(tmp_path / "two")
+    assert two["beta"][0] < two["alpha"][1] - 0.3  # beta began while alpha was still running
+    assert two["gamma"][0] >= min(two["alpha"][1], two["beta"][1]) - 0.2  # gamma waited for a free worker
+
+
 def test_the_report_lists_the_points_still_drifting():
     """A flux whose steady part's two halves differ by more than 2 standard errors was still changing
     when its run ended: the report says so (its error bar is too small)."""
