@@ -519,6 +519,12 @@ PYBIND11_MODULE(_core, m) {
     return drag::terminal_velocity(term.drag(), d, s);
   }, py::arg("law"), py::arg("diameter"), py::arg("density_ratio"), py::arg("galileo_number"),
      "Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the law's force balance");
+  m.def("terminal_velocity", [](const drag::DragOptions& options, double d, double s, double R) {
+    drag::FluidDrag term(options, s, R);
+    return drag::terminal_velocity(term.drag(), d, s);
+  }, py::arg("options"), py::arg("diameter"), py::arg("density_ratio"), py::arg("galileo_number"),
+     "Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the force balance of the law and "
+     "constants of these drag options");
   m.def("grain_size_distribution_names", &grain_size_distribution_names);
   m.def("top_boundary_names", &top_boundary_names);
   m.def("bottom_boundary_names", &bottom_boundary_names);

@@ -849,9 +849,15 @@ def scene_size_names() -> list[str]:
     ...
 def stability_time_step(options: ContactOptions, d_min: typing.SupportsFloat | typing.SupportsIndex) -> float:
     ...
+@typing.overload
 def terminal_velocity(law: str, diameter: typing.SupportsFloat | typing.SupportsIndex, density_ratio: typing.SupportsFloat | typing.SupportsIndex, galileo_number: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the law's force balance
+    """
+@typing.overload
+def terminal_velocity(options: DragOptions, diameter: typing.SupportsFloat | typing.SupportsIndex, density_ratio: typing.SupportsFloat | typing.SupportsIndex, galileo_number: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the force balance of the law and constants of these drag options
     """
 def top_boundary_names() -> list[str]:
     ...

@@ -8,8 +8,10 @@ the built-in law (see the README). A user law is not saved in run files (resume 
 """
 from __future__ import annotations
 
+from typing import Any, Mapping, Union
+
 from . import _core
-from ._options import as_float
+from ._options import as_float, fill
 
 
 def names() -> list[str]:
@@ -17,13 +19,22 @@ def names() -> list[str]:
     return list(_core.drag_names())
 
 
-def terminal_velocity(law: str = "ferguson-church", *, diameter: float = 1.0, density_ratio: float,
-                      galileo_number: float) -> float:
+def terminal_velocity(law: Union[str, Mapping[str, Any], "_core.DragOptions"] = "ferguson-church", *,
+                      diameter: float = 1.0, density_ratio: float, galileo_number: float) -> float:
     """Settling velocity [sqrt(g d)] of a grain of ``diameter`` [d] in fluid at rest (s = rho_p/rho_f,
-    R = (d/nu) sqrt((s-1) g d)), the root of the law's own force balance."""
-    return _core.terminal_velocity(str(law), as_float("diameter", diameter),
-                                   as_float("density_ratio", density_ratio),
-                                   as_float("galileo_number", galileo_number))
+    R = (d/nu) sqrt((s-1) g d)), the root of the law's own force balance. ``law``: a law's name (its
+    default constants), or drag options (a ``DragOptions``, e.g. ``scene.fluid.drag``, or their dict:
+    ``{"law": "ferguson-church", "c_inf": 1.0}``)."""
+    args = (as_float("diameter", diameter), as_float("density_ratio", density_ratio),
+            as_float("galileo_number", galileo_number))
+    if isinstance(law, str):
+        return _core.terminal_velocity(law, *args)
+    if isinstance(law, Mapping):
+        law = fill(_core.DragOptions(), law, "drag")
+    if not isinstance(law, _core.DragOptions):
+        raise _core.ParameterError(f"terminal_velocity: law = {law!r} is invalid: a law's name ({', '.join(names())}), "
+                                   "a DragOptions or a dict of drag options")
+    return _core.terminal_velocity(law, *args)
 
 
 def user(re_times_cd) -> dict:

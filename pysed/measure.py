@@ -36,14 +36,14 @@ PROFILES = ("phi", "u", "mixing_length", "tau_f", "tau_viscous", "tau_turbulent"
 
 def moving_speed(scene=None) -> float:
     """The speed above which a grain counts as moving [sqrt(g d)]: :data:`MOVING_FRACTION` of the
-    settling velocity of a grain of the mean diameter in the scene's fluid, from its drag law with
-    the law's default constants (the paper's law for one given in Python); without a scene or a
-    fluid, of sqrt(g d)."""
+    settling velocity of a grain of the mean diameter in the scene's fluid, from its drag law and
+    constants (the paper's law for one given in Python: its function is not called here); without a
+    scene or a fluid, of sqrt(g d)."""
     from . import _core
     if scene is None or not scene.with_fluid:
         return MOVING_FRACTION
     f = scene.fluid
-    law = f.drag.law if f.drag.law in _core.drag_names() and f.drag.law != "user" else "ferguson-church"
+    law = f.drag if f.drag.law != "user" else "ferguson-church"
     return MOVING_FRACTION * _core.terminal_velocity(law, 1.0, f.density_ratio, f.galileo_number)
 
 

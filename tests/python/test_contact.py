@@ -72,6 +72,26 @@ def test_drag_registry_and_stokes_settling():
         pysed.drag.terminal_velocity("newton", density_ratio=s, galileo_number=R)
 
 
+def test_settling_with_the_drag_options_constants():
+    """The paper's law with other constants, given as drag options: C_d = (sqrt(C_inf) +
+    sqrt(R_c / R_u))^2 balancing the buoyant weight, (3 / 4s) C_d u^2 = 1 - 1/s in reduced units,
+    is a quadratic in sqrt(u): sqrt(C_inf) w^2 + sqrt(R_c nu) w = sqrt(4 (s - 1) / 3)."""
+    s, R, c_inf, r_c = 2.0, 10.0, 1.0, 10.0
+    nu = math.sqrt(s - 1) / R
+    a, b, c = math.sqrt(c_inf), math.sqrt(r_c * nu), math.sqrt(4 * (s - 1) / 3)
+    expected = ((-b + math.sqrt(b * b + 4 * a * c)) / (2 * a)) ** 2
+    options = pysed._core.DragOptions()
+    options.c_inf, options.r_c = c_inf, r_c
+    for law in (options, {"law": "ferguson-church", "c_inf": c_inf, "r_c": r_c}):
+        assert pysed.drag.terminal_velocity(law, density_ratio=s, galileo_number=R) == pytest.approx(expected, rel=1e-9)
+    default = pysed.drag.terminal_velocity(density_ratio=s, galileo_number=R)
+    assert abs(default / expected - 1) > 0.2  # the constants matter
+    with pytest.raises(pysed.ParameterError, match="unknown option 'cinf'"):
+        pysed.drag.terminal_velocity({"cinf": 1.0}, density_ratio=s, galileo_number=R)
+    with pytest.raises(pysed.ParameterError, match="law = 3 is invalid"):
+        pysed.drag.terminal_velocity(3, density_ratio=s, galileo_number=R)
+
+
 def test_prototype_collision_hertz_against_theory_and_the_cpp_law():
     # Undamped Hertz (Johnson 1985): delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), t_c = 2.9432 delta_max / v.
     e_eff, v, m_eff, r_eff = 1e5 / (2 * (1 - 0.25 ** 2)), 2.0, 0.5, 0.25

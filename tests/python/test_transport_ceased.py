@@ -35,6 +35,11 @@ def test_the_moving_speed_is_a_tenth_of_the_settling_velocity():
         scene = small(0.3, fluid={"density_ratio": s, "galileo_number": r})
         u_t = pysed.drag.terminal_velocity(density_ratio=s, galileo_number=r)
         assert measure.moving_speed(scene) == pytest.approx(0.1 * u_t, rel=1e-12)
+    # the scene's drag constants count, not the law's defaults
+    scene = small(0.3, fluid={"drag": {"c_inf": 1.0, "r_c": 10.0}})
+    u_t = pysed.drag.terminal_velocity({"c_inf": 1.0, "r_c": 10.0}, density_ratio=2.0, galileo_number=10.0)
+    assert measure.moving_speed(scene) == pytest.approx(0.1 * u_t, rel=1e-12)
+    assert abs(u_t / pysed.drag.terminal_velocity(density_ratio=2.0, galileo_number=10.0) - 1) > 0.2
     # without a fluid: a tenth of sqrt(g d), and no rest detection (nothing drives the grains)
     dry = pysed.Simulation(pysed.Scene(preset="paper-water", shields=0.3, bed={"thickness": 3.0},
                                        domain={"length_x": 10.0}, with_fluid=False))
