@@ -19,6 +19,14 @@ def repo_root():
     return ROOT
 
 
+def interruptible() -> dict:
+    """Popen keyword arguments for a child that a test stops with SIGINT (Ctrl-C): its SIGINT reset
+    to the default. A suite started in the background without job control (`make test &` in a
+    script, nohup) inherits SIGINT ignored, and a Python child then never sees its KeyboardInterrupt."""
+    import signal
+    return {"preexec_fn": lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)}
+
+
 def one_finished_one_in_flight(finished, in_flight, proc, timeout, min_checkpoint_time=0.0):
     """Polls two run files (read while they are written) until the first is finished and the second
     has a checkpoint at or after ``min_checkpoint_time`` and is still running; kills ``proc`` and

@@ -13,6 +13,7 @@ import pytest
 
 import pysed
 from pysed import runfile, scenes
+from conftest import interruptible
 
 
 def small_scene(**kw):
@@ -194,7 +195,7 @@ def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
     proc = subprocess.Popen([PYSED, "run", "--preset", "paper-water", "--shields", "0.5",
                              "--set", "bed.thickness=3", "--set", "domain.length_x=12", "--until", "1000",
                              "--checkpoint-interval", "1", "-q", "-o", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **interruptible())
     try:
         _wait_for_checkpoint(out, proc)
         proc.send_signal(sig)

@@ -11,7 +11,7 @@ import time
 import h5py
 import numpy as np
 import pytest
-from conftest import one_finished_one_in_flight
+from conftest import interruptible, one_finished_one_in_flight
 
 import pysed
 from pysed import scenes, sweeps
@@ -218,7 +218,7 @@ checkpoint_interval = 2.0
 """)
     exe = os.path.join(os.path.dirname(sys.executable), "pysed")
     cmd = [exe, "sweep", str(toml), "-o", str(out), "--workers", "2", "-q"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **interruptible())
     short, long_ = out / "points" / "domain.length_x-8.0__shields-0.4.h5", out / "points" / "domain.length_x-120.0__shields-0.4.h5"
     one_finished_one_in_flight(short, long_, proc, timeout=120)
     proc.send_signal(signal.SIGINT)

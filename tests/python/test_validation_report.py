@@ -8,7 +8,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import one_finished_one_in_flight
+from conftest import interruptible, one_finished_one_in_flight
 
 import pysed
 from pysed.validation import data, evaluate, load_cases
@@ -148,7 +148,7 @@ range = [0.0, 1.0]
     exe = os.path.join(os.path.dirname(sys.executable), "pysed")
     out = tmp_path / "report"
     cmd = [exe, "validate", "--full", "-o", str(out), "--suite", str(suite), "--workers", "1", "-q"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **interruptible())
     first = out / "runs" / "tiny-full" / "points" / "shields-0.3.h5"
     second = out / "runs" / "tiny-full" / "points" / "shields-0.5.h5"
     one_finished_one_in_flight(first, second, proc, timeout=180, min_checkpoint_time=4.0)
