@@ -144,8 +144,10 @@ def cmd_validate(args) -> int:
     if suite is None:
         raise _core.ParameterError("validate: no validation/ folder here; give --suite PATH (the repository's validation/)")
     mode = "full" if args.full else "quick"
+    records = None if args.no_records else args.records or (os.path.join(suite, "results") if mode == "full" else None)
     checks = run_suite(suite, mode, args.output, cases=args.case or None, scheduler=args.scheduler,
-                       workers=args.workers, progress=not args.quiet, render_only=args.render_only)
+                       workers=args.workers, progress=not args.quiet, render_only=args.render_only,
+                       records=records)
     if args.case:  # the report shows every case it has; the verdict is on the cases asked for
         checks = [c for c in checks if c["case"] in args.case]
     failed = [c for c in checks if not c["passed"]]
@@ -227,6 +229,10 @@ def main(argv=None) -> int:
     va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")
+    va.add_argument("--records", default=None, help="the cases' records folder: written for every case run, "
+                    "read for a case without cached runs (default with --full: the suite's results/; "
+                    "with --quick: none)")
+    va.add_argument("--no-records", action="store_true", help="neither read nor write records")
     va.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     sw = sub.add_parser("sweep", help="run a parameter sweep on Dask (one run file per point)")
     sw.add_argument("file", help="sweep file (TOML): [scene], [grid] and/or [[points]], [run]")

@@ -264,3 +264,63 @@ def test_the_report_lists_the_points_still_drifting():
     ds = xr.Dataset({"q_sat_drift": ("point", drifts), "time": ("point", [400.0, 400.0]),
                      "file": ("point", ["points/a.h5", "points/b.h5"])})
     assert _drifting(ds) == [("points/b.h5", drifts[1], 400.0)]
+
+
+def test_a_case_s_record_shows_it_where_its_runs_are_not(tmp_path):
+    """A case run writes its record (measured values, figures, per-point results, provenance) into
+    the records folder; a report rendered elsewhere, without the runs, shows the case from it, checks
+    evaluated again from the recorded values; a record for another specification is not used; a
+    recorded case is not rerun unless named."""
+    suite = tmp_path / "suite"
+    (suite / "cases").mkdir(parents=True)
+    (suite / "data").mkdir()
+    for name in ("alpha", "beta"):
+        (suite / "cases" / f"{name}.toml").write_text(f"""
+title = "case {name}"
+analysis = "flux-curve"
+[quick]
+scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 8.0 }} }}
+grid = {{ shields = [0.4, 0.6] }}
+run = {{ until = 2.0 }}
+[[checks]]
+name = "{name}: threshold"
+quantity = "threshold"
+range = [-10.0, 10.0]
+""")
+    records = tmp_path / "results"
+    kw = dict(progress=False, workers=1, records=str(records))
+    first = pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "here"), cases=["alpha"], **kw)
+    rec_dir = records / "quick" / "alpha"
+    rec = json.loads((rec_dir / "record.json").read_text())
+    assert rec["case"] == "alpha" and rec["spec"]["grid"] == {"shields": [0.4, 0.6]}
+    assert rec["provenance"]["pysed_version"] == pysed.__version__ and rec["provenance"]["point_git_commits"]
+    assert rec["cost"]["points"] == 2 and rec["figures"]
+    assert all((rec_dir / f["file"]).stat().st_size > 1000 for f in rec["figures"])
+    rows = (rec_dir / "points.csv").read_text().splitlines()
+    assert rows[0].startswith("shields,") and "q_sat" in rows[0] and len(rows) == 3
+    assert pysed.open_sweep(str(rec_dir))["q_sat"].shape == (2,)
+    threshold = next(c for c in first if c["quantity"] == "threshold")["measured"]
+    assert not (records / "quick" / "beta").exists()
+
+    # elsewhere: no runs, the record shows alpha, its check evaluated again (a new tolerance counts)
+    toml = suite / "cases" / "alpha.toml"
+    toml.write_text(toml.read_text().replace("range = [-10.0, 10.0]", f"range = [{threshold + 1.0}, 10.0]"))
+    there = tmp_path / "there"
+    checks = pysed.validation.run_suite(str(suite), "quick", str(there), render_only=True, **kw)
+    assert [(c["case"], c["measured"], c["passed"]) for c in checks] == [("alpha", threshold, False)]
+    html = (there / "index.html").read_text()
+    assert "id='recorded'" in html and "from the case's record, not rerun here" in html
+    assert html.count("<img ") == len(rec["figures"]) and (there / "figures" / "alpha" / rec["figures"][0]["file"]).exists()
+    assert "beta" in html and "not run yet" in html
+
+    # a suite run there does not rerun alpha (recorded) but runs beta; naming alpha reruns it
+    pysed.validation.run_suite(str(suite), "quick", str(there), **kw)
+    assert not (there / "runs" / "alpha-quick").exists() and (records / "quick" / "beta" / "record.json").exists()
+    pysed.validation.run_suite(str(suite), "quick", str(there), cases=["alpha"], **kw)
+    assert (there / "runs" / "alpha-quick" / "sweep.nc").exists()
+
+    # a record made for another grid is not shown as if current
+    toml.write_text(toml.read_text().replace("[0.4, 0.6]", "[0.4, 0.7]"))
+    checks = pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "third"), render_only=True, **kw)
+    assert {c["case"] for c in checks} == {"beta"}
+    assert "its record is for another specification" in (tmp_path / "third" / "index.html").read_text()
