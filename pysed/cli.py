@@ -229,9 +229,9 @@ def main(argv=None) -> int:
     va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")
-    va.add_argument("--records", default=None, help="the cases' records folder: written for every case run, "
-                    "read for a case without cached runs (default with --full: the suite's results/; "
-                    "with --quick: none)")
+    va.add_argument("--records", default=None, help="the cases' records folder (their finished points, "
+                    "digested, and what they measured; pysed.validation.record): recorded points are not rerun "
+                    "(default with --full: the suite's results/; with --quick: none)")
     va.add_argument("--no-records", action="store_true", help="neither read nor write records")
     va.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     sw = sub.add_parser("sweep", help="run a parameter sweep on Dask (one run file per point)")

@@ -274,7 +274,8 @@ class Result:
             self.attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in h5.attrs.items()}
             self.timeseries = {k: v[()] for k, v in h5["timeseries"].items()}
             self.profiles = {k: v[()] for k, v in h5["profiles"].items()}
-            self.snapshots = int(h5["particles/all/position/value"].shape[0])
+            # a digest (pysed.validation.record) keeps no particles
+            self.snapshots = int(h5["particles/all/position/value"].shape[0]) if "particles" in h5 else 0
             self.checkpoint_time = float(h5["checkpoint"].attrs["time"]) if "checkpoint" in h5 else math.nan
         self.scene = scene_from_json(self.attrs["scene"])
 

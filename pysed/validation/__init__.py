@@ -221,9 +221,9 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     """Runs (or reuses) every case, evaluates the checks, writes the report; returns the checks.
 
     ``records``: a folder of the cases' records (:mod:`pysed.validation.record`; the CLI's default
-    for ``--full`` is the suite's ``results/``). Every case rendered from its runs writes its record
-    there; a case without cached runs is shown from its record when the record was made for the
-    case's current specification, and is not rerun unless named in ``cases``."""
+    for ``--full`` is the suite's ``results/``): a case's recorded points are copied into its runs
+    folder before it runs (the sweep skips them; render-only renders a case without runs from its
+    record), and every case rendered or interrupted digests its finished points into it."""
     from ..sweeps import _Connection, _SweepJob, open_sweep
     from . import record as _record
     if mode not in MODES:
@@ -252,18 +252,9 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     t0 = _time.perf_counter()
     jobs: dict = {}
     try:
-        def recorded(case):
-            rec = _record.read(records, mode, case.name)
-            return rec if rec is not None and _same_spec(json.dumps(rec.get("spec")), case.sweep_spec(mode)) else None
-
-        def has_runs(case):
-            return os.path.exists(os.path.join(output, "runs", f"{case.name}-{mode}", "sweep.nc"))
-
         if not render_only:
-            # a case already recorded for its current specification is not rerun unless named
-            named = set(cases or [])
-            selected = {n for n in selected if n in named or not any(
-                c.name == n and not has_runs(c) and recorded(c) is not None for c in all_cases)}
+            for case in all_cases:  # the recorded points: the sweep skips them
+                _record.seed(records, mode, case.name, os.path.join(output, "runs", f"{case.name}-{mode}"))
             for k, case in enumerate(c for c in load_cases(suite) if c.name in selected):
                 job = _SweepJob(case.sweep_spec(mode), output=os.path.join(output, "runs", f"{case.name}-{mode}"),
                                 progress=progress)
@@ -271,28 +262,19 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                 job.submit(conn.client, priority=-k)
         for case in load_cases(suite):
             runs = os.path.join(output, "runs", f"{case.name}-{mode}")
+            if (render_only or case.name not in selected) and not os.path.exists(os.path.join(runs, "sweep.nc")):
+                _record.seed(records, mode, case.name, runs, with_sweep=True)
             cached = os.path.exists(os.path.join(runs, "sweep.nc"))
+            if (render_only or case.name not in selected) and not cached:
+                have = _record.recorded_points(records, mode, case.name)
+                sections.append({"case": case, "pending": "not run yet" + (
+                    f" (its record holds {have} finished point(s); running the case skips them)" if have else "")})
+                continue
             if render_only or case.name not in selected:
-                stale = False
-                if cached:
-                    ds = open_sweep(runs)
-                    stale = not _same_spec(ds.attrs.get("spec"), case.sweep_spec(mode))
-                if not cached or stale:
-                    rec = recorded(case)
-                    if rec is not None:
-                        sec = _record.section_from(rec, case, output, datasets)
-                        sec["checks"] = [r for r in (evaluate(c, sec["measured"], mode) for c in case.checks)
-                                         if r is not None]
-                        for r in sec["checks"]:
-                            r["case"] = case.name
-                        checks += sec["checks"]
-                        sections.append(sec)
-                        continue
-                    old = _record.read(records, mode, case.name)
-                    sections.append({"case": case, "pending": (
-                        "its cached runs are for another specification of the case: run it again" if stale else
-                        "its record is for another specification of the case: run it again" if old is not None
-                        else "not run yet")})
+                ds = open_sweep(runs)
+                if not _same_spec(ds.attrs.get("spec"), case.sweep_spec(mode)):
+                    sections.append({"case": case, "pending": "its cached runs are for another specification of the "
+                                                              "case: run it again"})
                     continue
             else:
                 ds = jobs[case.name].finish()
@@ -319,12 +301,16 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                              "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
                              "error": error, "failed_points": failed_points, "eroded_points": eroded,
                              "rest_points": _at_rest(ds), "drifting_points": _drifting(ds)})
+            sections[-1]["from_record"] = sum(1 for r in all_results.values() if r.attrs.get("digest"))
             if records and error is None:
                 sections[-1]["results"] = all_results
                 _record.write(records, case, mode, sections[-1], runs, _git_commit_of_report())
     except KeyboardInterrupt:
         for job in jobs.values():
             job.interrupt()
+        if records:  # what finished is kept
+            for name in jobs:
+                _record.keep_finished(records, mode, name, os.path.join(output, "runs", f"{name}-{mode}"))
         raise
     finally:
         for job in jobs.values():

@@ -1,26 +1,26 @@
-"""A case's record: what one of its runs measured, small enough to commit to the repository.
+"""A case's record: its finished points and what they measured, small enough to commit.
 
-A full validation run takes hours per case and the machine it ran on may not be there the next day:
-the record keeps its outcome where the suite lives (``validation/results/<mode>/<case>/``, written
-by ``pysed validate --full``), so the report shows every case measured so far, on whatever machine
-it is rendered. A record folder holds
+A full validation case takes hours, longer than a working session, and the machine it ran on may
+not be there the next day. Its run files (several MB a point: particle snapshots, every profile,
+a checkpoint) stay in ``report/runs/``; the record, ``validation/results/<mode>/<case>/``, keeps
+what the analysis needs of every finished point, so a case accumulates its points over several
+sessions and machines, and a report rendered anywhere re-analyses them:
 
-``record.json``
-    the case's sweep specification (the record is used only while it equals the case's current
-    one), what the analysis measured (the checks are evaluated again from these values, so a changed
-    tolerance or known deviation takes effect without a rerun), the cost, the points left out of
-    the fits and why, the figures' captions, and the provenance: pysed version, git commits (of the
-    report and of the point runs), date, machine.
-``sweep.nc``
-    the per-point results (``pysed.open_sweep``): Q, n, ubar with their standard errors, wall time,
-    status, the time transport ceased or the bed eroded.
-``points.csv``
-    the same, one row per point, for a spreadsheet.
-``*.png``
-    the figures as drawn when the record was written (a data set added later appears in them only
-    after a rerun).
+``points/<point>.h5``
+    a *digest* of the point's run file (:func:`digest`, ~100 kB): the same format, with all its
+    attributes (scene, status, provenance, wall and CPU time, the time transport ceased or the bed
+    eroded), its whole time series, and its profiles averaged over the steady part of the run (the
+    one profile the analyses use) in place of every snapshot; no particles, no checkpoint.
+    Written as soon as the case is rendered or interrupted (Ctrl-C).
+``record.json``, ``sweep.nc``, ``points.csv``
+    written when the whole case has run: its sweep specification, what it measured and its checks
+    as measured then, the cost, the provenance (pysed version, git commits of the report and of the
+    points, date, machine); the per-point results (``pysed.open_sweep``) and the same as a table.
 
-The run files themselves (several MB a point) are not kept: a record can be shown, not re-analysed.
+Before a case runs, its recorded points are copied into its runs folder (:func:`seed`) where that
+has no finished run of them: the sweep skips them (a digest is a finished run of the same scene),
+and only the points not recorded yet run. A digest made for another scene is not used: the sweep
+runs that point again. ``--render-only`` renders a case with no runs folder from its record.
 """
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ import math
 import os
 import platform
 import shutil
-from typing import Any, Optional
+from typing import Optional
 
 #: The format version of ``record.json``.
 RECORD_FORMAT = 1
@@ -42,19 +42,123 @@ def folder(records: str, mode: str, case_name: str) -> str:
     return os.path.join(records, mode, case_name)
 
 
-def _finite(v: Any) -> Any:
+def _status(path: str) -> Optional[str]:
+    import h5py
+    try:
+        with h5py.File(path, "r", locking=False) as h5:
+            return str(h5.attrs.get("status"))
+    except (OSError, KeyError):
+        return None
+
+
+def is_digest(path: str) -> bool:
+    import h5py
+    try:
+        with h5py.File(path, "r", locking=False) as h5:
+            return bool(h5.attrs.get("digest", False))
+    except OSError:
+        return False
+
+
+def digest(source: str, target: str) -> str:
+    """Writes ``target``, the digest of the finished run file ``source``: its attributes, time series
+    and steady-part mean profiles (one profile at the time the steady part begins, which is what
+    :func:`pysed.validation.analyses.steady_profiles` averages), in the run-file format."""
+    import h5py
+    import numpy as np
+
+    from ..statistics import mean_and_error
+    tmp = target + ".tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
+    with h5py.File(source, "r", locking=False) as src, h5py.File(tmp, "w") as dst:
+        for k, v in src.attrs.items():
+            dst.attrs[k] = v
+        dst.attrs["digest"] = True
+        dst.attrs["digest_of"] = os.path.basename(source)
+        ts = dst.create_group("timeseries")
+        series = {k: v[()] for k, v in src["timeseries"].items()}
+        for k, v in series.items():
+            ts.create_dataset(k, data=v, **({"compression": "gzip", "shuffle": True} if v.size else {}))
+        pr = dst.create_group("profiles")
+        sp = src["profiles"]
+        if "z" in sp and "time" in sp and sp["time"].shape[0] > 0:
+            t = series["time"]
+            t0 = float(t[mean_and_error(series["q_sat"]).start]) if len(t) else 0.0
+            times = sp["time"][()]
+            sel = times >= t0
+            if not sel.any():
+                sel[:] = True
+            pr.create_dataset("z", data=sp["z"][()])
+            pr.create_dataset("time", data=np.array([t0]))
+            for k in sp:
+                if k not in ("z", "time"):
+                    pr.create_dataset(k, data=sp[k][()][sel].mean(axis=0, keepdims=True), compression="gzip",
+                                      shuffle=True)
+            pr.attrs["averaged_over"] = f"{int(sel.sum())} profiles from t = {float(times[sel][0]):.6g}"
+    os.replace(tmp, target)
+    return target
+
+
+def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
+    """Digests every finished point of a runs folder into the case's record (those not digested yet,
+    or rewritten since); returns how many it wrote."""
+    points = os.path.join(runs, "points")
+    if not os.path.isdir(points):
+        return 0
+    out = os.path.join(folder(records, mode, case_name), "points")
+    written = 0
+    for name in sorted(os.listdir(points)):
+        if not name.endswith(".h5"):
+            continue
+        src = os.path.join(points, name)
+        dst = os.path.join(out, name)
+        if is_digest(src) or _status(src) != "finished":
+            continue
+        if os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src):
+            continue
+        digest(src, dst)
+        written += 1
+    return written
+
+
+def seed(records: Optional[str], mode: str, case_name: str, runs: str, *, with_sweep: bool = False) -> int:
+    """Copies the case's recorded points into its runs folder where that has no finished run of them
+    (and, with ``with_sweep``, the record's ``sweep.nc`` where the folder has none); returns how many."""
+    if not records:
+        return 0
+    where = folder(records, mode, case_name)
+    recorded = os.path.join(where, "points")
+    if not os.path.isdir(recorded):
+        return 0
+    points = os.path.join(runs, "points")
+    os.makedirs(points, exist_ok=True)
+    copied = 0
+    for name in sorted(os.listdir(recorded)):
+        if not name.endswith(".h5"):
+            continue
+        dst = os.path.join(points, name)
+        if os.path.exists(dst) and _status(dst) == "finished":
+            continue
+        shutil.copy2(os.path.join(recorded, name), dst)
+        copied += 1
+    sweep_nc = os.path.join(where, "sweep.nc")
+    if with_sweep and os.path.exists(sweep_nc) and not os.path.exists(os.path.join(runs, "sweep.nc")):
+        shutil.copy2(sweep_nc, os.path.join(runs, "sweep.nc"))
+    return copied
+
+
+def recorded_points(records: Optional[str], mode: str, case_name: str) -> int:
+    """How many points a case's record holds."""
+    if not records:
+        return 0
+    recorded = os.path.join(folder(records, mode, case_name), "points")
+    return sum(n.endswith(".h5") for n in os.listdir(recorded)) if os.path.isdir(recorded) else 0
+
+
+def _finite(v):
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
-
-
-def _point_commits(results: dict) -> list[str]:
-    commits = set()
-    for r in results.values():
-        c = r.attrs.get("git_commit")
-        if c:
-            commits.add(str(c))
-    return sorted(commits)
 
 
 def _points_csv(ds, path: str) -> None:
@@ -64,21 +168,17 @@ def _points_csv(ds, path: str) -> None:
 
 
 def write(records: str, case, mode: str, section: dict, runs: str, commit: str) -> str:
-    """Writes (replaces) ``case``'s record from a report section rendered from its runs; returns the folder."""
+    """Writes the case's ``record.json``, ``sweep.nc`` and ``points.csv`` from a report section
+    rendered from its runs (and digests its finished points); returns the record's folder."""
     from .. import __version__
     out = folder(records, mode, case.name)
-    tmp = out + ".tmp"
-    shutil.rmtree(tmp, ignore_errors=True)
-    os.makedirs(tmp)
-    figures = []
-    for path, caption in section["figures"]:
-        name = os.path.basename(path)
-        shutil.copy2(path, os.path.join(tmp, name))
-        figures.append({"file": name, "caption": caption})
+    keep_finished(records, mode, case.name, runs)
+    os.makedirs(out, exist_ok=True)
     ds = section["ds"]
-    shutil.copy2(os.path.join(runs, "sweep.nc"), os.path.join(tmp, "sweep.nc"))
-    _points_csv(ds, os.path.join(tmp, "points.csv"))
-    cost = {k: _finite(v) for k, v in section["cost"].items() if k != "elapsed_this_call"}
+    shutil.copy2(os.path.join(runs, "sweep.nc"), os.path.join(out, "sweep.nc"))
+    _points_csv(ds, os.path.join(out, "points.csv"))
+    results = section.get("results", {})
+    commits = sorted({str(r.attrs["git_commit"]) for r in results.values() if r.attrs.get("git_commit")})
     rec = {
         "pysed-record": RECORD_FORMAT,
         "case": case.name,
@@ -89,66 +189,23 @@ def write(records: str, case, mode: str, section: dict, runs: str, commit: str) 
                      for k, v in section["measured"].items()},
         "checks": [{k: _finite(c[k]) for k in ("name", "quantity", "measured", "expected_text", "passed")}
                    for c in section["checks"]],
-        "cost": cost,
-        "failed_points": [list(p) for p in section["failed_points"]],
-        "eroded_points": [list(p) for p in section.get("eroded_points", [])],
-        "rest_points": [list(p) for p in section.get("rest_points", [])],
-        "drifting_points": [list(p) for p in section.get("drifting_points", [])],
-        "figures": figures,
+        "cost": {k: _finite(v) for k, v in section["cost"].items() if k != "elapsed_this_call"},
+        "points_not_finished": [list(p) for p in section["failed_points"]],
         "provenance": {
             "pysed_version": __version__,
             "git_commit": commit,
-            "point_git_commits": _point_commits(section.get("results", {})),
+            "point_git_commits": commits,
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "machine": f"{platform.node()}, {platform.machine()}, {os.cpu_count()} cores, "
                        f"Python {platform.python_version()}",
         },
     }
-    with open(os.path.join(tmp, RECORD_FILE), "w") as f:
-        json.dump(rec, f, indent=1, sort_keys=False)
+    with open(os.path.join(out, RECORD_FILE + ".tmp"), "w") as f:
+        json.dump(rec, f, indent=1)
         f.write("\n")
-    shutil.rmtree(out, ignore_errors=True)
-    os.replace(tmp, out)
+    os.replace(os.path.join(out, RECORD_FILE + ".tmp"), os.path.join(out, RECORD_FILE))
     return out
 
 
-def read(records: Optional[str], mode: str, case_name: str) -> Optional[dict]:
-    """A case's record (with ``folder`` added), or None when there is none or it cannot be read."""
-    if not records:
-        return None
-    where = folder(records, mode, case_name)
-    try:
-        with open(os.path.join(where, RECORD_FILE)) as f:
-            rec = json.load(f)
-    except (OSError, ValueError):
-        return None
-    if rec.get("pysed-record") != RECORD_FORMAT or rec.get("case") != case_name or rec.get("mode") != mode:
-        return None
-    rec["folder"] = where
-    return rec
-
-
-def section_from(rec: dict, case, output: str, datasets: list) -> dict:
-    """A report section from a record: its figures copied into the report, its measures as recorded
-    (the checks are evaluated by the caller from them)."""
-    figdir = os.path.join(output, "figures", case.name)
-    os.makedirs(figdir, exist_ok=True)
-    figures = []
-    for fig in rec.get("figures", []):
-        src = os.path.join(rec["folder"], fig["file"])
-        if os.path.exists(src):
-            dst = os.path.join(figdir, fig["file"])
-            shutil.copy2(src, dst)
-            figures.append((dst, fig["caption"]))
-    measured = {k: (math.nan if v is None else v) for k, v in rec.get("measured", {}).items()}
-    cost = {"wall_seconds": 0.0, "cpu_seconds": math.nan, "points": 0, **{k: (math.nan if v is None else v)
-                                                                            for k, v in rec.get("cost", {}).items()}}
-    return {"case": case, "record": rec, "measured": measured, "figures": figures, "cost": cost,
-            "datasets": [d for d in datasets if case.name in d.cases], "error": None,
-            "failed_points": [tuple(p) for p in rec.get("failed_points", [])],
-            "eroded_points": [tuple(p) for p in rec.get("eroded_points", [])],
-            "rest_points": [tuple(p) for p in rec.get("rest_points", [])],
-            "drifting_points": [tuple(p) for p in rec.get("drifting_points", [])]}
-
-
-__all__ = ["RECORD_FILE", "RECORD_FORMAT", "folder", "read", "section_from", "write"]
+__all__ = ["RECORD_FILE", "RECORD_FORMAT", "digest", "folder", "is_digest", "keep_finished", "recorded_points",
+           "seed", "write"]

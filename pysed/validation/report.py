@@ -75,10 +75,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
           f"no checks from them below): {html.escape(', '.join(pending))}. Run <code>pysed validate --{mode} -o "
           f"{html.escape(os.path.basename(os.path.abspath(output)) or output)}</code> (or with "
           "<code>--case NAME</code>) to add them; finished runs are kept.</p>")
-    from_records = [sec["case"].name for sec in sections if sec.get("record") is not None]
+    from_records = [sec["case"].name for sec in sections if sec.get("from_record")]
     if from_records:
-        w(f"<p class='note' id='recorded'>Shown from their records (runs made earlier, perhaps on another machine, "
-          f"kept with the suite; their checks evaluated again here): {html.escape(', '.join(from_records))}.</p>")
+        w(f"<p class='note' id='recorded'>Analysed (partly) from the points kept in their records (runs made "
+          f"earlier, perhaps on another machine; see each case's cost): {html.escape(', '.join(from_records))}.</p>")
     w(f"<p><b>{passed} of {len(checks)} checks passed.</b> Each check states the measured value, the expected value "
       "and its tolerance; the source of the expected value is the paper (Duran, Andreotti &amp; Claudin 2014), an "
       "experiment, or a law, as named.</p>")
@@ -108,20 +108,13 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
         for k, v in _scene_rows(case, mode):
             w(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>")
         cost = sec["cost"]
-        rec = sec.get("record")
-        when = (f"done {cost['elapsed_this_call']:.0f} s into this call" if rec is None else
-                "from the case's record, not rerun here")
-        w(f"<tr><th>cost</th><td>{int(cost['points'])} point(s): wall {cost['wall_seconds']:.0f} s, CPU "
+        w(f"<tr><th>cost</th><td>{cost['points']} point(s): wall {cost['wall_seconds']:.0f} s, CPU "
           f"{_fmt(cost['cpu_seconds'])} s in all (summed over the runs, cached runs included); "
-          f"{when}</td></tr>")
-        if rec is not None:
-            prov = rec.get("provenance", {})
-            runs_at = ", ".join(c[:12] for c in prov.get("point_git_commits", [])) or "unknown"
-            w(f"<tr><th>record</th><td class='record'>{html.escape(os.path.relpath(rec['folder']))}: written "
-              f"{html.escape(str(prov.get('date', '?')))} by pysed {html.escape(str(prov.get('pysed_version', '?')))} "
-              f"at commit {html.escape(str(prov.get('git_commit', '?'))[:12])} (points run at {html.escape(runs_at)}) "
-              f"on {html.escape(str(prov.get('machine', '?')))}; the checks are evaluated again from its measured "
-              "values, its figures are as drawn then</td></tr>")
+          f"done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
+        if sec.get("from_record"):
+            w(f"<tr><th>record</th><td class='record'>{sec['from_record']} of {cost['points']} point(s) from the "
+              "case's record (digests of runs made earlier, perhaps on another machine: their time series and "
+              "steady-part mean profiles, re-analysed here)</td></tr>")
         w("</table>")
         if sec["error"]:
             w(f"<pre class='note'>analysis failed: {html.escape(sec['error'])}</pre>")

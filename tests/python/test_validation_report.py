@@ -156,6 +156,8 @@ range = [0.0, 1.0]
     proc.communicate(timeout=60)
     assert proc.returncode != 0
     kept = first.stat().st_mtime_ns
+    # interrupted: the finished point is in the suite's record already (results/full/<case>/points/)
+    assert os.listdir(suite / "results" / "full" / "tiny" / "points") == ["shields-0.3.h5"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert first.stat().st_mtime_ns == kept
@@ -164,6 +166,10 @@ range = [0.0, 1.0]
     assert manifest["shields-0.5"]["action"].startswith("resumed at t = ")
     checks = json.loads((out / "checks.json").read_text())
     assert checks[0]["passed"] and (out / "index.html").exists()
+    # --full records the finished points with the suite (results/full/<case>/)
+    record = suite / "results" / "full" / "tiny"
+    assert sorted(os.listdir(record / "points")) == ["shields-0.3.h5", "shields-0.5.h5"]
+    assert json.loads((record / "record.json").read_text())["cost"]["points"] == 2
 
 
 def test_a_suite_run_case_by_case_reports_every_case_it_has(tmp_path):
@@ -266,11 +272,16 @@ def test_the_report_lists_the_points_still_drifting():
     assert _drifting(ds) == [("points/b.h5", drifts[1], 400.0)]
 
 
-def test_a_case_s_record_shows_it_where_its_runs_are_not(tmp_path):
-    """A case run writes its record (measured values, figures, per-point results, provenance) into
-    the records folder; a report rendered elsewhere, without the runs, shows the case from it, checks
-    evaluated again from the recorded values; a record for another specification is not used; a
-    recorded case is not rerun unless named."""
+def test_a_case_s_record_keeps_its_points_for_another_machine(tmp_path):
+    """A case run digests its finished points into its record (small: time series, steady-part mean
+    profiles, attributes) with the case's measures and provenance; elsewhere, without the runs, the
+    report re-analyses the case from the record to the same measures, and a run there skips the
+    recorded points and runs only the new ones."""
+    import h5py
+    import numpy as np
+
+    from pysed.runfile import Result
+    from pysed.validation.analyses import steady_profiles
     suite = tmp_path / "suite"
     (suite / "cases").mkdir(parents=True)
     (suite / "data").mkdir()
@@ -281,7 +292,7 @@ analysis = "flux-curve"
 [quick]
 scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 8.0 }} }}
 grid = {{ shields = [0.4, 0.6] }}
-run = {{ until = 2.0 }}
+run = {{ until = 4.0 }}
 [[checks]]
 name = "{name}: threshold"
 quantity = "threshold"
@@ -289,38 +300,46 @@ range = [-10.0, 10.0]
 """)
     records = tmp_path / "results"
     kw = dict(progress=False, workers=1, records=str(records))
-    first = pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "here"), cases=["alpha"], **kw)
+    here = tmp_path / "here"
+    first = pysed.validation.run_suite(str(suite), "quick", str(here), cases=["alpha"], **kw)
     rec_dir = records / "quick" / "alpha"
     rec = json.loads((rec_dir / "record.json").read_text())
     assert rec["case"] == "alpha" and rec["spec"]["grid"] == {"shields": [0.4, 0.6]}
     assert rec["provenance"]["pysed_version"] == pysed.__version__ and rec["provenance"]["point_git_commits"]
-    assert rec["cost"]["points"] == 2 and rec["figures"]
-    assert all((rec_dir / f["file"]).stat().st_size > 1000 for f in rec["figures"])
+    assert rec["cost"]["points"] == 2 and rec["checks"][0]["measured"] == first[0]["measured"]
     rows = (rec_dir / "points.csv").read_text().splitlines()
     assert rows[0].startswith("shields,") and "q_sat" in rows[0] and len(rows) == 3
-    assert pysed.open_sweep(str(rec_dir))["q_sat"].shape == (2,)
-    threshold = next(c for c in first if c["quantity"] == "threshold")["measured"]
     assert not (records / "quick" / "beta").exists()
+    # each digest: a fraction of its run file, the same summary and steady profiles
+    for point in ("shields-0.4", "shields-0.6"):
+        run, dig = here / "runs" / "alpha-quick" / "points" / f"{point}.h5", rec_dir / "points" / f"{point}.h5"
+        assert dig.stat().st_size < run.stat().st_size / 5
+        a, b = Result(run), Result(dig)
+        with h5py.File(dig, "r") as h5:
+            assert b.attrs["digest"] and "particles" not in h5 and "checkpoint" not in h5
+        assert b.attrs["scene"] == a.attrs["scene"]
+        sa, sb = a.summary(), b.summary()
+        for key in ("q_sat", "q_sat_stderr", "n", "ubar", "time", "wall_seconds"):
+            assert sb[key] == sa[key], key
+        pa, pb = steady_profiles(a), steady_profiles(b)
+        for key in pa:
+            np.testing.assert_allclose(pb[key], pa[key], rtol=1e-12, atol=1e-15)
 
-    # elsewhere: no runs, the record shows alpha, its check evaluated again (a new tolerance counts)
-    toml = suite / "cases" / "alpha.toml"
-    toml.write_text(toml.read_text().replace("range = [-10.0, 10.0]", f"range = [{threshold + 1.0}, 10.0]"))
+    # elsewhere, without the runs: render-only re-analyses alpha from its record, to the same measure
     there = tmp_path / "there"
     checks = pysed.validation.run_suite(str(suite), "quick", str(there), render_only=True, **kw)
-    assert [(c["case"], c["measured"], c["passed"]) for c in checks] == [("alpha", threshold, False)]
+    assert [(c["case"], c["measured"]) for c in checks] == [("alpha", first[0]["measured"])]
     html = (there / "index.html").read_text()
-    assert "id='recorded'" in html and "from the case's record, not rerun here" in html
-    assert html.count("<img ") == len(rec["figures"]) and (there / "figures" / "alpha" / rec["figures"][0]["file"]).exists()
-    assert "beta" in html and "not run yet" in html
+    assert "id='recorded'" in html and "2 of 2 point(s) from the case" in html and "not run yet" in html
 
-    # a suite run there does not rerun alpha (recorded) but runs beta; naming alpha reruns it
-    pysed.validation.run_suite(str(suite), "quick", str(there), **kw)
-    assert not (there / "runs" / "alpha-quick").exists() and (records / "quick" / "beta" / "record.json").exists()
-    pysed.validation.run_suite(str(suite), "quick", str(there), cases=["alpha"], **kw)
-    assert (there / "runs" / "alpha-quick" / "sweep.nc").exists()
-
-    # a record made for another grid is not shown as if current
+    # a run there (a new grid point for alpha): the recorded point is skipped, the new one runs
+    toml = suite / "cases" / "alpha.toml"
     toml.write_text(toml.read_text().replace("[0.4, 0.6]", "[0.4, 0.7]"))
-    checks = pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "third"), render_only=True, **kw)
-    assert {c["case"] for c in checks} == {"beta"}
-    assert "its record is for another specification" in (tmp_path / "third" / "index.html").read_text()
+    fresh = tmp_path / "fresh"
+    pysed.validation.run_suite(str(suite), "quick", str(fresh), **kw)
+    actions = {p["name"]: p["action"] for p in json.loads((fresh / "runs" / "alpha-quick" / "sweep.json")
+                                                           .read_text())["points"]}
+    assert actions == {"shields-0.4": "skipped", "shields-0.7": "run"}, actions
+    assert sorted(os.listdir(rec_dir / "points")) == ["shields-0.4.h5", "shields-0.6.h5", "shields-0.7.h5"]
+    assert json.loads((rec_dir / "record.json").read_text())["spec"]["grid"] == {"shields": [0.4, 0.7]}
+    assert (records / "quick" / "beta" / "record.json").exists()
