@@ -172,25 +172,31 @@ range = [0.0, 1.0]
     assert json.loads((record / "record.json").read_text())["cost"]["points"] == 2
 
 
-def test_a_suite_run_case_by_case_reports_every_case_it_has(tmp_path):
-    """`--case` runs only that case, yet the report keeps the others' cached results and lists the
-    cases not run yet (a full suite is run case by case over several sessions)."""
+def _small_suite(tmp_path, names, until):
+    """A suite of small flux-curve cases (two quick points each, one check that passes)."""
     suite = tmp_path / "suite"
     (suite / "cases").mkdir(parents=True)
     (suite / "data").mkdir()
-    for name in ("alpha", "beta", "gamma"):
+    for name in names:
         (suite / "cases" / f"{name}.toml").write_text(f"""
 title = "case {name}"
 analysis = "flux-curve"
 [quick]
 scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 8.0 }} }}
 grid = {{ shields = [0.4, 0.6] }}
-run = {{ until = 2.0 }}
+run = {{ until = {until} }}
 [[checks]]
 name = "{name}: threshold"
 quantity = "threshold"
 range = [-10.0, 10.0]
 """)
+    return suite
+
+
+def test_a_suite_run_case_by_case_reports_every_case_it_has(tmp_path):
+    """`--case` runs only that case, yet the report keeps the others' cached results and lists the
+    cases not run yet (a full suite is run case by case over several sessions)."""
+    suite = _small_suite(tmp_path, ("alpha", "beta", "gamma"), until=2.0)
     out = tmp_path / "report"
     kw = dict(progress=False, workers=1)
     checks = pysed.validation.run_suite(str(suite), "quick", str(out), cases=["alpha"], **kw)
@@ -282,22 +288,7 @@ def test_a_case_s_record_keeps_its_points_for_another_machine(tmp_path):
 
     from pysed.runfile import Result
     from pysed.validation.analyses import steady_profiles
-    suite = tmp_path / "suite"
-    (suite / "cases").mkdir(parents=True)
-    (suite / "data").mkdir()
-    for name in ("alpha", "beta"):
-        (suite / "cases" / f"{name}.toml").write_text(f"""
-title = "case {name}"
-analysis = "flux-curve"
-[quick]
-scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 8.0 }} }}
-grid = {{ shields = [0.4, 0.6] }}
-run = {{ until = 4.0 }}
-[[checks]]
-name = "{name}: threshold"
-quantity = "threshold"
-range = [-10.0, 10.0]
-""")
+    suite = _small_suite(tmp_path, ("alpha", "beta"), until=4.0)
     records = tmp_path / "results"
     kw = dict(progress=False, workers=1, records=str(records))
     here = tmp_path / "here"
