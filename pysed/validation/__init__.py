@@ -210,11 +210,6 @@ def _cost(results: dict) -> dict:
     return {"wall_seconds": wall, "cpu_seconds": cpu, "points": len(results)}
 
 
-def _git_commit_of_report() -> str:
-    from ..runfile import git_commit
-    return git_commit()
-
-
 def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases: Optional[list] = None,
               scheduler: Any = None, workers: Optional[int] = None, progress: bool = True, render_only: bool = False,
               records: Optional[str] = None):
@@ -300,11 +295,10 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
             sections.append({"case": case, "ds": ds, "measured": measured, "figures": figures, "checks": case_checks,
                              "cost": {**_cost(all_results), "elapsed_this_call": elapsed}, "datasets": mine,
                              "error": error, "failed_points": failed_points, "eroded_points": eroded,
-                             "rest_points": _at_rest(ds), "drifting_points": _drifting(ds)})
-            sections[-1]["from_record"] = sum(1 for r in all_results.values() if r.attrs.get("digest"))
+                             "rest_points": _at_rest(ds), "drifting_points": _drifting(ds), "results": all_results,
+                             "from_record": sum(1 for r in all_results.values() if r.attrs.get("digest"))})
             if records and error is None:
-                sections[-1]["results"] = all_results
-                _record.write(records, case, mode, sections[-1], runs, _git_commit_of_report())
+                _record.write(records, case, mode, sections[-1], runs)
     except KeyboardInterrupt:
         for job in jobs.values():
             job.interrupt()

@@ -47,7 +47,7 @@ def _status(path: str) -> Optional[str]:
     try:
         with h5py.File(path, "r", locking=False) as h5:
             return str(h5.attrs.get("status"))
-    except (OSError, KeyError):
+    except OSError:
         return None
 
 
@@ -167,10 +167,11 @@ def _points_csv(ds, path: str) -> None:
         path, index=False, float_format="%.10g")
 
 
-def write(records: str, case, mode: str, section: dict, runs: str, commit: str) -> str:
+def write(records: str, case, mode: str, section: dict, runs: str) -> str:
     """Writes the case's ``record.json``, ``sweep.nc`` and ``points.csv`` from a report section
     rendered from its runs (and digests its finished points); returns the record's folder."""
     from .. import __version__
+    from ..runfile import git_commit
     out = folder(records, mode, case.name)
     keep_finished(records, mode, case.name, runs)
     os.makedirs(out, exist_ok=True)
@@ -193,7 +194,7 @@ def write(records: str, case, mode: str, section: dict, runs: str, commit: str) 
         "points_not_finished": [list(p) for p in section["failed_points"]],
         "provenance": {
             "pysed_version": __version__,
-            "git_commit": commit,
+            "git_commit": git_commit(),
             "point_git_commits": commits,
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "machine": f"{platform.node()}, {platform.machine()}, {os.cpu_count()} cores, "
