@@ -298,7 +298,10 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                              "rest_points": _at_rest(ds), "drifting_points": _drifting(ds), "results": all_results,
                              "from_record": sum(1 for r in all_results.values() if r.attrs.get("digest"))})
             if records and error is None:
-                _record.write(records, case, mode, sections[-1], runs)
+                if render_only or case.name not in selected:  # nothing ran: the record stands as written
+                    _record.keep_finished(records, mode, case.name, runs)
+                else:
+                    _record.write(records, case, mode, sections[-1], runs)
     except KeyboardInterrupt:
         for job in jobs.values():
             job.interrupt()
