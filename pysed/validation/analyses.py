@@ -69,6 +69,16 @@ def per_shields(ds, name: str):
     return ds["shields"].values.astype(float), mean.values.astype(float), err
 
 
+def log_slope(theta, value, min_shields: float = 0.0) -> float:
+    """The slope of log(value) against log(Theta), a least-squares line through the points with
+    Theta >= min_shields and value > 0; nan with fewer than two."""
+    theta, value = np.asarray(theta, float), np.asarray(value, float)
+    good = np.isfinite(value) & (value > 0) & (theta >= min_shields - 1e-12)
+    if good.sum() < 2:
+        return math.nan
+    return float(np.polyfit(np.log(theta[good]), np.log(value[good]), 1)[0])
+
+
 def fit_threshold(theta, value, exponent: float, error=None):
     """Fits value = a (Theta - Theta_0)^exponent on the points with value > 0: a straight line
     through value^(1/exponent) against Theta (weighted by the errors). Returns (Theta_0, a)."""
@@ -162,15 +172,19 @@ def flux_curve(case, ds, results, datasets, folder):
     theta_n, _ = fit_threshold(theta, n, 1.0, n_err)
     measured = {"threshold": theta_d, "n_threshold": theta_n}
     # log-slopes over the points at or above slope_min_shields (the paper's scalings are asymptotic)
-    upper = theta >= float(opts.get("slope_min_shields", 0.0)) - 1e-12
     ok = np.isfinite(ubar) & (ubar > 0)
     if ok.sum() >= 2:
         measured["ubar_relative_range"] = float((ubar[ok].max() - ubar[ok].min()) / ubar[ok].mean())
-    if (ok & upper).sum() >= 2:
-        measured["ubar_log_slope"] = float(np.polyfit(np.log(theta[ok & upper]), np.log(ubar[ok & upper]), 1)[0])
+    low = float(opts.get("slope_min_shields", 0.0))
+    # the same over the largest Shields numbers only (asymptote_min_shields): where a scaling law's
+    # offsets (Theta_d, mu_d / mu_s) no longer bend it, the slope that its asymptote predicts
+    high = float(opts.get("asymptote_min_shields", math.inf))
+    for key, values in (("ubar", ubar), ("flux", q)):
+        for name, lowest in ((f"{key}_log_slope", low), (f"{key}_log_slope_asymptote", high)):
+            slope = log_slope(theta, values, lowest)
+            if math.isfinite(slope):
+                measured[name] = slope
     ok = np.isfinite(q) & (q > 0)
-    if (ok & upper).sum() >= 2:
-        measured["flux_log_slope"] = float(np.polyfit(np.log(theta[ok & upper]), np.log(q[ok & upper]), 1)[0])
     figures = []
     # Fig. 2: Q against Theta^p, with the fit and laws/data
     fig, ax = plt.subplots(figsize=(6, 4.3))
@@ -260,6 +274,12 @@ def _profile_measures(case, prof, theta_d, opts):
         heights = [h for h in heights if math.isfinite(h)]
         if heights:
             m["threshold_height"] = float(np.median(heights))
+    # how deep transport reaches at the largest Shields number: the share of the flux carried below
+    # the bed surface (z < 0, phi < phi_b / 2 above), large in sheet flow, small in a thin bedload layer
+    top = prof[max(prof)]
+    total = float(np.sum(top["flux_density"]))
+    if total > 0:
+        m["flux_share_below_surface_at_max_shields"] = float(np.sum(top["flux_density"][top["z"] < 0.0]) / total)
     lengths = [_decay_length(p["z"], p["flux_density"]) for p in prof.values()]
     lengths = [x for x in lengths if math.isfinite(x)]
     if lengths:

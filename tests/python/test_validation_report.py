@@ -334,3 +334,26 @@ def test_a_case_s_record_keeps_its_points_for_another_machine(tmp_path):
     assert sorted(os.listdir(rec_dir / "points")) == ["shields-0.4.h5", "shields-0.6.h5", "shields-0.7.h5"]
     assert json.loads((rec_dir / "record.json").read_text())["spec"]["grid"] == {"shields": [0.4, 0.7]}
     assert (records / "quick" / "beta" / "record.json").exists()
+
+
+def test_the_viscous_asymptote_checks_hold_the_paper_s_model():
+    """The viscous case's asymptotic checks: over Theta 0.7 to 1.4 the paper's model (Sec. 6:
+    ubar = u_d (Theta/Theta_d - mu_d/mu_s), n ~ Theta - Theta_d) has log-slopes inside the checks'
+    ranges for any Theta_d and mu_d/mu_s near the case's, and a steeper law (ubar ~ Theta^1.8) is
+    outside them: the checks can fail."""
+    import numpy as np
+
+    from pysed.validation.analyses import log_slope
+    checks = {c["quantity"]: c for c in load_cases(os.path.join(ROOT, "validation"), names=["viscous"])[0].checks}
+    ubar_range = checks["ubar_log_slope_asymptote"]["range"]
+    flux_range = checks["flux_log_slope_asymptote"]["range"]
+    theta = np.array([0.36, 0.5, 0.7, 1.0, 1.4])
+    for friction_ratio in (0.5, 0.8, 1.0):
+        for theta_d in (0.1, 0.126, 0.15):
+            ubar, n = theta / theta_d - friction_ratio, theta - theta_d
+            assert ubar_range[0] < log_slope(theta, ubar, 0.7) < ubar_range[1]
+            assert flux_range[0] < log_slope(theta, n * ubar, 0.7) < flux_range[1]
+            assert log_slope(theta, n * ubar, 0.7) < log_slope(theta, n * ubar, 0.36)  # offsets bend it
+    assert log_slope(theta, 3.0 * theta ** 1.8, 0.7) == pytest.approx(1.8, rel=1e-12)
+    assert not ubar_range[0] < 1.8 < ubar_range[1]
+    assert np.isnan(log_slope(theta, theta, 1.2))  # one point: no slope
