@@ -6,8 +6,11 @@ or is refused before the first step with a message that says what to change.
 Each combination is a short run of a small box. Stable means: no error, every value finite, the
 touching pairs' mean overlap below 1 % of d and the largest below the run's limit (25 %), the
 largest overlap of any step (Simulation.peak_overlap) below two thirds of that limit for the
-smallest grain, the kinetic energy bounded. Prints one line per combination (or JSON) and the counts.
+smallest grain, the kinetic energy bounded. Prints one line per combination (or JSON) and the counts;
+with -o DIR also writes DIR/stability-map.json and the map as tables, DIR/stability-map.md (the
+bench report's stability map; bench/results/stability-map/ is committed).
     python bench/stability_map.py --json
+    python bench/stability_map.py -o bench/results/stability-map
     python bench/stability_map.py --s 2 2000 --R 10 --kn 1e4 --time 5
 """
 from __future__ import annotations
@@ -84,6 +87,54 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
     return rec
 
 
+OUTCOME_MARK = {"stable": "S", "refused": "r", "unstable": "U", "suspect": "?"}
+
+
+def markdown(doc: dict) -> str:
+    """The map as tables: one per stiffness, rows s, columns R, each cell the outcomes at the
+    threshold multiples in order (S stable, r refused before the first step, U unstable, ? suspect);
+    then every refusal's and failure's message."""
+    rows = doc["results"]
+    kns = sorted({r["k_n"] for r in rows})
+    ss = sorted({r["s"] for r in rows})
+    rs = sorted({r["R"] for r in rows})
+    ms = sorted({r["threshold_multiple"] for r in rows})
+    by = {(r["s"], r["R"], r["threshold_multiple"], r["k_n"]): r for r in rows}
+    out = ["# Stability map", "",
+           f"pysed {doc['pysed']} on {doc['machine']} ({doc['cpus']} cpus), {doc.get('date', '')}; "
+           f"{doc.get('time', 3.0):g} sqrt(d/g) per combination, a {doc.get('length', 20.0):g} d box with 3 d of bed, "
+           f"1 thread: `python bench/stability_map.py -o bench/results/stability-map`. Total wall time "
+           f"{doc.get('wall_seconds', float('nan')):.0f} s.", "",
+           "Counts: " + ", ".join(f"{k} {v}" for k, v in doc["counts"].items()) + ".", "",
+           "Each cell lists the outcome at Shields = " + ", ".join(f"{m:g}" for m in ms) +
+           " times the threshold estimate (0.12 (s/2)^-0.49): S stable, r refused before the first step "
+           "(with what to change), U unstable, ? suspect (ran, but an overlap or the energy is past the bounds).", ""]
+    for kn in kns:
+        out += [f"## k_n = {kn:g} m g/d", "", "| s \\ R | " + " | ".join(f"{r:g}" for r in rs) + " |",
+                "|---|" + "---|" * len(rs)]
+        for s in ss:
+            cells = ["".join(OUTCOME_MARK.get(by[(s, r, m, kn)]["outcome"], "-") if (s, r, m, kn) in by else "-"
+                             for m in ms) for r in rs]
+            out.append(f"| {s:g} | " + " | ".join(cells) + " |")
+        out.append("")
+    worst = [r for r in rows if r["outcome"] == "stable"]
+    if worst:
+        top = max(worst, key=lambda r: r["peak_overlap"])
+        out += [f"Largest overlap of any step among the stable runs: {100 * top['peak_overlap']:.3g} % of d "
+                f"(s = {top['s']:g}, R = {top['R']:g}, Shields {top['shields']:.3g}, k_n = {top['k_n']:g}).", ""]
+    others = [r for r in rows if r["outcome"] != "stable"]
+    if others:
+        out += ["## Not stable: the messages", ""]
+        for r in others:
+            what = r.get("message", "") or (f"max overlap {100 * r['max_overlap']:.3g} %, mean {100 * r['mean_overlap']:.3g} %, "
+                                            f"peak {100 * r['peak_overlap']:.3g} % of d, kinetic energy per grain "
+                                            f"{r['kinetic_energy_per_grain']:.3g}")
+            out.append(f"- s = {r['s']:g}, R = {r['R']:g}, Shields {r['shields']:.3g}, k_n = {r['k_n']:g}: "
+                       f"**{r['outcome']}**: {what}")
+        out.append("")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--s", type=float, nargs="+", default=S)
@@ -92,8 +143,10 @@ def main(argv=None) -> int:
     ap.add_argument("--kn", type=float, nargs="+", default=KN)
     ap.add_argument("--time", type=float, default=3.0, help="simulated time per combination [sqrt(d/g)]")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("-o", "--output", help="folder for stability-map.json and stability-map.md")
     args = ap.parse_args(argv)
     rows = []
+    wall0 = time.perf_counter()
     for s in args.s:
         for r in args.R:
             for m in args.multiples:
@@ -107,11 +160,19 @@ def main(argv=None) -> int:
                         print(f"s = {s:<7g} R = {r:<6g} Theta = {rec['shields']:<8.3g} k_n = {kn:<7g} "
                               f"{rec['outcome']:9s} {extra}", flush=True)
     counts = {k: sum(r["outcome"] == k for r in rows) for k in ("stable", "refused", "unstable", "suspect")}
+    doc = {"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
+           "date": time.strftime("%Y-%m-%d"), "time": args.time, "length": 20.0,
+           "wall_seconds": time.perf_counter() - wall0, "counts": counts, "results": rows}
     if args.json:
-        print(json.dumps({"machine": platform.node(), "cpus": os.cpu_count(), "pysed": pysed.__version__,
-                          "counts": counts, "results": rows}, indent=1))
+        print(json.dumps(doc, indent=1))
     else:
         print(counts)
+    if args.output:
+        os.makedirs(args.output, exist_ok=True)
+        with open(os.path.join(args.output, "stability-map.json"), "w") as f:
+            json.dump(doc, f, indent=1)
+        with open(os.path.join(args.output, "stability-map.md"), "w") as f:
+            f.write(markdown(doc))
     return 0 if counts["unstable"] == 0 and counts["suspect"] == 0 else 1
 
 

@@ -48,3 +48,25 @@ def test_contacts_too_soft_for_the_impacts_are_refused_with_what_works():
     hertz.bed = b
     with pytest.raises(pysed.ParameterError, match="contact.young_modulus = 1000 is too soft"):
         pysed.Simulation(hertz)
+
+
+def test_the_stability_map_reports_each_outcome_and_why(tmp_path):
+    """bench/stability_map.py -o DIR: the JSON and the map's tables agree, and a refusal is listed
+    with its message (what to change)."""
+    import json
+
+    from stability_map import main
+    code = main(["--s", "2", "2000", "--R", "10", "--multiples", "10", "--kn", "1e3", "1e5", "--time", "0.3",
+                 "-o", str(tmp_path)])
+    doc = json.loads((tmp_path / "stability-map.json").read_text())
+    outcome = {(r["s"], r["k_n"]): r["outcome"] for r in doc["results"]}
+    assert outcome[(2000.0, 1e3)] == "refused" and outcome[(2.0, 1e5)] == "stable"
+    assert doc["counts"]["refused"] == sum(v == "refused" for v in outcome.values())
+    assert code == (0 if doc["counts"]["unstable"] == doc["counts"]["suspect"] == 0 else 1)
+    md = (tmp_path / "stability-map.md").read_text()
+    marks = {"stable": "S", "refused": "r", "unstable": "U", "suspect": "?"}
+    for kn in (1e3, 1e5):
+        table = md.split(f"## k_n = {kn:g} m g/d")[1].split("##")[0]
+        for s in (2.0, 2000.0):
+            assert f"| {s:g} | {marks[outcome[(s, kn)]]} |" in table
+    assert "contact.normal_stiffness = 1000 is too soft" in md.split("## Not stable")[1]
