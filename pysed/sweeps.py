@@ -55,6 +55,7 @@ import json
 import math
 import os
 import re
+import sys
 import time as _time
 import traceback
 from typing import Any, Mapping, Optional, Sequence, Union
@@ -503,8 +504,12 @@ class _SweepJob:
         if not pending:
             return
         from distributed import Event, wait
+        message = ("interrupted: the points in flight are writing their checkpoints (up to 120 s; a second "
+                   "Ctrl-C stops at once), the others are cancelled ...")
         if self.bar is not None:
-            self.bar.write("interrupted: the points in flight are writing their checkpoints ...")
+            self.bar.write(message)
+        else:  # quiet: still say why it has not stopped yet
+            print(message, file=sys.stderr, flush=True)
         Event(self.stop_name, client=self.conn.client).set()
         wait(pending, timeout=120)
         for f in pending:

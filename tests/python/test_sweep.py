@@ -223,9 +223,10 @@ checkpoint_interval = 2.0
     one_finished_one_in_flight(short, long_, proc, timeout=120)
     proc.send_signal(signal.SIGINT)
     t0 = time.time()
-    proc.communicate(timeout=60)
+    said, _ = proc.communicate(timeout=60)
     print(f"the sweep stopped {time.time() - t0:.1f} s after Ctrl-C")
     assert proc.returncode != 0
+    assert "interrupted: the points in flight are writing their checkpoints" in said  # even with -q
     with h5py.File(long_, "r", locking=False) as b:
         assert b.attrs["status"] == "interrupted"  # stopped cleanly, with a checkpoint
     finished_mtime = os.stat(short).st_mtime_ns
