@@ -71,12 +71,24 @@ def per_shields(ds, name: str):
 
 def log_slope(theta, value, min_shields: float = 0.0) -> float:
     """The slope of log(value) against log(Theta), a least-squares line through the points with
-    Theta >= min_shields and value > 0; nan with fewer than two."""
+    Theta >= min_shields, Theta > 0 and value > 0 (nan values are left out); nan with fewer than two."""
     theta, value = np.asarray(theta, float), np.asarray(value, float)
-    good = np.isfinite(value) & (value > 0) & (theta >= min_shields - 1e-12)
+    good = np.isfinite(value) & (value > 0) & (theta > 0) & (theta >= min_shields - 1e-12)
     if good.sum() < 2:
         return math.nan
     return float(np.polyfit(np.log(theta[good]), np.log(value[good]), 1)[0])
+
+
+def excess_log_slope(theta, value, theta_d: float, min_shields: float = 0.0) -> float:
+    """The slope of log(value) against log(Theta - Theta_d) over the points with Theta >= min_shields
+    and Theta > Theta_d: the exponent p of value ~ (Theta - Theta_d)^p, which a straight threshold fit
+    of value^(1/p) presumes (curvature in that fit shows here as a slope away from p); nan with fewer
+    than two points or without a threshold."""
+    theta = np.asarray(theta, float)
+    if not math.isfinite(theta_d):
+        return math.nan
+    excess = np.where((theta >= min_shields - 1e-12) & (theta > theta_d), theta - theta_d, np.nan)
+    return log_slope(excess, value, 0.0)
 
 
 def fit_threshold(theta, value, exponent: float, error=None):
@@ -176,6 +188,9 @@ def flux_curve(case, ds, results, datasets, folder):
     if ok.sum() >= 2:
         measured["ubar_relative_range"] = float((ubar[ok].max() - ubar[ok].min()) / ubar[ok].mean())
     low = float(opts.get("slope_min_shields", 0.0))
+    slope = excess_log_slope(theta, q, theta_d, low)
+    if math.isfinite(slope):
+        measured["flux_excess_log_slope"] = slope
     # the same over the largest Shields numbers only (asymptote_min_shields): where a scaling law's
     # offsets (Theta_d, mu_d / mu_s) no longer bend it, the slope that its asymptote predicts
     high = float(opts.get("asymptote_min_shields", math.inf))
