@@ -41,7 +41,7 @@ def one_finished_one_in_flight(finished, in_flight, proc, timeout, min_checkpoin
                 if (a.attrs["status"] == "finished" and "checkpoint" in b and b.attrs["status"] == "running"
                         and b["checkpoint"].attrs["time"] >= min_checkpoint_time):
                     return
-        except (OSError, KeyError):
+        except (OSError, KeyError, RuntimeError):  # read mid-write (no lock): HDF5 may see a torn file
             pass
         time.sleep(0.05)
     proc.kill()
