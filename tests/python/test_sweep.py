@@ -173,7 +173,7 @@ def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
                 try:
                     with h5py.File(path, "r", locking=False) as h5:
                         ready = "checkpoint" in h5 and h5["checkpoint"].attrs["time"] >= 4.0
-                except OSError:
+                except (OSError, KeyError, RuntimeError):  # read mid-write (no lock): may look torn
                     ready = False
                 if ready:
                     # the worker running this point: SIGKILL, no chance to clean up
