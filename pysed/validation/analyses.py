@@ -388,7 +388,7 @@ def density_ratio(case, ds, results, datasets, folder):
         theta_n, _ = fit_threshold(th, n, 1.0)
         ok = np.isfinite(ub) & (ub > 0)
         if ok.sum() >= 2:
-            slopes[s] = float(np.polyfit(np.log(np.sqrt(th[ok] * (s - 1))), np.log(ub[ok]), 1)[0])
+            slopes[s] = log_slope(np.sqrt(th * (s - 1)), ub)  # ubar against u*
             measured[f"ubar_log_slope_s{s:g}"] = slopes[s]
             near[s] = float(ub[ok][0] / math.sqrt(s - 1))  # ubar / sqrt((s-1) g d) at the lowest Shields
         measured[f"n_threshold_s{s:g}"] = theta_n
