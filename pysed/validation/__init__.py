@@ -83,14 +83,52 @@ def load_case(path: str) -> Case:
     analysis = spec.get("analysis", "flux-curve")
     if analysis not in analyses.ANALYSES:
         raise _core.ParameterError(f"{path}: analysis = {analysis!r} is unknown; valid: {', '.join(analyses.names())}")
+    options = spec.get("analysis_options", {})
+    if not isinstance(options, dict):
+        raise _core.ParameterError(f"{path}: analysis_options must be a table, got {options!r}")
+    options = analyses.check_options(analysis, options, f"{path}: [analysis_options]")
     checks = list(spec.get("checks", []))
     for c in checks:
-        missing = [k for k in ("name", "quantity") if k not in c]
-        if missing or not (("expected" in c and "tolerance" in c) or "range" in c):
-            raise _core.ParameterError(f"{path}: check {c.get('name', c)!r} needs name, quantity and expected + "
-                                       "tolerance or range = [lo, hi]")
+        _check_check(path, c)
     return Case(name=name, path=path, spec=spec, title=spec.get("title", name), reference=spec.get("reference", ""),
-                analysis_name=analysis, analysis=dict(spec.get("analysis_options", {})), checks=checks)
+                analysis_name=analysis, analysis=options, checks=checks)
+
+
+#: The keys a ``[[checks]]`` entry may have.
+CHECK_KEYS = ("name", "quantity", "expected", "tolerance", "range", "source", "modes", "known_deviation")
+
+
+def _check_check(path: str, c: Any) -> None:
+    """Raises ParameterError naming the check, the key and its value when a ``[[checks]]`` entry is malformed."""
+    if not isinstance(c, dict):
+        raise _core.ParameterError(f"{path}: a [[checks]] entry must be a table, got {c!r}")
+    label = f"{path}: check {c.get('name', '(unnamed)')!r}"
+    missing = [k for k in ("name", "quantity") if k not in c]
+    if missing or not (("expected" in c and "tolerance" in c) or "range" in c):
+        raise _core.ParameterError(f"{label} needs name, quantity and expected + tolerance or range = [lo, hi]")
+    unknown = sorted(set(c) - set(CHECK_KEYS))
+    if unknown:
+        raise _core.ParameterError(f"{label}: unknown key(s) {', '.join(unknown)}; valid: {', '.join(CHECK_KEYS)}")
+    for key in ("name", "quantity", "source", "known_deviation"):
+        if key in c and not isinstance(c[key], str):
+            raise _core.ParameterError(f"{label}: {key} = {c[key]!r}: expected a string")
+
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))
+    if "range" in c:
+        r = c["range"]
+        if not (isinstance(r, list) and len(r) == 2 and all(number(v) for v in r) and r[0] <= r[1]):
+            raise _core.ParameterError(f"{label}: range = {r!r}: expected [lo, hi], two numbers with lo <= hi")
+        if "expected" in c or "tolerance" in c:
+            raise _core.ParameterError(f"{label}: give either range or expected + tolerance, not both")
+    else:
+        if not number(c["expected"]):
+            raise _core.ParameterError(f"{label}: expected = {c['expected']!r}: expected a finite number")
+        if not number(c["tolerance"]) or c["tolerance"] < 0:
+            raise _core.ParameterError(f"{label}: tolerance = {c['tolerance']!r}: expected a number >= 0")
+    modes = c.get("modes", list(MODES))
+    if not (isinstance(modes, list) and modes and all(m in MODES for m in modes)):
+        raise _core.ParameterError(f"{label}: modes = {modes!r}: expected a non-empty list of {', '.join(MODES)}")
 
 
 def load_cases(suite: str, names: Optional[list] = None) -> list[Case]:

@@ -544,11 +544,80 @@ def flume_as_run(case, ds, results, datasets, folder):
 ANALYSES: dict[str, Callable] = {"flux-curve": flux_curve, "density-ratio": density_ratio,
                                  "flume-as-run": flume_as_run}
 
+#: The ``[analysis_options]`` each analysis reads: option -> (kind, allowed, what it does). Kinds:
+#: "number" (allowed: (lo, hi), inclusive), "bool", "pair" (two increasing numbers in (lo, hi)),
+#: "laws" (a list of :data:`LAWS` names), "columns" (a table of the allowed keys to column names).
+#: A case's options are checked against it when the case is loaded (:func:`check_options`).
+OPTIONS: dict[str, dict[str, tuple]] = {
+    "flux-curve": {
+        "exponent": ("number", (0.1, 5.0), "the power of the threshold fit Q = a (Theta - Theta_d)^exponent"),
+        "slope_min_shields": ("number", (0.0, 100.0), "the log-slopes use the points with Theta at or above it"),
+        "asymptote_min_shields": ("number", (0.0, 100.0), "the asymptotic log-slopes use the points at or above it"),
+        "plot_power": ("bool", None, "draw Q against Theta^exponent"),
+        "laws": ("laws", None, "model curves drawn beside the runs and compared"),
+        "profile_shields": ("number", (0.0, 100.0), "the Shields number whose profiles are drawn and measured"),
+        "mixing_length_fit": ("pair", (0.0, 1e5), "heights [d] above the bed of the l ~ kappa z fit"),
+        "profile_zmax": ("number", (0.0, 1e5), "the profiles' top [d] in the figures"),
+        "clear_above": ("number", (0.0, 1e5), "the height [d] above which the fluid counts as clear"),
+        "velocity_profiles": ("bool", None, "draw the fluid and grain velocity profiles (paper's Fig. 6)"),
+    },
+    "density-ratio": {},
+    "flume-as-run": {
+        "run_columns": ("columns", ("slope", "shields", "grain_size_mm", "velocity", "flux", "id"),
+                        "the data sets' column names for each quantity of a flume run"),
+        "roughness_height": ("number", (0.0, 100.0), "k_s [d] of Keulegan's resistance law drawn beside the runs"),
+    },
+}
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
+        and math.isfinite(float(value))
+
+
+def check_options(analysis: str, options: dict, where: str = "analysis_options") -> dict:
+    """``options`` checked against :data:`OPTIONS` for ``analysis``, numbers as floats; raises
+    ParameterError naming the option, its value and what is allowed."""
+    from .. import _core
+    schema = OPTIONS.get(analysis, {})
+    out = {}
+    for key, value in options.items():
+        if key not in schema:
+            valid = ", ".join(sorted(schema)) or "none"
+            raise _core.ParameterError(f"{where}: option {key!r} is unknown to the {analysis!r} analysis; valid: {valid}")
+        kind, allowed, _ = schema[key]
+        bad = f"{where}: {key} = {value!r}"
+        if kind == "number":
+            lo, hi = allowed
+            if not _is_number(value) or not lo <= float(value) <= hi:
+                raise _core.ParameterError(f"{bad}: expected a number in [{lo:g}, {hi:g}]")
+            value = float(value)
+        elif kind == "bool":
+            if not isinstance(value, bool):
+                raise _core.ParameterError(f"{bad}: expected true or false")
+        elif kind == "pair":
+            lo, hi = allowed
+            if not (isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(v) for v in value)
+                    and lo <= float(value[0]) < float(value[1]) <= hi):
+                raise _core.ParameterError(f"{bad}: expected [low, high], two numbers with {lo:g} <= low < high <= {hi:g}")
+            value = [float(v) for v in value]
+        elif kind == "laws":
+            if not isinstance(value, (list, tuple)) or any(v not in LAWS for v in value):
+                raise _core.ParameterError(f"{bad}: expected a list of law names from {', '.join(sorted(LAWS))}")
+            value = list(value)
+        elif kind == "columns":
+            if not isinstance(value, dict) or any(k not in allowed or not isinstance(v, str) for k, v in value.items()):
+                raise _core.ParameterError(f"{bad}: expected a table of column names (strings) for the keys "
+                                           f"{', '.join(allowed)}")
+            value = dict(value)
+        out[key] = value
+    return out
+
 
 def names() -> list[str]:
     return sorted(ANALYSES)
 
 
-__all__ = ["ANALYSES", "LAWS", "PANELS", "charru_model", "fit_threshold", "flume_as_run", "flux_curve",
+__all__ = ["ANALYSES", "LAWS", "OPTIONS", "PANELS", "charru_model", "check_options", "fit_threshold", "flume_as_run", "flux_curve",
            "keulegan_law", "mpm_law", "names",
            "per_shields", "steady_profiles", "wong_parker_law"]

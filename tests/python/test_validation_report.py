@@ -379,3 +379,41 @@ def test_the_excess_slope_recovers_the_transport_law_s_power():
     assert excess_log_slope(theta, bent, 0.12, 0.3) > 1.5 + 0.25  # outside water-flux's check
     assert math.isnan(excess_log_slope(theta, bent, math.nan))
     assert math.isnan(excess_log_slope(theta, bent, 0.12, 0.9))  # one point left
+
+
+def test_a_case_s_options_and_checks_are_refused_with_what_is_allowed(tmp_path):
+    """[analysis_options] and [[checks]] are checked when a case is loaded: an unknown option, a
+    value of the wrong kind or out of range, a malformed check, each named with its value."""
+    from pysed.validation import load_case
+    base = ('title = "t"\nanalysis = "flux-curve"\n[quick]\nscene = { preset = "paper-water", size = "small" }\n'
+            'grid = { shields = [0.3] }\n')
+    check = '[[checks]]\nname = "c"\nquantity = "threshold"\nexpected = 0.12\ntolerance = 0.04\n'
+
+    def load(options="", checks=check):
+        path = tmp_path / "case.toml"
+        path.write_text(base + "[analysis_options]\n" + options + checks)
+        return load_case(str(path))
+    assert load("exponent = 1\nlaws = [\"mpm\"]\n").analysis == {"exponent": 1.0, "laws": ["mpm"]}
+    refusals = [
+        ("exponnt = 1.5\n", "option 'exponnt' is unknown to the 'flux-curve' analysis; valid: asymptote_min_shields"),
+        ("exponent = \"1.5\"\n", r"exponent = '1.5': expected a number in \[0.1, 5\]"),
+        ("exponent = 0.0\n", r"exponent = 0.0: expected a number in \[0.1, 5\]"),
+        ("mixing_length_fit = [40.0, 20.0]\n", r"mixing_length_fit = \[40.0, 20.0\]: expected \[low, high\]"),
+        ("laws = [\"mpm\", \"einstein\"]\n", "expected a list of law names from charru-2004, mpm, wong-parker"),
+        ("plot_power = 1\n", "plot_power = 1: expected true or false"),
+        ("roughness_height = 2.0\n", "'roughness_height' is unknown to the 'flux-curve' analysis"),
+    ]
+    for options, message in refusals:
+        with pytest.raises(pysed.ParameterError, match=message):
+            load(options)
+    bad_checks = [
+        (check.replace("tolerance = 0.04", "tolerance = -0.04"), "tolerance = -0.04: expected a number >= 0"),
+        (check + 'modes = ["fll"]\n', r"modes = \['fll'\]: expected a non-empty list of quick, full"),
+        (check + 'tolerence = 0.1\n', "unknown key.s. tolerence"),
+        (check.replace("expected = 0.12\ntolerance = 0.04", "range = [2.0, 1.0]"),
+         r"range = \[2.0, 1.0\]: expected \[lo, hi\]"),
+        (check.replace("quantity = \"threshold\"\n", ""), "needs name, quantity"),
+    ]
+    for checks, message in bad_checks:
+        with pytest.raises(pysed.ParameterError, match=r"check 'c'.*" + message):
+            load("", checks)
