@@ -224,7 +224,7 @@ def main(argv=None) -> int:
     g.add_argument("--full", action="store_true", help="the paper-size science runs (hours; resumable)")
     va.add_argument("-o", "--output", default="report", help="the report folder (default report/)")
     va.add_argument("--suite", default=None, help="the suite folder (default ./validation)")
-    va.add_argument("--case", action="append", help="run only this case (repeatable); the report still shows "
+    va.add_argument("--case", action="append", help="run only this case (repeatable: the cases run in the order given); the report still shows "
                     "the others' cached results, the exit status is this case's")
     va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")

@@ -280,7 +280,8 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     # others are re-rendered from their cached runs, and a case never run is listed as such (a full
     # suite run case by case over several sessions shows all it has so far).
     # The cases asked for send all their points to the cluster at once, each case at a lower
-    # priority than the one before: the points run case by case, and when a case's last points run
+    # priority than the one before (in the order of ``cases`` when given, else the suite's): the
+    # points run case by case, and when a case's last points run
     # the idle workers already start the next case's.
     t0 = _time.perf_counter()
     jobs: dict = {}
@@ -288,7 +289,9 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
         if not render_only:
             for case in all_cases:  # the recorded points: the sweep skips them
                 _record.seed(records, mode, case.name, os.path.join(output, "runs", f"{case.name}-{mode}"))
-            for k, case in enumerate(c for c in load_cases(suite) if c.name in selected):
+            # in the order asked for (``cases``), else the suite's
+            order = list(cases) if cases else [c.name for c in all_cases]
+            for k, case in enumerate(sorted(all_cases, key=lambda c: order.index(c.name))):
                 job = _SweepJob(case.sweep_spec(mode), output=os.path.join(output, "runs", f"{case.name}-{mode}"),
                                 progress=progress)
                 jobs[case.name] = job

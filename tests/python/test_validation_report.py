@@ -243,6 +243,8 @@ run = {{ until = 40.0 }}
         result = {}
         for name in names:
             path = out / "runs" / f"{name}-quick" / "points" / "shields-0.5.h5"
+            if not path.exists():
+                continue
             with h5py.File(path, "r") as h5:
                 wall = float(h5.attrs["wall_seconds"])
             end = path.stat().st_mtime
@@ -257,6 +259,11 @@ run = {{ until = 40.0 }}
     two = spans(tmp_path / "two")
     assert two["beta"][0] < two["alpha"][1] - 0.3  # beta began while alpha was still running
     assert two["gamma"][0] >= min(two["alpha"][1], two["beta"][1]) - 0.2  # gamma waited for a free worker
+    # the cases asked for run in the order asked
+    pysed.validation.run_suite(str(suite), "quick", str(tmp_path / "asked"), progress=False, workers=1,
+                               cases=["gamma", "alpha"])
+    asked = spans(tmp_path / "asked")
+    assert set(asked) == {"gamma", "alpha"} and asked["gamma"][1] <= asked["alpha"][0] + 0.2
 
 
 def test_the_report_lists_the_points_still_drifting():
