@@ -276,7 +276,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         return 130
     except (_core.ParameterError, _core.IoError, OSError, ValueError) as err:
-        print(f"pysed {args.command}: {err}", file=sys.stderr)
+        print(f"pysed {args.command}: {str(err) or type(err).__name__}", file=sys.stderr)  # never an empty message
         return 2
 
 

@@ -500,19 +500,13 @@ class _SweepJob:
     def interrupt(self) -> None:
         """Ctrl-C: the points in flight checkpoint and stop (resumed by the next run of the sweep),
         the points not started are cancelled; a second Ctrl-C stops at once."""
-        pending = [f for f in self.futures if self.futures[f] not in self.records]
-        if not pending:
-            return
-        from distributed import Event, wait
-        message = ("interrupted: the points in flight are writing their checkpoints (up to 120 s; a second "
-                   "Ctrl-C stops at once), the others are cancelled ...")
-        if self.bar is not None:
-            self.bar.write(message)
-        else:  # quiet: still say why it has not stopped yet
-            print(message, file=sys.stderr, flush=True)
-        Event(self.stop_name, client=self.conn.client).set()
-        wait(pending, timeout=120)
-        for f in pending:
+        interrupt_all([self])
+
+    def _pending(self) -> list:
+        return [f for f in self.futures if self.futures[f] not in self.records]
+
+    def _collect_done(self) -> None:
+        for f in self._pending():
             if f.status in ("finished", "error"):
                 self._collect(f)
         self.save_manifest()
@@ -523,6 +517,41 @@ class _SweepJob:
             self.conn = None
         if self.bar is not None:
             self.bar.close()
+
+
+def interrupt_all(jobs: list, timeout: float = 120.0) -> list:
+    """Ctrl-C for sweeps sharing a cluster: every job's points are told to stop at once (the ones in
+    flight checkpoint, the ones not started return), then all are waited for, ``timeout`` seconds
+    in all. Stopping the jobs one after the other would let a later job's points start on a worker
+    freed by an earlier one's, and an earlier job's point queued behind it on that worker would
+    keep its wait past the timeout. Returns the points that did not stop in time, as
+    ``<sweep folder>/<point>`` (they resume from their last regular checkpoint)."""
+    from distributed import Event, wait
+    jobs = [j for j in jobs if j._pending()]
+    if not jobs:
+        return []
+    message = ("interrupted: the points in flight are writing their checkpoints (up to %g s; a second "
+               "Ctrl-C stops at once), the others are cancelled ..." % timeout)
+    bar = next((j.bar for j in jobs if j.bar is not None), None)
+    if bar is not None:
+        bar.write(message)
+    else:  # quiet: still say why it has not stopped yet
+        print(message, file=sys.stderr, flush=True)
+    for job in jobs:
+        Event(job.stop_name, client=job.conn.client).set()
+    pending = [f for job in jobs for f in job._pending()]
+    try:
+        wait(pending, timeout=timeout)
+    except TimeoutError:
+        pass
+    late = []
+    for job in jobs:
+        job._collect_done()
+        late += [f"{os.path.basename(os.path.normpath(job.output))}/{job.futures[f]}" for f in job._pending()]
+    if late:
+        print(f"{len(late)} point(s) did not stop within {timeout:g} s ({', '.join(late)}): they resume from "
+              "their last regular checkpoint", file=sys.stderr, flush=True)
+    return late
 
 
 def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:

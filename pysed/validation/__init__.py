@@ -257,7 +257,7 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     for ``--full`` is the suite's ``results/``): a case's recorded points are copied into its runs
     folder before it runs (the sweep skips them; render-only renders a case without runs from its
     record), and every case rendered or interrupted digests its finished points into it."""
-    from ..sweeps import _Connection, _SweepJob, open_sweep
+    from ..sweeps import _Connection, _SweepJob, interrupt_all, open_sweep
     from . import record as _record
     if mode not in MODES:
         raise _core.ParameterError(f"mode = {mode!r} is invalid; valid: {', '.join(MODES)}")
@@ -344,8 +344,7 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                 else:
                     _record.write(records, case, mode, sections[-1], runs)
     except KeyboardInterrupt:
-        for job in jobs.values():
-            job.interrupt()
+        interrupt_all(list(jobs.values()))
         if records:  # what finished is kept
             for name in jobs:
                 _record.keep_finished(records, mode, name, os.path.join(output, "runs", f"{name}-{mode}"))

@@ -254,3 +254,39 @@ def test_the_example_sweep_file_is_valid(repo_root):
     for p in points:  # every point builds a valid scene
         scene = scenes.from_spec(sweeps.point_spec(spec["scene"], p))
         assert scene.fluid.shields == p["shields"] and scene.bed.seed == p["seed"]
+
+
+def test_an_interrupt_that_outlasts_its_wait_names_the_late_points(tmp_path, capsys):
+    """Ctrl-C with points that do not stop within the wait: no exception escapes (a TimeoutError
+    used to end `pysed validate` with an empty message, skipping what the interrupt keeps), the late
+    points are named, and they still stop with a checkpoint; several jobs are stopped together."""
+    spec = {"scene": {"preset": "paper-water", "size": "small", "bed": {"thickness": 3.0}},
+            "grid": {"shields": [0.4]}, "run": {"until": 200.0, "sample_interval": 0.5, "checkpoint_interval": 2.0}}
+    conn = sweeps._Connection(None, 1)
+    try:
+        jobs = [sweeps._SweepJob(spec, output=str(tmp_path / name), progress=False) for name in ("a", "b")]
+        for k, job in enumerate(jobs):
+            job.submit(conn.client, priority=-k)
+        path = tmp_path / "a" / "points" / "shields-0.4.h5"
+        deadline = time.time() + 120
+        while time.time() < deadline:
+            try:
+                with h5py.File(path, "r", locking=False) as h5:
+                    if "checkpoint" in h5 and h5.attrs["status"] == "running":
+                        break
+            except (OSError, KeyError, RuntimeError):
+                pass
+            time.sleep(0.05)
+        else:
+            pytest.fail("the point never ran")
+        late = sweeps.interrupt_all(jobs, timeout=0.0)
+        assert late == ["a/shields-0.4", "b/shields-0.4"]  # a's in flight, b's queued: no time for either
+        assert "did not stop within 0 s (a/shields-0.4, b/shields-0.4)" in capsys.readouterr().err
+        for job in jobs:
+            job.finish()
+        assert jobs[0].records["shields-0.4"]["status"] == "interrupted"
+        assert jobs[1].records["shields-0.4"]["action"] == "not started: the sweep was stopped"
+        with h5py.File(path, "r", locking=False) as h5:
+            assert h5.attrs["status"] == "interrupted" and h5["checkpoint"].attrs["time"] > 0
+    finally:
+        conn.close()
