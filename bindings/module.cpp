@@ -276,12 +276,12 @@ PYBIND11_MODULE(_core, m) {
         Bed b;
         b.domain = domain;
         b.grains = grains_from_state(grains);
-        b.grains.validate();
         b.volume_fraction = volume_fraction;
         b.surface_height = surface_height;
         b.bottom_height = bottom_height;
         b.seed = seed;
         b.settled = true;
+        b.validate();
         return b;
       }, py::arg("domain"), py::arg("grains"), py::arg("volume_fraction"), py::arg("surface_height"),
          py::arg("bottom_height"), py::arg("seed") = 0,

@@ -29,6 +29,27 @@ def _fields(obj: Any) -> list[str]:
     return sorted(n for n in dir(obj) if not n.startswith("_") and not callable(getattr(obj, n)))
 
 
+def _set(obj: Any, key: str, value: Any, what: str) -> None:
+    """``obj.key = value`` with the field's own type: a flag takes only True or False, a number
+    only a number (not a flag), so that nan, 2 or "no" never become True and True never becomes 1."""
+    current = getattr(obj, key)
+    is_flag = isinstance(value, bool) or type(value).__name__ == "bool_"
+    if isinstance(current, bool):
+        ok, expected = is_flag, "true or false"
+    elif isinstance(current, numbers.Integral):
+        ok, expected = isinstance(value, numbers.Integral) and not is_flag, "an integer"
+    elif isinstance(current, numbers.Real):
+        ok, expected = isinstance(value, numbers.Real) and not is_flag, "a number"
+    else:
+        ok, expected = True, type(current).__name__
+    try:
+        if not ok:
+            raise TypeError
+        setattr(obj, key, value)
+    except TypeError as err:
+        raise ParameterError(f"{what}.{key} = {value!r} has the wrong type: expected {expected}") from err
+
+
 def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:
     """Sets each key of ``values`` on ``obj``; an unknown key lists the valid ones."""
     if values is None:
@@ -39,13 +60,7 @@ def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:
     for key, value in values.items():
         if key not in valid:
             raise ParameterError(f"{what}: unknown option '{key}'; valid options: {', '.join(valid)}")
-        try:
-            setattr(obj, key, value)
-        except TypeError as err:
-            current = getattr(obj, key)
-            raise ParameterError(
-                f"{what}.{key} = {value!r} has the wrong type: expected {type(current).__name__}"
-            ) from err
+        _set(obj, key, value, what)
     return obj
 
 
@@ -105,6 +120,8 @@ def to_dict(obj: Any) -> dict:
 
 def from_dict(obj: Any, values: Mapping[str, Any], what: str) -> Any:
     """Sets the fields of ``obj`` from ``values`` (as written by :func:`to_dict`), recursively."""
+    if not isinstance(values, Mapping):
+        raise ParameterError(f"{what}: expected a table of options, got {values!r}")
     valid = _fields(obj)
     for key, value in values.items():
         if key not in valid:
@@ -118,9 +135,5 @@ def from_dict(obj: Any, values: Mapping[str, Any], what: str) -> Any:
             from_dict(current, value, f"{what}.{key}")
             setattr(obj, key, current)
         else:
-            try:
-                setattr(obj, key, value)
-            except TypeError as err:
-                raise ParameterError(
-                    f"{what}.{key} = {value!r} has the wrong type: expected {type(current).__name__}") from err
+            _set(obj, key, value, what)
     return obj

@@ -74,7 +74,12 @@ def scene_from_arguments(args) -> _core.Scene:
 
 
 def _until(text: str):
-    return "converged" if text == "converged" else float(text)
+    if text == "converged":
+        return "converged"
+    try:
+        return float(text)
+    except ValueError:
+        raise _core.ParameterError(f"--until {text!r} is invalid: a time [sqrt(d/g)] or 'converged'") from None
 
 
 def _print_summary(s: dict) -> None:
@@ -84,12 +89,13 @@ def _print_summary(s: dict) -> None:
 
 
 def cmd_run(args) -> int:
-    from .simulation import Simulation
+    from .simulation import Simulation, check_run_arguments
+    run = dict(rtol=args.rtol, max_time=args.max_time, sample_interval=args.sample_interval,
+               checkpoint_interval=args.checkpoint_interval, snapshot_interval=args.snapshot_interval)
+    check_run_arguments(_until(args.until), **run)  # before the bed is prepared (minutes at the paper's size)
     scene = scene_from_arguments(args)
     sim = Simulation(scene, threads=args.threads)
-    summary = sim.run(_until(args.until), output=args.output, rtol=args.rtol, max_time=args.max_time,
-                      sample_interval=args.sample_interval, checkpoint_interval=args.checkpoint_interval,
-                      snapshot_interval=args.snapshot_interval, progress=not args.quiet)
+    summary = sim.run(_until(args.until), output=args.output, progress=not args.quiet, **run)
     _print_summary(summary)
     return 0
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional
 
 from . import _core
-from ._options import as_float, contact_options
+from ._options import as_float, as_int, contact_options
 
 
 def names() -> list[str]:
@@ -36,8 +36,10 @@ def options(**kwargs: Any) -> _core.ContactOptions:
 def contact_time(d_i: float = 1.0, d_j: float = 1.0, fixed_partner: bool = False,
                  **kwargs: Any) -> float:
     """Duration of a head-on binary contact [sqrt(d/g)] for the law given by ``kwargs``."""
+    if not isinstance(fixed_partner, bool):
+        raise _core.ParameterError(f"fixed_partner = {fixed_partner!r} is invalid: True or False")
     return _core.binary_contact_time(contact_options(kwargs), as_float("d_i", d_i), as_float("d_j", d_j),
-                                     bool(fixed_partner))
+                                     fixed_partner)
 
 
 def stable_time_step(d_min: float = 0.8, **kwargs: Any) -> float:
@@ -70,8 +72,9 @@ def binary_collision(normal_force: Callable[[float, float, float], float], speed
     for name, value in (("speed", v), ("m_eff", m), ("r_eff", r)):
         if not value > 0 or math.isinf(value):
             raise _core.ParameterError(f"{name} = {value!r} is invalid: must be a finite number > 0")
-    if int(steps_per_contact) < 100:
-        raise _core.ParameterError(f"steps_per_contact = {steps_per_contact!r} is invalid: must be >= 100")
+    steps_per_contact = as_int("steps_per_contact", steps_per_contact, 100, 10 ** 7)  # beyond: hours in Python
+    if not callable(normal_force):
+        raise _core.ParameterError(f"normal_force = {normal_force!r} is invalid: a function (delta, rate, r_eff) -> force")
 
     def force(delta: float, rate: float) -> float:
         f = float(normal_force(max(delta, 0.0), rate, r))

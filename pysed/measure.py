@@ -22,6 +22,8 @@ from typing import Optional
 
 import numpy as np
 
+from ._core import ParameterError
+
 SCALARS = ("time", "q_sat", "n", "ubar", "kinetic_energy", "bed_surface")
 #: A grain counts as moving when faster than this fraction of its settling velocity in fluid at rest
 #: (water-like s = 2, R = 10: 0.035 sqrt(g d); a resting bed creeps at 1e-4 and bedload moves at 0.5
@@ -59,7 +61,11 @@ def ceased_since(time, moving, span: float = CESSATION_TIME, min_samples: int = 
     moving); else nan."""
     t = np.asarray(time, dtype=float)
     m = np.asarray(moving, dtype=float)
-    if len(t) == 0 or len(m) != len(t):
+    if isinstance(span, bool) or not isinstance(span, (int, float)) or not span >= 0:
+        raise ParameterError(f"span = {span!r} is invalid: a time >= 0 [sqrt(d/g)] (inf: never)")
+    if len(m) != len(t):
+        raise ParameterError(f"time and moving differ in length ({len(t)} and {len(m)} samples)")
+    if len(t) == 0:
         return math.nan
     active = np.nonzero(~(m == 0))[0]  # nan != 0: counts as moving
     first = int(active[-1]) + 1 if len(active) else 0
@@ -87,7 +93,12 @@ def at_rest(summary: dict, ceased_at: float) -> dict:
 
 
 def scalars(sim, phi_b: float, density_ratio: float, moving_speed: Optional[float] = None) -> dict:
-    """The scalars of one sample (SCALARS, and ``moving_grains`` when ``moving_speed`` is given)."""
+    """The scalars of one sample (SCALARS, and ``moving_grains`` when ``moving_speed`` is given);
+    ``density_ratio`` inf (no fluid) leaves the flux in units of sqrt(g d) d."""
+    if not 0 < phi_b <= 1:
+        raise ParameterError(f"phi_b = {phi_b!r} is invalid: the bed's volume fraction, in (0, 1]")
+    if not density_ratio > 1:
+        raise ParameterError(f"density_ratio = {density_ratio!r} is invalid: must be > 1 (inf: no fluid)")
     g = sim.grains
     mobile = np.asarray(g.fixed) == 0
     vx = np.asarray(g.vx)[mobile]
@@ -107,7 +118,9 @@ def scalars(sim, phi_b: float, density_ratio: float, moving_speed: Optional[floa
 
 
 def surface_height(phi: np.ndarray, z_centres: np.ndarray, phi_b: float) -> float:
-    """Highest z where phi falls through phi_b / 2 (linear interpolation)."""
+    """Highest z where phi falls through phi_b / 2 (linear interpolation); 0 when phi never reaches it."""
+    if not 0 < phi_b <= 1:
+        raise ParameterError(f"phi_b = {phi_b!r} is invalid: the bed's volume fraction, in (0, 1]")
     half = 0.5 * phi_b
     above = np.nonzero(phi >= half)[0]
     if len(above) == 0:

@@ -11,6 +11,7 @@ Any field can be changed through the nested keyword dictionaries: ``bed={"thickn
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping, Optional
 
 from . import _core
@@ -30,6 +31,10 @@ def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launc
            launch_fraction=None) -> None:
     """Changes the given fields of ``scene`` (nested dictionaries, see :func:`preset`)."""
     changes: dict[str, Any] = {}
+    for section, value in (("bed", bed), ("domain", domain), ("fluid", fluid), ("contact", contact),
+                           ("simulation", simulation)):
+        if value is not None and not isinstance(value, Mapping):
+            raise _core.ParameterError(f"{section} = {value!r} is invalid: expected a dict (a table) of options")
     b = dict(bed or {})
     if domain:
         b["domain"] = dict(domain)
@@ -49,6 +54,32 @@ def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launc
     from_dict(scene, changes, "scene")
 
 
+def _refuse_replaced(scene: _core.Scene, simulation: Optional[Mapping[str, Any]]) -> None:
+    """A ParameterError for ``simulation`` fields that building the run replaces for this scene: with
+    a fluid its density ratio sets the buoyancy, and an open channel's slope tilts gravity."""
+    if not simulation or not scene.with_fluid:
+        return
+    if "density_ratio" in simulation:
+        raise _core.ParameterError(
+            f"simulation.density_ratio = {simulation['density_ratio']!r} is not used by a scene with a fluid (its "
+            f"fluid.density_ratio = {scene.fluid.density_ratio:g} sets the buoyancy): give fluid={{'density_ratio': ...}}")
+    tilted = [k for k in ("gravity_x", "gravity_y", "gravity_z") if k in simulation]
+    if tilted and scene.fluid.slope > 0:
+        raise _core.ParameterError(
+            f"simulation.{tilted[0]} is not used by an open channel: its gravity is tilted by fluid.slope = "
+            f"{scene.fluid.slope:g}")
+
+
+def _preset(name, shields, size, **fields) -> _core.Scene:
+    if not isinstance(name, str):
+        raise _core.ParameterError(f"preset = {name!r} is invalid: a preset name, one of {', '.join(names())}")
+    if not isinstance(size, str):
+        raise _core.ParameterError(f"size = {size!r} is invalid: one of {', '.join(sizes())}")
+    scene = _core.scene_preset(name, as_float("shields", shields), size)
+    _apply(scene, **fields)
+    return scene
+
+
 def preset(name: str, *, shields: float, size: str = "small",
            bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
            fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
@@ -58,9 +89,9 @@ def preset(name: str, *, shields: float, size: str = "small",
     ("small" | "paper"), with the given fields changed, validated. ``launch_speed`` [sqrt(g d)] and
     ``launch_fraction`` (0, 1] seed saltation: that share of the top layer's grains starts at
     (launch_speed, 0, launch_speed / 2)."""
-    scene = _core.scene_preset(str(name), as_float("shields", shields), str(size))
-    _apply(scene, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
-           launch_speed=launch_speed, launch_fraction=launch_fraction)
+    scene = _preset(name, shields, size, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
+                    launch_speed=launch_speed, launch_fraction=launch_fraction)
+    _refuse_replaced(scene, simulation)
     scene.validate()
     return scene
 
@@ -86,10 +117,20 @@ def open_channel(*, slope: float, water_depth: float, density_ratio: float = 2.6
     s = as_float("density_ratio", density_ratio)
     depth = as_float("water_depth", water_depth)
     S = as_float("slope", slope)
-    if not s > 1:
-        raise _core.ParameterError(f"density_ratio = {density_ratio!r} is invalid: must be > 1")
-    if not (depth > 0 and S > 0):
-        raise _core.ParameterError(f"slope = {slope!r} and water_depth = {water_depth!r}: both must be > 0")
+    if not 1 < s < math.inf:
+        raise _core.ParameterError(f"density_ratio = {density_ratio!r} is invalid: must be a finite number > 1")
+    if not 0 < depth < math.inf:
+        raise _core.ParameterError(f"water_depth = {water_depth!r} is invalid: must be a finite depth > 0 [d]")
+    if not 0 < S < 1:
+        raise _core.ParameterError(f"slope = {slope!r} is invalid: must be in (0, 1) (the sine of the bed's angle)")
+    if fluid is not None and not isinstance(fluid, Mapping):
+        raise _core.ParameterError(f"fluid = {fluid!r} is invalid: expected a dict (a table) of options")
+    given = [k for k in ("shields", "slope", "water_depth", "top", "density_ratio", "galileo_number")
+             if k in (fluid or {})]
+    if given:
+        raise _core.ParameterError(f"open_channel: fluid.{given[0]} is set by the channel (slope and water_depth are "
+                                   "its arguments, as are density_ratio and galileo_number; the Shields number is "
+                                   "slope * water_depth / (s - 1), the top a free surface)")
     shields = S * depth / (s - 1.0)
     f = {"density_ratio": s, "galileo_number": as_float("galileo_number", galileo_number), "top": "free-surface",
          "slope": S, "water_depth": depth, **dict(fluid or {})}
@@ -99,11 +140,13 @@ def open_channel(*, slope: float, water_depth: float, density_ratio: float = 2.6
     d.height_z = max(d.height_z, b.thickness + depth + 4.0)  # room for the water above the bed
     b.domain = d
     scene.bed = b
+    simulation = fields.pop("simulation", None)
     _apply(scene, bed=fields.pop("bed", None), domain=fields.pop("domain", None), fluid=f,
-           contact=fields.pop("contact", None), simulation=fields.pop("simulation", None),
+           contact=fields.pop("contact", None), simulation=simulation,
            launch_speed=fields.pop("launch_speed", None), launch_fraction=fields.pop("launch_fraction", None))
     if fields:
         raise _core.ParameterError(f"open_channel: unknown keyword(s) {', '.join(sorted(fields))}")
+    _refuse_replaced(scene, simulation)
     scene.validate()
     return scene
 
@@ -126,6 +169,8 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     ``preset = "open-channel"`` builds :func:`open_channel` instead: ``slope`` and ``water_depth``
     replace ``shields`` (which follows from them), ``fluid.density_ratio`` and
     ``fluid.galileo_number`` are its arguments. Unknown keys are refused with the list of valid ones."""
+    if not isinstance(spec, Mapping):
+        raise _core.ParameterError(f"scene = {spec!r} is invalid: expected a table (dict) with a preset and its fields")
     spec = dict(spec)
     name = spec.pop("preset", None)
     extra = BUILDERS.get(str(name), ())
@@ -179,9 +224,8 @@ class Scene(_core.Scene):
         if preset is not None:
             if shields is None:
                 raise _core.ParameterError("shields: required with a preset")
-            base = globals()["preset"](preset, shields=shields, size=size, bed=bed, domain=domain, fluid=fluid,
-                                        contact=contact, simulation=simulation, launch_speed=launch_speed,
-                                        launch_fraction=launch_fraction)
+            base = _preset(preset, shields, size, bed=bed, domain=domain, fluid=fluid, contact=contact,
+                           simulation=simulation, launch_speed=launch_speed, launch_fraction=launch_fraction)
             for name in ("preset", "size", "bed", "simulation", "with_fluid", "fluid", "launch_speed",
                          "launch_fraction"):
                 setattr(self, name, getattr(base, name))
@@ -193,7 +237,10 @@ class Scene(_core.Scene):
             self.fluid = f
             _apply(self, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
                    launch_speed=launch_speed, launch_fraction=launch_fraction)
-        self.with_fluid = bool(with_fluid)
+        if not isinstance(with_fluid, bool):
+            raise _core.ParameterError(f"with_fluid = {with_fluid!r} is invalid: True or False")
+        self.with_fluid = with_fluid
+        _refuse_replaced(self, simulation)
         self.validate()
 
 

@@ -24,6 +24,44 @@ class TransportCeasedWarning(UserWarning):
 EROSION_MARGIN = 1.0
 
 
+def check_run_arguments(until: Union[float, str], *, time: float = 0.0, resumed: bool = False, rtol: float = 0.05,
+                        quantity: str = "q_sat", min_time: float = 20.0, max_time: float = 1e4,
+                        sample_interval: float = 0.5, checkpoint_interval: float = 50.0,
+                        snapshot_interval: Optional[float] = None, stop: Any = None) -> tuple:
+    """:meth:`Simulation.run`'s arguments checked (ParameterError naming the argument, its value and
+    the allowed range), for a simulation at ``time`` (``resumed``: it has samples already, so
+    ``until`` may equal ``time``); returns (end time, whether ``until`` is "converged"). The CLI
+    calls it before it builds the bed."""
+    converged = isinstance(until, str)
+    if converged and until != "converged":
+        raise _core.ParameterError(f"until = {until!r} is invalid: a time (sqrt(d/g)) or 'converged'")
+    for name, value in (("sample_interval", sample_interval), ("checkpoint_interval", checkpoint_interval),
+                        ("min_time", min_time), ("max_time", max_time)):
+        if not 0 < as_float(name, value) < math.inf:
+            raise _core.ParameterError(f"{name} = {value!r} is invalid: must be a finite time > 0 [sqrt(d/g)]")
+    if not 0 < as_float("rtol", rtol) < 1:
+        raise _core.ParameterError(f"rtol = {rtol!r} is invalid: must be in (0, 1) (a relative standard error)")
+    if snapshot_interval is not None and not 0 < as_float("snapshot_interval", snapshot_interval) < math.inf:
+        raise _core.ParameterError(f"snapshot_interval = {snapshot_interval!r} is invalid: must be a finite "
+                                   "time > 0 or None")
+    if stop is not None and not callable(stop):
+        raise _core.ParameterError(f"stop = {stop!r} is invalid: must be a function returning True to stop, or None")
+    if converged:
+        if float(min_time) > float(max_time):
+            raise _core.ParameterError(f"min_time = {min_time!r} exceeds max_time = {max_time!r}: a run that must "
+                                       "sample at least min_time but stop at max_time can never converge")
+        end = float(max_time)
+    else:
+        end = as_float("until", until)
+        resumed_at_end = end == time and resumed  # only closes the file
+        if not math.isfinite(end) or (end <= time and not resumed_at_end):
+            raise _core.ParameterError(f"until = {until!r} is invalid: must be a finite time after the current "
+                                       f"t = {time:g} [sqrt(d/g)] (or 'converged')")
+    if quantity not in ("q_sat", "n", "ubar"):
+        raise _core.ParameterError(f"quantity = {quantity!r} is unknown; valid: 'n', 'q_sat', 'ubar'")
+    return end, converged
+
+
 class Simulation:
     """Grains moved by the DEM core (velocity Verlet with rotation).
 
@@ -63,6 +101,22 @@ class Simulation:
         self.scene: Optional[_core.Scene] = None
         if isinstance(grains, _core.Scene):
             scene = grains
+            defaults = {"domain": None, "contact": None, "time_step": None, "time_step_fraction": 1.0 / 20.0,
+                        "skin": 0.2, "neighbour_rebuild": "moved", "gravity": (0.0, 0.0, -1.0),
+                        "density_ratio": math.inf, "max_overlap_fraction": 0.25, "sleep": None}
+            given = dict(domain=domain, contact=contact, time_step=time_step, time_step_fraction=time_step_fraction,
+                         skin=skin, neighbour_rebuild=neighbour_rebuild, gravity=gravity, density_ratio=density_ratio,
+                         max_overlap_fraction=max_overlap_fraction, sleep=sleep)
+            for key, value in given.items():
+                default = defaults[key]
+                same = value is default or (isinstance(value, (tuple, list)) and tuple(value) == default) or \
+                    (not isinstance(value, (tuple, list, Mapping)) and value == default)
+                if not same:
+                    where = {"domain": "domain={...}", "contact": "contact={...}",
+                             "density_ratio": "fluid={'density_ratio': ...}"}.get(key, f"simulation={{'{key}': ...}}")
+                    raise _core.ParameterError(
+                        f"Simulation(scene): {key} = {value!r} is not used with a scene, whose own settings apply: "
+                        f"give it when the scene is made ({where}, see pysed.scenes.preset)")
             if threads != 1:
                 o = scene.simulation
                 o.threads = as_int("threads", threads, 1, 256)
@@ -128,6 +182,11 @@ class Simulation:
         passed to it). The fluid's density ratio should match this simulation's ``density_ratio``
         (buoyancy): a mismatch is an error. Returns the fluid (profiles ``z``, ``u``, ...)."""
         from .fluid import options as fluid_options
+        if options is not None and not isinstance(options, _core.FluidOptions):
+            raise _core.ParameterError(f"options = {options!r} is invalid: a pysed.FluidOptions (pysed.fluid.options) "
+                                       "or None with keywords")
+        if options is not None and kwargs:
+            raise _core.ParameterError(f"add_fluid: give options or keywords, not both (keywords: {', '.join(kwargs)})")
         opts = options if options is not None else fluid_options(**kwargs)
         if opts.density_ratio != self.options.density_ratio:
             raise _core.ParameterError(
@@ -283,18 +342,10 @@ class Simulation:
         point out of their fits and list it, since its flux is supply-limited, not saturated.
         """
         from .runfile import RunFile
-        converged = isinstance(until, str)
-        if converged and until != "converged":
-            raise _core.ParameterError(f"until = {until!r} is invalid: a time (sqrt(d/g)) or 'converged'")
-        for name, value in (("sample_interval", sample_interval), ("checkpoint_interval", checkpoint_interval),
-                            ("rtol", rtol), ("min_time", min_time), ("max_time", max_time)):
-            if not as_float(name, value) > 0:
-                raise _core.ParameterError(f"{name} = {value!r} is invalid: must be > 0")
-        if snapshot_interval is not None and not as_float("snapshot_interval", snapshot_interval) > 0:
-            raise _core.ParameterError(f"snapshot_interval = {snapshot_interval!r} is invalid: must be > 0 or None")
-        end = float(max_time) if converged else as_float("until", until)
-        if quantity not in ("q_sat", "n", "ubar"):
-            raise _core.ParameterError(f"quantity = {quantity!r} is unknown; valid: 'n', 'q_sat', 'ubar'")
+        end, converged = check_run_arguments(until, time=self.time, resumed=bool(getattr(self, "_series", None)),
+                                             rtol=rtol, quantity=quantity, min_time=min_time, max_time=max_time,
+                                             sample_interval=sample_interval, checkpoint_interval=checkpoint_interval,
+                                             snapshot_interval=snapshot_interval, stop=stop)
         file = getattr(self, "_resumed_file", None)
         if output is not None and file is None:
             file = RunFile(output, self, sample_interval=sample_interval, checkpoint_interval=checkpoint_interval,

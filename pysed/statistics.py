@@ -19,10 +19,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._core import ParameterError
+
+
+def _series(x, name: str = "x") -> np.ndarray:
+    """``x`` as a 1-D float array of finite samples, or a ParameterError saying which are not."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1:
+        raise ParameterError(f"{name}: expected a 1-D series of samples, got an array of shape {x.shape}")
+    bad = np.count_nonzero(~np.isfinite(x))
+    if bad:
+        first = int(np.nonzero(~np.isfinite(x))[0][0])
+        raise ParameterError(f"{name}: {bad} of {len(x)} samples are not finite (the first at index {first}: "
+                             f"{x[first]!r}); a time series must be finite to be averaged")
+    return x
+
 
 def steady_start(x) -> int:
     """Index where the steady part of ``x`` begins (MSER over the first half)."""
-    x = np.asarray(x, dtype=float)
+    x = _series(x)
     n = len(x)
     if n < 8:
         return 0
@@ -37,7 +52,9 @@ def steady_start(x) -> int:
 
 def autocorrelation_time(x, c: float = 5.0) -> float:
     """Integrated autocorrelation time of ``x`` in samples (>= 0.5)."""
-    x = np.asarray(x, dtype=float)
+    x = _series(x)
+    if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0 < c < math.inf:
+        raise ParameterError(f"c = {c!r} is invalid: Sokal's window factor must be a finite number > 0 (5)")
     n = len(x)
     if n < 4 or np.var(x) == 0.0:
         return 0.5
@@ -86,10 +103,14 @@ class Estimate:
 
 
 def mean_and_error(x, start: int | None = None) -> Estimate:
-    """Mean and standard error of the steady part of ``x`` (from ``start``, or :func:`steady_start`)."""
-    x = np.asarray(x, dtype=float)
+    """Mean and standard error of the steady part of ``x`` (from ``start``, or :func:`steady_start`);
+    an empty series has a nan mean and an infinite error."""
+    x = _series(x)
     if len(x) == 0:
         return Estimate(math.nan, math.inf, math.nan, 0, 0, math.nan)
+    if start is not None and (isinstance(start, bool) or not isinstance(start, (int, np.integer))
+                              or not 0 <= start < len(x)):
+        raise ParameterError(f"start = {start!r} is invalid: the first steady sample, an index in [0, {len(x) - 1}]")
     d = steady_start(x) if start is None else int(start)
     tail = x[d:]
     n = len(tail)
@@ -111,8 +132,12 @@ def drift_score(x, tau: float | None = None) -> float:
     difference, each half's error sqrt(2 tau var / n) with ``tau`` the whole series' integrated
     autocorrelation time (computed when not given). About N(0, 1) for a stationary series; nan
     for fewer than 8 samples."""
-    x = np.asarray(x, dtype=float)
+    x = _series(x)
     n = len(x)
+    if tau is not None and (isinstance(tau, bool) or not isinstance(tau, (int, float, np.floating))
+                            or not 0.5 <= tau < math.inf):
+        raise ParameterError(f"tau = {tau!r} is invalid: an integrated autocorrelation time [samples], finite and "
+                             ">= 0.5")
     if n < 8:
         return math.nan
     tau = autocorrelation_time(x) if tau is None else float(tau)

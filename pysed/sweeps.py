@@ -44,9 +44,11 @@ Resuming: running the same sweep again skips every point whose file (or, without
 summary) is finished with the same scene, resumes interrupted points from their checkpoints
 (bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
 ``until`` asks for a longer run, and reruns a point whose scene changed (its old file kept as
-``<name>.stale.h5``). A point that
-fails is recorded with its error and the others go on; a worker that dies mid-point is replaced
-and its point continues from its last checkpoint on another worker.
+``<name>.stale.h5``). The specification and every point's scene are checked before any point
+runs (a bad value is refused at once, naming the point); a point that fails when it runs (a run
+refused when it is built, an instability) is recorded with its error and the others go on; a
+worker that dies mid-point is replaced and its point continues from its last checkpoint on
+another worker.
 """
 from __future__ import annotations
 
@@ -88,6 +90,12 @@ def _check_spec(spec: Mapping[str, Any]) -> dict:
         raise _core.ParameterError(f"sweep: unknown table(s) {', '.join(sorted(unknown))}; valid: "
                                    f"{', '.join(SPEC_KEYS)}")
     spec = {k: spec[k] for k in spec}
+    for key in ("scene", "grid", "run"):
+        if spec.get(key) is not None and not isinstance(spec[key], Mapping):
+            raise _core.ParameterError(f"sweep: {key} = {spec[key]!r} is invalid: expected a table")
+    if spec.get("points") is not None and (isinstance(spec["points"], (str, bytes, Mapping))
+                                           or not isinstance(spec["points"], Sequence)):
+        raise _core.ParameterError(f"sweep: points = {spec['points']!r} is invalid: expected a list of tables")
     grid = dict(spec.get("grid") or {})
     for key, values in grid.items():
         if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
@@ -104,6 +112,10 @@ def _check_spec(spec: Mapping[str, Any]) -> dict:
         raise _core.ParameterError(f"sweep: unknown run option(s) {', '.join(sorted(bad))}; valid: {', '.join(RUN_KEYS)}")
     run.setdefault("until", "converged")
     run.setdefault("threads", 1)
+    from ._options import as_int
+    from .simulation import check_run_arguments
+    as_int("sweep: run.threads", run["threads"], 1, 256)
+    check_run_arguments(run["until"], **{k: v for k, v in run.items() if k not in ("until", "threads")})
     spec.update(grid=grid, points=points, run=run, scene=dict(spec.get("scene") or {}))
     return spec
 
@@ -355,9 +367,8 @@ class _Connection:
             raise ModuleNotFoundError("pysed.sweep needs Dask distributed: pip install 'pysed[sweep]'") from err
         self.owned: list = []
         if scheduler is None:
-            n = int(workers) if workers else (os.cpu_count() or 1)
-            if n < 1:
-                raise _core.ParameterError(f"workers = {workers!r} is invalid: must be >= 1")
+            from ._options import as_int
+            n = as_int("workers", workers, 1, 4096) if workers is not None else (os.cpu_count() or 1)
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             self.client = Client(cluster)
             self.owned = [self.client, cluster]
@@ -426,6 +437,12 @@ class _SweepJob:
         self.names = names = [point_name(p) for p in points]
         if len(set(names)) != len(names):
             raise _core.ParameterError("sweep: two points have the same parameters")
+        from . import scenes
+        for name, params in zip(names, points):  # every point's scene, here rather than on a worker
+            try:
+                scenes.from_spec(point_spec(spec["scene"], params))
+            except _core.ParameterError as err:
+                raise _core.ParameterError(f"sweep: point {name}: {err}") from None
         self.records: dict[str, dict] = {}
         self.manifest = {"spec": spec, "points": [{"name": n, "parameters": p} for n, p in zip(names, points)]}
         self.bar = None

@@ -19,6 +19,19 @@ namespace {
 constexpr double quasi2d_bed_fraction = 0.68;
 constexpr double bed_fraction_3d = 0.61;
 constexpr double densest_fraction = 0.64;      // random close packing: more grains than this do not fit
+constexpr double max_bed_grains = 1e8;         // the most grains a bed may ask for (BedOptions::validate)
+
+// The rough bottom's lattice of fixed grains (prepare_bed), in x and in y: spacing 0.9 d, one row
+// across a slab up to 1 d wide (the paper's box), a lattice row every <= 0.9 d beyond. As doubles,
+// so that a huge box is measured before anything is converted or allocated.
+double floor_columns(const DomainOptions& dom) { return std::max(1.0, std::ceil(dom.length_x / 0.9)); }
+double floor_rows(const DomainOptions& dom) { return dom.width_y <= 1.0 + 1e-12 ? 1.0 : std::ceil(dom.width_y / 0.9); }
+// The mobile grains a bed asks for (BedOptions::grain_count), as a double.
+double mobile_grains(const BedOptions& o) {
+  if (o.grains > 0) return static_cast<double>(o.grains);
+  const double phi = o.domain.width_y < 2.0 * o.grain_size.max_diameter() ? quasi2d_bed_fraction : bed_fraction_3d;
+  return o.thickness * o.domain.length_x * o.domain.width_y * phi / o.grain_size.mean_volume();
+}
 }  // namespace
 
 void BedOptions::validate() const {
@@ -30,6 +43,18 @@ void BedOptions::validate() const {
   check_range("bed.rattler_fraction", rattler_fraction, 0.0, 0.1, true, true);
   check_positive("bed.max_time", max_time, "sqrt(d/g)");
   check_range("bed.threads", threads, 1, 256, true, true);
+  const double floor = domain.rough_bottom() ? floor_columns(domain) * floor_rows(domain) : 0.0;
+  const double mobile = mobile_grains(*this);
+  if (!(floor + mobile <= max_bed_grains)) {
+    std::ostringstream m;
+    m << "domain.length_x = " << detail::format_value(domain.length_x)
+      << " x domain.width_y = " << detail::format_value(domain.width_y) << " d with "
+      << (grains > 0 ? "bed.grains = " + std::to_string(grains) : "bed.thickness = " + detail::format_value(thickness) + " d");
+    m.precision(3);
+    m << " asks for about " << floor + mobile << " grains (" << mobile << " mobile, " << floor
+      << " in the rough bottom): at most " << max_bed_grains << " are allowed; make the box or the bed smaller";
+    throw ParameterError(m.str());
+  }
   const double capacity = densest_fraction * domain.length_x * domain.width_y * domain.height_z / grain_size.mean_volume();
   const std::size_t n = grain_count();
   if (static_cast<double>(n) > capacity) {
@@ -43,9 +68,14 @@ void BedOptions::validate() const {
 
 std::size_t BedOptions::grain_count() const {
   if (grains > 0) return grains;
-  const double phi = domain.width_y < 2.0 * grain_size.max_diameter() ? quasi2d_bed_fraction : bed_fraction_3d;
-  return static_cast<std::size_t>(
-      std::llround(thickness * domain.length_x * domain.width_y * phi / grain_size.mean_volume()));
+  return static_cast<std::size_t>(std::llround(mobile_grains(*this)));
+}
+
+void Bed::validate() const {
+  grains.validate();
+  check_range("volume_fraction", volume_fraction, 0.0, 1.0, false, false, "bulk volume fraction of the bed");
+  check_finite("surface_height", surface_height, "d");
+  check_finite("bottom_height", bottom_height, "d");
 }
 
 std::vector<double> volume_fraction_profile(const Grains& g, const DomainOptions& dom, double dz, double z_max) {
@@ -114,10 +144,9 @@ Bed prepare_bed(const BedOptions& o) {
   // fall through its gaps).
   double floor_top = 0.0;
   if (dom.rough_bottom()) {
-    const long nbx = std::max(1L, static_cast<long>(std::ceil(Lx / 0.9)));
-    // One row across a slab up to 1 d wide (the paper's box), a lattice row every <= 0.9 d beyond.
-    const bool one_row = Wy <= 1.0 + 1e-12;
-    const long nby = one_row ? 1 : static_cast<long>(std::ceil(Wy / 0.9));
+    const long nbx = static_cast<long>(floor_columns(dom));
+    const bool one_row = Wy <= 1.0 + 1e-12;  // one row across a slab up to 1 d wide (floor_rows)
+    const long nby = static_cast<long>(floor_rows(dom));
     for (long ix = 0; ix < nbx; ++ix)
       for (long iy = 0; iy < nby; ++iy) {
         const double d = o.grain_size.draw(rng);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "libsed/error.hpp"
 #include "libsed/units.hpp"
@@ -9,6 +10,21 @@
 namespace sed {
 
 std::vector<std::string> grain_size_distribution_names() { return {"monodisperse", "uniform", "lognormal"}; }
+
+namespace {
+constexpr double min_lognormal_mass = 1e-6;   // the least probability of [lognormal_min, lognormal_max]
+constexpr double max_lognormal_tries = 1e8;   // draws per diameter before giving up: exp(-100) at that mass
+
+// Probability that ln d ~ N(-sigma^2/2, sigma) falls in [ln lo, ln hi], from the tail on the side
+// of the interval so that a far tail is not lost to rounding (1 - Phi near 1).
+double lognormal_mass(double sigma, double lo, double hi) {
+  const double mu = -0.5 * sigma * sigma;
+  const double a = (std::log(lo) - mu) / (sigma * std::sqrt(2.0)), b = (std::log(hi) - mu) / (sigma * std::sqrt(2.0));
+  if (a >= 0.0) return 0.5 * (std::erfc(a) - std::erfc(b));
+  if (b <= 0.0) return 0.5 * (std::erfc(-b) - std::erfc(-a));
+  return 1.0 - 0.5 * (std::erfc(b) + std::erfc(-a));
+}
+}  // namespace
 
 void GrainSizeOptions::validate() const {
   const auto names = grain_size_distribution_names();
@@ -18,6 +34,18 @@ void GrainSizeOptions::validate() const {
   check_range("grain_size.lognormal_sigma", lognormal_sigma, 0.0, 1.0, false, true, "std of ln d");
   check_positive("grain_size.lognormal_min", lognormal_min, "d");
   check_range("grain_size.lognormal_max", lognormal_max, lognormal_min, INFINITY, false, false, "d");
+  if (distribution != "lognormal") return;
+  const double mass = lognormal_mass(lognormal_sigma, lognormal_min, lognormal_max);
+  if (!(mass >= min_lognormal_mass)) {
+    std::ostringstream m;
+    m << "grain_size.lognormal_min = " << detail::format_value(lognormal_min)
+      << ", grain_size.lognormal_max = " << detail::format_value(lognormal_max)
+      << " (d) with grain_size.lognormal_sigma = " << detail::format_value(lognormal_sigma)
+      << " keep a probability of only " << mass << " of the lognormal distribution: must be at least "
+      << min_lognormal_mass << " (diameters are drawn until one falls in [lognormal_min, lognormal_max]); "
+      << "widen the bounds around the mean diameter 1 or raise lognormal_sigma";
+    throw ParameterError(m.str());
+  }
 }
 
 double GrainSizeOptions::max_diameter() const {
@@ -36,11 +64,17 @@ double GrainSizeOptions::draw(Rng& rng) const {
   if (distribution == "lognormal") {
     // ln d ~ N(mu, sigma) with mu = -sigma^2/2 so that <d> = 1 (before truncation).
     const double mu = -0.5 * lognormal_sigma * lognormal_sigma;
-    double d;
-    do {
-      d = std::exp(mu + lognormal_sigma * rng.normal());
-    } while (d < lognormal_min || d > lognormal_max);
-    return d;
+    for (double tries = 0; tries < max_lognormal_tries; ++tries) {
+      const double d = std::exp(mu + lognormal_sigma * rng.normal());
+      if (d >= lognormal_min && d <= lognormal_max) return d;
+    }
+    std::ostringstream m;
+    m << "grain_size: no lognormal diameter (lognormal_sigma = " << detail::format_value(lognormal_sigma)
+      << ") fell in [lognormal_min, lognormal_max] = [" << detail::format_value(lognormal_min) << ", "
+      << detail::format_value(lognormal_max) << "] d in " << max_lognormal_tries
+      << " draws; the bounds keep a probability of " << lognormal_mass(lognormal_sigma, lognormal_min, lognormal_max)
+      << " (validate() refuses below " << min_lognormal_mass << ")";
+    throw ParameterError(m.str());
   }
   return 1.0;
 }

@@ -8,6 +8,29 @@
 
 namespace sed {
 
+namespace {
+
+// The DEM options a run of `scene` on a bed in `domain` uses (build_run): its own, with that box
+// and the bed's contact law and, with the fluid `f`, the fluid's density ratio, column height and
+// slope (tilted gravity).
+SimulationOptions run_options(const Scene& scene, const DomainOptions& domain, const fluid::FluidOptions& f) {
+  SimulationOptions o = scene.simulation;
+  o.domain = domain;
+  o.contact = scene.bed.contact;
+  if (scene.with_fluid) {
+    if (f.slope > 0.0) {  // the grains' gravity tilted with the bed: (sin, 0, -cos)
+      o.gravity_x = f.slope;
+      o.gravity_y = 0.0;
+      o.gravity_z = -std::sqrt(1.0 - f.slope * f.slope);
+    }
+    o.domain.height_z = std::max(o.domain.height_z, f.height);
+    o.density_ratio = f.density_ratio;
+  }
+  return o;
+}
+
+}  // namespace
+
 void Scene::validate() const {
   bed.validate();
   check_range("launch_speed", launch_speed, 0.0, 100.0, true, true, "sqrt(g d)");
@@ -28,6 +51,13 @@ void Scene::validate() const {
       throw ParameterError("fluid.height = " + detail::format_value(fluid.height) + " d is below the bed (" +
                            detail::format_value(bed.thickness) + " d thick): it must be at least " +
                            detail::format_value(minimum) + " d");
+  }
+  // The DEM options as the run will use them, checked here rather than after the bed is prepared;
+  // their fields are named as a scene spells them (simulation.skin, simulation.sleep.speed, ...).
+  try {
+    run_options(*this, bed.domain, fluid).validate(bed.grain_size.min_diameter(), bed.grain_size.max_diameter());
+  } catch (const ParameterError& e) {
+    throw ParameterError(std::string("simulation.") + e.what());
   }
 }
 
@@ -110,26 +140,16 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
   scene.validate();
   SceneRun run;
   run.bed = bed;
-  SimulationOptions o = scene.simulation;
-  o.domain = bed.domain;
-  o.contact = scene.bed.contact;
   fluid::FluidOptions f = scene.fluid;
-  if (scene.with_fluid) {
-    if (f.top == "free-surface" && f.water_depth > 0.0) {
-      // an open channel: the water surface water_depth above this bed, its bed Shields number
-      f.height = bed.surface_height + f.water_depth;
-      f.shields = f.slope * f.water_depth / (f.density_ratio - 1.0);
-      f.validate();
-    }
-    if (f.slope > 0.0) {  // the grains' gravity tilted with the bed: (sin, 0, -cos)
-      o.gravity_x = f.slope;
-      o.gravity_y = 0.0;
-      o.gravity_z = -std::sqrt(1.0 - f.slope * f.slope);
-    }
-    o.domain.height_z = std::max(o.domain.height_z, f.height);
-    o.density_ratio = f.density_ratio;
-    check_impact_overlap(o, f);
+  if (scene.with_fluid && f.top == "free-surface" && f.water_depth > 0.0) {
+    // an open channel: the water surface water_depth above this bed, its bed Shields number
+    f.height = bed.surface_height + f.water_depth;
+    f.shields = f.slope * f.water_depth / (f.density_ratio - 1.0);
+    f.validate();
   }
+  const SimulationOptions o = run_options(scene, bed.domain, f);
+  // after scene.validate(): a NaN or zero max_overlap_fraction is named as such, not as a soft contact
+  if (scene.with_fluid) check_impact_overlap(o, f);
   Grains grains = bed.grains;
   if (scene.launch_speed > 0.0) {
     std::vector<std::size_t> top;

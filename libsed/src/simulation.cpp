@@ -35,9 +35,9 @@ void SimulationOptions::validate(double min_diameter, double max_diameter) const
   check_range("skin", skin, 0.0, 2.0, false, true, "d");
   if (neighbour_rebuild != "moved" && neighbour_rebuild != "all")
     throw unknown_name_error("neighbour_rebuild", neighbour_rebuild, {"all", "moved"});
-  check_finite("gravity_x", gravity_x, "g");
-  check_finite("gravity_y", gravity_y, "g");
-  check_finite("gravity_z", gravity_z, "g");
+  check_range("gravity_x", gravity_x, -10.0, 10.0, true, true, "g");
+  check_range("gravity_y", gravity_y, -10.0, 10.0, true, true, "g");
+  check_range("gravity_z", gravity_z, -10.0, 10.0, true, true, "g");
   if (!(std::isinf(density_ratio) && density_ratio > 0))
     check_range("density_ratio", density_ratio, 1.0, INFINITY, false, true, "rho_p / rho_f");
   check_range("threads", threads, 1, 256, true, true);
@@ -254,8 +254,15 @@ void Simulation::step(std::size_t n) {
 void Simulation::run_until(double t) {
   check_finite("t", t, "sqrt(d/g)");
   if (t <= time_) return;
-  const auto n = static_cast<std::size_t>(std::ceil((t - time_) / dt_ - 1e-9));
-  step(n);
+  const double n = std::ceil((t - time_) / dt_ - 1e-9);
+  if (!(n <= max_steps_per_call)) {
+    std::ostringstream m;
+    m << "t = " << detail::format_value(t) << " is too far ahead: from time " << detail::format_value(time_)
+      << " it takes " << n << " steps of " << dt_ << " sqrt(d/g); at most " << max_steps_per_call
+      << " steps are allowed per call";
+    throw ParameterError(m.str());
+  }
+  step(static_cast<std::size_t>(n));
 }
 
 namespace {

@@ -21,6 +21,7 @@ add_executable(sed_tests
   fluid/test_open_channel.cpp
   test_coupling.cpp
   test_scene.cpp
+  test_bad_input_core.cpp
   test_checkpoint.cpp
   test_sleep.cpp
 )

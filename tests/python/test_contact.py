@@ -26,7 +26,7 @@ def test_unknown_option_lists_the_valid_options():
     ({"friction": -0.5}, r"contact.friction = -0.5 is invalid: must be >= 0"),
     ({"restitution": 1.2}, r"contact.restitution = 1.2 is invalid: must be in \(0, 1\]"),
     ({"normal_stiffness": math.nan}, r"contact.normal_stiffness = nan is invalid: must be a finite number"),
-    ({"friction": "a lot"}, r"contact.friction = 'a lot' has the wrong type: expected float"),
+    ({"friction": "a lot"}, r"contact.friction = 'a lot' has the wrong type: expected a number"),
 ])
 def test_bad_contact_values(kwargs, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):

@@ -92,15 +92,18 @@ def test_bad_sweep_specifications(spec, message, tmp_path):
 
 def test_two_workers_results_failures_and_skip(client, tmp_path):
     out = tmp_path / "sweep"
-    spec = {"scene": BASE, "grid": {"shields": [0.2, 0.4, -1.0], "seed": [1, 2]},
+    # Shields 90: a valid scene whose run is refused when it is built (its contacts too soft for
+    # impacts at 3 u*), on the worker: a failed point, data, while the others run (an invalid scene,
+    # Shields -1, is refused before any point runs: test_bad_input)
+    spec = {"scene": BASE, "grid": {"shields": [0.2, 0.4, 90.0], "seed": [1, 2]},
             "run": {"until": 3.0, "sample_interval": 0.5}}
     ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
     assert ds["q_sat"].dims == ("shields", "seed") and ds["q_sat"].shape == (3, 2)
     status = ds["status"].values
     assert (status[:2] == "finished").all() and (status[2] == "failed").all()
-    assert "shields = -1" in str(ds["error"].sel(shields=-1.0, seed=1).values)
-    assert np.isnan(ds["q_sat"].sel(shields=-1.0).values).all()
-    assert (out / "points" / "seed-1__shields--1.0.error.json").exists()
+    assert "contact.normal_stiffness = 5000 is too soft" in str(ds["error"].sel(shields=90.0, seed=1).values)
+    assert np.isnan(ds["q_sat"].sel(shields=90.0).values).all()
+    assert (out / "points" / "seed-1__shields-90.0.error.json").exists()
     # a point of a sweep is the same run as the point run directly: bit-identical measurements
     ref = direct_summary({"shields": 0.4, "seed": 2}, 3.0, tmp_path, sample_interval=0.5)
     assert ds["q_sat"].sel(shields=0.4, seed=2).item() == ref["q_sat"]

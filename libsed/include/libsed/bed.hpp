@@ -16,7 +16,9 @@ struct BedOptions {
   DomainOptions domain;  ///< the paper's box by default: 1000 d x 1 d, open top
   GrainSizeOptions grain_size;     ///< the diameters: uniform in d (1 +- 0.2) by default (our choice; the paper gives none)
   contact::ContactOptions contact; ///< the contact law, used to settle the bed and by the run
-  /// Number of mobile grains; 0 (default) derives it from `thickness`.
+  /// Number of mobile grains; 0 (default) derives it from `thickness`. The bed, its rough bottom
+  /// included (a grain every 0.9 d along x, and along y beyond 1 d), may have at most 1e8 grains:
+  /// validate() refuses a box and thickness (or count) that ask for more.
   std::size_t grains = 0;
   /// Requested bed thickness above the rough bottom [d] (used when grains == 0), allowed (0, 1e4].
   /// The paper's ~15000-grain bed in 1000 d x 1 d is about 11 d.
@@ -47,6 +49,11 @@ struct Bed {
   double volume_fraction = 0;            ///< phi_b in the bulk of the bed [-]
   double surface_height = 0;             ///< z where phi = phi_b / 2 [d]
   double bottom_height = 0;              ///< top of the rough bottom layer [d]
+
+  /// Throws ParameterError unless the grains are valid, surface_height and bottom_height are
+  /// finite and volume_fraction is in (0, 1): for a bed built from saved values (Bed.from_state),
+  /// since the measured transport rate is divided by phi_b.
+  void validate() const;
 };
 
 Bed prepare_bed(const BedOptions& options);

@@ -35,7 +35,9 @@ struct Scene {
   /// t = 60), while a seed of 1/16 of the layer relaxes to the few grains the wind sustains.
   double launch_fraction = 1.0;
 
-  /// Throws ParameterError naming the offending field.
+  /// Throws ParameterError naming the offending field. `simulation` is checked as the run will use
+  /// it (SimulationOptions::validate, with the bed's box and contact law and the fluid's density
+  /// ratio and slope), its fields named simulation.skin, simulation.sleep.speed, ...
   void validate() const;
 };
 

@@ -58,7 +58,8 @@ struct SimulationOptions {
   /// hundred fast grains of 15000 set the rebuild rate, and "moved" saves most of the list's cost
   /// (bench/scenes.py --rebuild).
   std::string neighbour_rebuild = "moved";
-  /// Gravity [g], allowed finite; the magnitude is 1 in reduced units, tilt it to model an incline.
+  /// Gravity [g], each component allowed [-10, 10]; the magnitude is 1 in reduced units, tilt it to
+  /// model an incline.
   double gravity_x = 0.0, gravity_y = 0.0, gravity_z = -1.0;
   /// Density ratio s = rho_p / rho_f for buoyancy (the z component of gravity times (1 - 1/s): the
   /// fluid's pressure is hydrostatic along z; along a slope see the coupled fluid); allowed > 1,
@@ -106,8 +107,10 @@ class Simulation {
   /// Advances n steps; throws InstabilityError (state kept as it was before the failing step's
   /// forces were used) when a contact overlap or a non-finite value shows the run went unstable.
   void step(std::size_t n = 1);
-  /// Steps until time() >= t.
+  /// Steps until time() >= t [sqrt(d/g)]; t must be finite and at most max_steps_per_call steps
+  /// ahead (ParameterError otherwise). A t <= time() does nothing.
   void run_until(double t);
+  static constexpr double max_steps_per_call = 1e15;
 
   double time() const { return time_; }
   std::size_t steps() const { return steps_; }

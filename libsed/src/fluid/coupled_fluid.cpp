@@ -4,6 +4,7 @@
 #include <chrono>
 #include <type_traits>
 #include <cmath>
+#include <sstream>
 
 #include "libsed/error.hpp"
 #include "libsed/geometry.hpp"
@@ -17,12 +18,19 @@ namespace sed::fluid {
 
 void FluidOptions::validate() const {
   check_range("fluid.density_ratio", density_ratio, 1.0, INFINITY, false, false, "rho_p / rho_f");
-  check_positive("fluid.galileo_number", galileo_number);
+  check_range("fluid.galileo_number", galileo_number, 0.0, 1e5, false, true);
   check_positive("fluid.shields", shields);
   drag.validate();
   closure.validate();
   check_range("fluid.dz", dz, 0.0, 5.0, false, true, "d");
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
+  if (std::ceil(height / dz) > 1e7) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "fluid.height = " << detail::format_value(height) << " d over fluid.dz = " << detail::format_value(dz)
+      << " d makes " << std::ceil(height / dz) << " fluid cells: at most 1e+07 are allowed; raise fluid.dz";
+    throw ParameterError(m.str());
+  }
   check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
   check_range("fluid.averaging_time", averaging_time, 0.0, 1e6, true, true, "sqrt(d/g)");
   check_range("fluid.rtol", rtol, 1e-12, 1e-2, true, true);

@@ -29,11 +29,13 @@ namespace sed::fluid {
 
 struct FluidOptions {
   double density_ratio = 2.0;   ///< s = rho_p / rho_f, allowed > 1
-  double galileo_number = 10.0; ///< R = (d/nu) sqrt((s - 1) g d), allowed > 0
+  /// R = (d/nu) sqrt((s - 1) g d), allowed (0, 1e5]: 8 cm gravel in water is ~9e4; near 1e6 the
+  /// fluid column's solver no longer converges on a 0.25 d grid.
+  double galileo_number = 10.0;
   double shields = 0.3;         ///< Theta = rho_f u*^2 / ((rho_p - rho_f) g d), allowed > 0
   drag::DragOptions drag;       ///< the drag law (one object for the grain force and the fluid's momentum sink)
   ClosureOptions closure;       ///< the mixing-length closure (paper's Eq. 11 by default)
-  double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5]
+  double dz = 0.25;             ///< fluid grid spacing [d], allowed (0, 5] and at most 1e7 cells: height / dz <= 1e7
   double height = 200.0;        ///< top of the fluid column [d], where tau_f = rho_f u*^2; allowed (2 dz, 1e6]
   /// The top boundary: "shear" (default, the paper's: tau_f = rho_f u*^2 at `height`, a deep
   /// flow driven from above) or "free-surface" (an open channel, a flume: tau_f = 0 at `height`,
