@@ -115,8 +115,13 @@ void measure_bed(Bed& bed) {
       if (phi[k] >= 0.5 * phib) return (k + 1) * dz;
     return 0.0;
   };
-  if (top - bottom < 4.0) {  // too thin for a bulk: the densest layer stands for it
-    bed.volume_fraction = *std::max_element(phi.begin(), phi.end());
+  if (top - bottom < 4.0) {  // too thin for a bulk: the densest mobile layer stands for it
+    // (above the rough bottom, whose overlapping fixed grains reach 0.87 in a slab and more in a
+    // 3-D box: that is not the bed's packing)
+    double densest = 0.0;
+    for (std::size_t k = 0; k < phi.size(); ++k)
+      if ((k + 0.5) * dz >= bottom) densest = std::max(densest, phi[k]);
+    bed.volume_fraction = densest > 0.0 ? densest : *std::max_element(phi.begin(), phi.end());
     bed.surface_height = top;
     return;
   }

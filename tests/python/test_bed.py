@@ -61,3 +61,18 @@ def test_missing_file_is_a_clear_error(tmp_path):
 def test_bad_bed_options(kwargs, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):
         pysed.prepare_bed(**kwargs)
+
+
+@pytest.mark.parametrize("width", [1.0, 3.0])
+def test_a_thin_bed_s_packing_leaves_out_the_rough_bottom_and_a_3d_box_couples_its_fluid(width):
+    """A bed too thin for a bulk takes its densest mobile layer for phi_b, not the rough bottom's
+    midplane (overlapping fixed grains on a 0.9 d lattice: 0.87 in a 1 d slab, 1.4 in a 3-D box,
+    which made q_sat ~ 1 / phi_b too small); and in a 3-D box the fluid accepts the bottom layers
+    that those grains overfill (its porosity floored at 0.1): the run used to stop at the first
+    fluid update with "phi[1] = 1.13 is invalid"."""
+    scene = pysed.scenes.preset("paper-water", shields=0.3, size="small", bed={"thickness": 3.0},
+                                domain={"length_x": 20.0, "width_y": width})
+    sim = pysed.Simulation(scene)
+    assert 0.55 < sim.bed.volume_fraction < 0.8
+    summary = sim.run(2.0, sample_interval=0.5)
+    assert np.isfinite(summary["q_sat"]) and summary["q_sat"] > 0

@@ -205,7 +205,9 @@ void TransientColumn::set_grains(const std::vector<double>& phi, const std::vect
   if (phi.size() != n || K.size() != n || up.size() != n)
     throw ParameterError("transient column: phi, K and u_p need one value per cell (" + std::to_string(n) + ")");
   for (std::size_t k = 0; k < n; ++k) {
-    check_range("phi[" + std::to_string(k) + "]", phi[k], 0.0, 1.0, true, true);
+    // above 1 where the rough bottom's fixed grains overlap (a 0.9 d lattice: in a 3-D box their
+    // summed slab volumes overfill a layer); the fluid's porosity is floored at 0.1 there
+    check_range("phi[" + std::to_string(k) + "]", phi[k], 0.0, 10.0, true, true);
     check_non_negative("K[" + std::to_string(k) + "]", K[k]);
     check_finite("u_p[" + std::to_string(k) + "]", up[k]);
   }
