@@ -296,7 +296,13 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                                 progress=progress)
                 jobs[case.name] = job
                 job.submit(conn.client, priority=-k)
-        for case in load_cases(suite):
+        # rendered (and recorded) in the order the cases run, each as soon as its points are done:
+        # a case finished early is in its record even if a later one is interrupted
+        suite_order = [c.name for c in load_cases(suite)]
+        render_order = [c.name for c in sorted(all_cases, key=lambda c: order.index(c.name))] if jobs else []
+        render_order += [n for n in suite_order if n not in render_order]
+        by_name = {c.name: c for c in load_cases(suite)}
+        for case in (by_name[n] for n in render_order):
             runs = os.path.join(output, "runs", f"{case.name}-{mode}")
             if (render_only or case.name not in selected) and not os.path.exists(os.path.join(runs, "sweep.nc")):
                 _record.seed(records, mode, case.name, runs, with_sweep=True)
@@ -355,6 +361,9 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
         if conn is not None:
             conn.close()
     from .report import write_report
+    position = {c.name: k for k, c in enumerate(load_cases(suite))}  # the report in the suite's order
+    sections.sort(key=lambda sec: position[sec["case"].name])
+    checks.sort(key=lambda c: position[c["case"]])
     write_report(output, mode, sections, checks, datasets)
     return checks
 

@@ -264,6 +264,12 @@ run = {{ until = 40.0 }}
                                cases=["gamma", "alpha"])
     asked = spans(tmp_path / "asked")
     assert set(asked) == {"gamma", "alpha"} and asked["gamma"][1] <= asked["alpha"][0] + 0.2
+    # each case is gathered (and recorded) as soon as its points are done, not after the cases
+    # before it in the suite; the report keeps the suite's order
+    gathered = (tmp_path / "asked" / "runs" / "gamma-quick" / "sweep.nc").stat().st_mtime
+    assert gathered < asked["alpha"][1] - 0.1
+    page = (tmp_path / "asked" / "index.html").read_text()
+    assert page.index("case alpha") < page.index("case gamma")
 
 
 def test_the_report_lists_the_points_still_drifting():
