@@ -12,7 +12,9 @@ namespace sed {
 std::vector<std::string> grain_size_distribution_names() { return {"monodisperse", "uniform", "lognormal"}; }
 
 namespace {
-constexpr double min_lognormal_mass = 1e-6;   // the least probability of [lognormal_min, lognormal_max]
+// the least probability of [lognormal_min, lognormal_max]: at most ~1000 draws a grain on average
+// (a paper-size bed of 15000 grains at 1e-6 would take 1.5e10 draws, hours)
+constexpr double min_lognormal_mass = 1e-3;
 constexpr double max_lognormal_tries = 1e8;   // draws per diameter before giving up: exp(-100) at that mass
 
 // Probability that ln d ~ N(-sigma^2/2, sigma) falls in [ln lo, ln hi], from the tail on the side

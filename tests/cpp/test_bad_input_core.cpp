@@ -79,16 +79,16 @@ TEST_CASE("a lognormal truncated to a negligible probability is refused; a draw 
   g.lognormal_max = 3.0;
   CHECK_THROWS_WITH(g.validate(), Contains("grain_size.lognormal_min = 2") && Contains("grain_size.lognormal_max = 3") &&
                                       Contains("grain_size.lognormal_sigma = 0.01") && Contains("probability of only 0") &&
-                                      Contains("at least 1e-06"));
+                                      Contains("at least 0.001"));
   sed::BedOptions b;
   b.grain_size = g;
   CHECK_THROWS_WITH(b.validate(), Contains("grain_size.lognormal_sigma"));
-  // far tails: [2.6, 4] keeps 5.4e-7 of the default sigma's law (refused), [2.5, 4] 1.4e-6 (allowed)
+  // far tails: [1.9, 4] keeps 4.7e-4 of the default sigma's law (refused), [1.7, 4] 3.0e-3 (allowed)
   g.lognormal_sigma = 0.2;
-  g.lognormal_min = 2.6;
+  g.lognormal_min = 1.9;
   g.lognormal_max = 4.0;
-  CHECK_THROWS_WITH(g.validate(), Contains("probability of only 5.37"));
-  g.lognormal_min = 2.5;
+  CHECK_THROWS_WITH(g.validate(), Contains("probability of only 0.000467"));
+  g.lognormal_min = 1.7;
   CHECK_NOTHROW(g.validate());
   // the same bounds on an unused lognormal do not matter
   g.lognormal_min = 5.0;

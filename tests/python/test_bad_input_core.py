@@ -46,7 +46,7 @@ def test_a_lognormal_with_negligible_mass_between_its_bounds_is_refused():
     grain_size = {"distribution": "lognormal", "lognormal_sigma": 0.01, "lognormal_min": 2.0, "lognormal_max": 3.0}
     with pytest.raises(pysed.ParameterError, match=r"grain_size\.lognormal_min = 2, grain_size\.lognormal_max = 3 "
                                                    r"\(d\) with grain_size\.lognormal_sigma = 0\.01 keep a probability "
-                                                   r"of only 0 .*at least 1e-06"):
+                                                   r"of only 0 .*at least 0.001"):
         small(bed={"grain_size": grain_size})
 
 

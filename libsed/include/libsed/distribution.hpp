@@ -15,8 +15,8 @@ struct GrainSizeOptions {
   /// Standard deviation of ln(d) for "lognormal"; allowed (0, 1]. Samples are truncated to
   /// [lognormal_min, lognormal_max] (in d) so that no grain is vanishingly small or huge: diameters
   /// are drawn until one falls in the bounds, so the bounds must keep a probability of at least
-  /// 1e-6 of the untruncated distribution (validate() refuses less; a draw gives up with a
-  /// ParameterError after 1e8 tries).
+  /// 1e-3 of the untruncated distribution (validate() refuses less: about 1000 draws a grain at
+  /// most on average; a draw gives up with a ParameterError after 1e8 tries).
   double lognormal_sigma = 0.2;
   double lognormal_min = 0.3;  ///< smallest "lognormal" diameter [d], allowed > 0
   double lognormal_max = 3.0;  ///< largest "lognormal" diameter [d], allowed > lognormal_min
