@@ -46,6 +46,8 @@ def prepare_bed(*, domain: Optional[Mapping[str, Any]] = None,
 
 def save_bed(path: str | os.PathLike, bed: _core.Bed) -> None:
     """Writes a bed to an HDF5 file (layout documented in libsed/io/bed_file.hpp and the README)."""
+    if not isinstance(bed, _core.Bed):
+        raise _core.ParameterError(f"bed = {bed!r} is invalid: a pysed.Bed (from prepare_bed or load_bed)")
     _core.save_bed(os.fspath(path), bed)
 
 

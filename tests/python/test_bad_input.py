@@ -155,3 +155,9 @@ def test_helpers_refuse_flags_and_functions_of_the_wrong_kind():
         contact.binary_collision(lambda d, r, re: 1e4 * d, 1.0, steps_per_contact=10 ** 8)
     with pytest.raises(pysed.ParameterError, match="normal_force = 3 is invalid"):
         contact.binary_collision(3, 1.0)
+
+
+def test_saving_something_that_is_not_a_bed_is_refused(tmp_path):
+    with pytest.raises(pysed.ParameterError, match="bed = None is invalid: a pysed.Bed"):
+        pysed.save_bed(tmp_path / "bed.h5", None)
+    assert not (tmp_path / "bed.h5").exists()
