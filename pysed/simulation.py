@@ -163,6 +163,8 @@ class Simulation:
         opts.max_overlap_fraction = as_float("max_overlap_fraction", max_overlap_fraction)
         if sleep is not None:
             from ._options import fill
+            if not isinstance(sleep, Mapping):
+                raise _core.ParameterError(f"sleep = {sleep!r} is invalid: a dict of sleep options (see pysed.SleepOptions)")
             so = fill(_core.SleepOptions(), {"enabled": True, **dict(sleep)}, "sleep")
             so.validate()
             opts.sleep = so

@@ -161,3 +161,9 @@ def test_saving_something_that_is_not_a_bed_is_refused(tmp_path):
     with pytest.raises(pysed.ParameterError, match="bed = None is invalid: a pysed.Bed"):
         pysed.save_bed(tmp_path / "bed.h5", None)
     assert not (tmp_path / "bed.h5").exists()
+
+
+def test_grains_given_directly_refuse_a_sleep_setting_that_is_not_a_table():
+    bed = pysed.prepare_bed(domain={"length_x": 8.0}, thickness=2.0)
+    with pytest.raises(pysed.ParameterError, match=r"sleep = \[1, 2\] is invalid: a dict of sleep options"):
+        pysed.Simulation(bed, sleep=[1, 2])
