@@ -158,6 +158,9 @@ class Simulation:
         if isinstance(gravity, (str, bytes)) or not hasattr(gravity, "__len__") or len(gravity) != 3:
             raise _core.ParameterError(f"gravity = {gravity!r} is invalid: must be 3 numbers (g)")
         opts.gravity_x, opts.gravity_y, opts.gravity_z = (as_float("gravity", g) for g in gravity)
+        if not all(-10.0 <= g <= 10.0 for g in (opts.gravity_x, opts.gravity_y, opts.gravity_z)):
+            raise _core.ParameterError(f"gravity = {tuple(gravity)!r} is invalid: each component must be a finite "
+                                       "number in [-10, 10] (g)")
         opts.density_ratio = as_float("density_ratio", density_ratio)
         opts.threads = as_int("threads", threads, 1, 256)
         opts.max_overlap_fraction = as_float("max_overlap_fraction", max_overlap_fraction)

@@ -167,3 +167,10 @@ def test_grains_given_directly_refuse_a_sleep_setting_that_is_not_a_table():
     bed = pysed.prepare_bed(domain={"length_x": 8.0}, thickness=2.0)
     with pytest.raises(pysed.ParameterError, match=r"sleep = \[1, 2\] is invalid: a dict of sleep options"):
         pysed.Simulation(bed, sleep=[1, 2])
+
+
+def test_grains_given_directly_name_their_gravity():
+    bed = pysed.prepare_bed(domain={"length_x": 8.0}, thickness=2.0)
+    for gravity in ((1e300, 0.0, -1.0), (0.0, 0.0, math.nan)):
+        with pytest.raises(pysed.ParameterError, match=r"gravity = \(.*\) is invalid: each component"):
+            pysed.Simulation(bed, gravity=gravity)
