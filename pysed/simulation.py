@@ -1,6 +1,7 @@
 """The DEM engine, driven from Python."""
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
@@ -101,14 +102,11 @@ class Simulation:
         self.scene: Optional[_core.Scene] = None
         if isinstance(grains, _core.Scene):
             scene = grains
-            defaults = {"domain": None, "contact": None, "time_step": None, "time_step_fraction": 1.0 / 20.0,
-                        "skin": 0.2, "neighbour_rebuild": "moved", "gravity": (0.0, 0.0, -1.0),
-                        "density_ratio": math.inf, "max_overlap_fraction": 0.25, "sleep": None}
             given = dict(domain=domain, contact=contact, time_step=time_step, time_step_fraction=time_step_fraction,
                          skin=skin, neighbour_rebuild=neighbour_rebuild, gravity=gravity, density_ratio=density_ratio,
                          max_overlap_fraction=max_overlap_fraction, sleep=sleep)
-            for key, value in given.items():
-                default = defaults[key]
+            for key, value in given.items():  # the keywords for grains given directly: a scene has its own
+                default = _DIRECT_DEFAULTS[key]
                 same = value is default or (isinstance(value, (tuple, list)) and tuple(value) == default) or \
                     (not isinstance(value, (tuple, list, Mapping)) and value == default)
                 if not same:
@@ -517,6 +515,11 @@ class Simulation:
             summary.update({"shields": f.shields, "density_ratio": f.density_ratio, "grain_reynolds": f.galileo_number})
         return summary
 
+
+
+#: Simulation's keywords for grains given directly, with their defaults (a Scene brings its own).
+_DIRECT_DEFAULTS = {name: p.default for name, p in inspect.signature(Simulation.__init__).parameters.items()
+                    if name not in ("self", "grains", "bed", "threads")}
 
 
 def from_checkpoint(path: str, *, threads: Optional[int] = None,
