@@ -112,9 +112,7 @@ def _check_check(path: str, c: Any) -> None:
     for key in ("name", "quantity", "source", "known_deviation"):
         if key in c and not isinstance(c[key], str):
             raise _core.ParameterError(f"{label}: {key} = {c[key]!r}: expected a string")
-
-    def number(v):
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))
+    number = analyses.is_number
     if "range" in c:
         r = c["range"]
         if not (isinstance(r, list) and len(r) == 2 and all(number(v) for v in r) and r[0] <= r[1]):

@@ -570,7 +570,8 @@ OPTIONS: dict[str, dict[str, tuple]] = {
 }
 
 
-def _is_number(value) -> bool:
+def is_number(value) -> bool:
+    """A finite real number, not a flag."""
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
         and math.isfinite(float(value))
 
@@ -589,7 +590,7 @@ def check_options(analysis: str, options: dict, where: str = "analysis_options")
         bad = f"{where}: {key} = {value!r}"
         if kind == "number":
             lo, hi = allowed
-            if not _is_number(value) or not lo <= float(value) <= hi:
+            if not is_number(value) or not lo <= float(value) <= hi:
                 raise _core.ParameterError(f"{bad}: expected a number in [{lo:g}, {hi:g}]")
             value = float(value)
         elif kind == "bool":
@@ -597,7 +598,7 @@ def check_options(analysis: str, options: dict, where: str = "analysis_options")
                 raise _core.ParameterError(f"{bad}: expected true or false")
         elif kind == "pair":
             lo, hi = allowed
-            if not (isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(v) for v in value)
+            if not (isinstance(value, (list, tuple)) and len(value) == 2 and all(is_number(v) for v in value)
                     and lo <= float(value[0]) < float(value[1]) <= hi):
                 raise _core.ParameterError(f"{bad}: expected [low, high], two numbers with {lo:g} <= low < high <= {hi:g}")
             value = [float(v) for v in value]
