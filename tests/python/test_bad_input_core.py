@@ -81,8 +81,11 @@ def test_a_huge_galileo_number_or_gravity_is_refused():
     with pytest.raises(pysed.ParameterError, match=r"fluid\.galileo_number = 1e\+300 is invalid: must be in \(0, 100000\]"):
         small(fluid={"galileo_number": 1e300})
     grains = pysed.Grains.from_arrays([0.5], [0.5], [5.0], [1.0])
-    with pytest.raises(pysed.ParameterError, match=r"gravity_x = 1e\+300 is invalid: must be in \[-10, 10\]"):
+    with pytest.raises(pysed.ParameterError, match=r"gravity = \(1e\+300, 0, -1\) is invalid: .*\[-10, 10\]"):
         pysed.Simulation(grains, domain={"length_x": 10.0, "width_y": 1.0, "height_z": 10.0}, gravity=(1e300, 0, -1))
+    # the core's own check, as a scene names it
+    with pytest.raises(pysed.ParameterError, match=r"simulation.gravity_x = 1e\+300 is invalid: must be in \[-10, 10\]"):
+        small(simulation={"gravity_x": 1e300})
 
 
 @pytest.mark.parametrize("volume_fraction, surface_height, bottom_height, fragment", [
