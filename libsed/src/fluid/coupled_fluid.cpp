@@ -16,6 +16,10 @@
 
 namespace sed::fluid {
 
+namespace {
+constexpr double max_fluid_cells = 1e7;  // FluidOptions::validate: height / dz beyond this is refused
+}  // namespace
+
 void FluidOptions::validate() const {
   check_range("fluid.density_ratio", density_ratio, 1.0, INFINITY, false, false, "rho_p / rho_f");
   check_range("fluid.galileo_number", galileo_number, 0.0, 1e5, false, true);
@@ -24,11 +28,12 @@ void FluidOptions::validate() const {
   closure.validate();
   check_range("fluid.dz", dz, 0.0, 5.0, false, true, "d");
   check_range("fluid.height", height, 2.0 * dz, 1e6, false, true, "d");
-  if (std::ceil(height / dz) > 1e7) {
+  if (std::ceil(height / dz) > max_fluid_cells) {
     std::ostringstream m;
     m.precision(3);
     m << "fluid.height = " << detail::format_value(height) << " d over fluid.dz = " << detail::format_value(dz)
-      << " d makes " << std::ceil(height / dz) << " fluid cells: at most 1e+07 are allowed; raise fluid.dz";
+      << " d makes " << std::ceil(height / dz) << " fluid cells: at most " << max_fluid_cells
+      << " are allowed; raise fluid.dz";
     throw ParameterError(m.str());
   }
   check_range("fluid.update_interval", static_cast<double>(update_interval), 1.0, 1e9, true, true, "steps");
