@@ -44,7 +44,10 @@ Resuming: running the same sweep again skips every point whose file (or, without
 summary) is finished with the same scene, resumes interrupted points from their checkpoints
 (bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
 ``until`` asks for a longer run, and reruns a point whose scene changed (its old file kept as
-``<name>.stale.h5``). The specification and every point's scene are checked before any point
+``<name>.stale.h5``). Two points that are the same run (:func:`point_identity`: the same resolved
+scene and run options, for example a parameter set to its preset's value) run once: the second
+copies the first's file (attribute ``copied_from``), and the validation suite does the same
+across its cases. The specification and every point's scene are checked before any point
 runs (a bad value is refused at once, naming the point); a point that fails when it runs (a run
 refused when it is built, an instability) is recorded with its error and the others go on; a
 worker that dies mid-point is replaced and its point continues from its last checkpoint on
@@ -475,17 +478,52 @@ class _SweepJob:
             json.dump(self.manifest, f, indent=2, default=str)
         os.replace(tmp, os.path.join(self.output, "sweep.json"))
 
-    def submit(self, scheduler: Any = None, workers: Optional[int] = None, priority: int = 0) -> None:
+    def adopt(self, finished: Mapping[str, str]) -> int:
+        """Takes over the points not finished yet that are the same run as one in ``finished``
+        ({:func:`point_identity`: finished run file}, e.g. another sweep's): their files are copied,
+        not rerun. Returns how many."""
+        adopted = 0
+        for name, params in list(self.todo):
+            key = point_identity(point_spec(self.spec["scene"], params), self.spec["run"])
+            source = finished.get(key) if key is not None else None
+            if source is None or os.path.abspath(source) == os.path.abspath(os.path.join(self.folder, name + ".h5")):
+                continue
+            rec = copy_point({"status": "finished", "file": source, "summary": _finished_summary(
+                os.path.dirname(source), os.path.splitext(os.path.basename(source))[0],
+                json.dumps(json.loads(key)["scene"]), self.spec["run"].get("until", "converged"))}, name, self.folder)
+            self.records[name] = rec
+            self.todo.remove((name, params))
+            adopted += 1
+            if self.bar is not None:
+                self.bar.update(1)
+        if adopted:
+            self.save_manifest()
+        return adopted
+
+    def submit(self, scheduler: Any = None, workers: Optional[int] = None, priority: int = 0,
+               twins: Optional[dict] = None) -> None:
         """Sends the points not finished yet to the cluster (a connection made here is closed by
-        :meth:`close`)."""
+        :meth:`close`). A point that is the same run (:func:`point_identity`) as one sent before it
+        is not run twice: it waits for that one and copies its file (:func:`copy_point`), unless it
+        has a run of its own to resume. ``twins`` ({identity: future}) carries the points sent
+        across the jobs of one cluster (the validation suite's cases); the points sent here join it."""
         if not self.todo:
             return
         self.conn = _Connection(scheduler, workers)
+        twins = {} if twins is None else twins
         token = self.stop_name.removeprefix("pysed-sweep-stop-")
+        folder = os.path.abspath(self.folder)
         for name, params in self.todo:
-            fut = self.conn.client.submit(run_point, name, point_spec(self.spec["scene"], params), self.spec["run"],
-                                          os.path.abspath(self.folder), self.stop_name,
-                                          key=f"pysed-point-{name}-{token}", pure=False, priority=priority)
+            scene = point_spec(self.spec["scene"], params)
+            key = point_identity(scene, self.spec["run"])
+            if key in twins and not _resumable(os.path.join(folder, name + ".h5"), key):
+                fut = self.conn.client.submit(copy_point, twins[key], name, folder, key=f"pysed-copy-{name}-{token}",
+                                              pure=False, priority=priority)
+            else:
+                fut = self.conn.client.submit(run_point, name, scene, self.spec["run"], folder, self.stop_name,
+                                              key=f"pysed-point-{name}-{token}", pure=False, priority=priority)
+                if key is not None:
+                    twins.setdefault(key, fut)
             self.futures[fut] = name
 
     def _collect(self, fut) -> None:
@@ -571,6 +609,20 @@ def interrupt_all(jobs: list, timeout: float = 120.0) -> list:
     return late
 
 
+def _resumable(path: str, identity: Optional[str]) -> bool:
+    """Whether a point's run file holds a checkpoint of this point's scene (``identity``, from
+    :func:`point_identity`) to go on from."""
+    if identity is None or not os.path.exists(path):
+        return False
+    from .runfile import Result
+    try:
+        r = Result(path)
+        return same_scene(r.attrs.get("scene"), json.dumps(json.loads(identity)["scene"])) and \
+            math.isfinite(r.checkpoint_time)
+    except Exception:  # noqa: BLE001 - unreadable: nothing to resume
+        return False
+
+
 def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:
     path = os.path.join(folder, name + ".h5")
     if not os.path.exists(path) and not os.path.exists(summary_path(folder, name)):
@@ -584,6 +636,76 @@ def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Op
     if done is None:
         return None
     return {"name": name, "file": path, "status": "finished", "action": "skipped", "summary": done}
+
+
+def point_identity(scene_spec: Mapping[str, Any], run: Mapping[str, Any]) -> Optional[str]:
+    """What makes two points the same run, whatever sweep or case they belong to: the resolved scene
+    (every field, the preset's name included) and the run options, thread counts aside (results do
+    not depend on them). None for a point whose scene cannot be built."""
+    from .runfile import scene_to_json
+    try:
+        scene = json.loads(scene_to_json(_point_scene(scene_spec, int(run.get("threads", 1)))))
+    except Exception:  # noqa: BLE001 - an invalid point has no twin
+        return None
+    return json.dumps({"scene": json.loads(_without_threads(scene)),
+                       "run": {k: v for k, v in run.items() if k != "threads"}}, sort_keys=True, default=str)
+
+
+def finished_points(spec: Mapping[str, Any], folder: str) -> dict:
+    """The finished points of a sweep ``spec`` found in ``folder`` (a sweep's ``points/``, or a
+    validation record's), as {point_identity: run file}."""
+    spec = _check_spec(spec)
+    found = {}
+    if not os.path.isdir(folder):
+        return found
+    for params in expand(spec):
+        name = point_name(params)
+        path = os.path.join(folder, name + ".h5")
+        scene = point_spec(spec["scene"], params)
+        if os.path.exists(path) and _skip_if_finished(name, scene, spec["run"], folder) is not None:
+            key = point_identity(scene, spec["run"])
+            if key is not None:
+                found.setdefault(key, path)
+    return found
+
+
+def _copy_run(source: str, folder: str, name: str) -> str:
+    """Copies a finished run file (and its summary file) to ``folder/<name>.h5``, noting where it
+    came from (attribute ``copied_from``)."""
+    import shutil
+
+    import h5py
+    path = os.path.join(folder, name + ".h5")
+    tmp = path + ".copy.tmp"
+    shutil.copy2(source, tmp)
+    with h5py.File(tmp, "r+", locking=False) as h5:
+        h5.attrs["copied_from"] = os.path.abspath(source)
+    os.replace(tmp, path)
+    kept = summary_path(os.path.dirname(source), os.path.splitext(os.path.basename(source))[0])
+    if os.path.exists(kept):
+        with open(kept) as f:
+            record = json.load(f)
+        record["name"] = name
+        with open(summary_path(folder, name) + ".tmp", "w") as f:
+            f.write(json.dumps(record, indent=1))
+        os.replace(summary_path(folder, name) + ".tmp", summary_path(folder, name))
+    return path
+
+
+def copy_point(source: dict, name: str, folder: str) -> dict:
+    """Runs on a worker once the point it copies (``source``: that point's record, from
+    :func:`run_point`) has run: the same run under this point's name, its file copied if it
+    finished, its status and error taken over if not (the same scene fails, or stops, alike)."""
+    path = os.path.join(folder, name + ".h5")
+    record: dict[str, Any] = {"name": name, "file": path, "status": source.get("status", "failed"),
+                              "error": source.get("error"), "action": f"the same run as {source.get('file')}"}
+    try:
+        if record["status"] == "finished":
+            _copy_run(source["file"], folder, name)
+            record.update(summary=source.get("summary"), action=f"copied from {source['file']} (the same run)")
+    except Exception as err:  # noqa: BLE001 - like run_point: never raises
+        record.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
+    return record
 
 
 def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], records: Mapping[str, dict]):

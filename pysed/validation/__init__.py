@@ -19,7 +19,8 @@ A case file::
 
 ``pysed validate --quick | --full -o report/`` runs every case through :func:`pysed.sweep` into
 ``report/runs/<case>-<mode>/`` (cached: a point already finished for the same scene is not rerun,
-an interrupted one resumes), then writes ``report/index.html``, its figures and
+an interrupted one resumes; a point that is the same run as another case's, the same scene and
+run options, runs once and is copied), then writes ``report/index.html``, its figures and
 ``report/checks.json`` (name, measured, expected, tolerance, passed per check).
 """
 from __future__ import annotations
@@ -246,6 +247,25 @@ def _cost(results: dict) -> dict:
     return {"wall_seconds": wall, "cpu_seconds": cpu, "points": len(results)}
 
 
+def _finished_elsewhere(suite: str, mode: str, output: str, records: Optional[str]) -> dict:
+    """Every case's finished points in this mode, from its runs folder or its record, as
+    {point identity: run file} (pysed.sweeps.point_identity): what another case need not rerun."""
+    from .. import sweeps
+    from .record import folder as record_folder
+    found: dict = {}
+    for case in load_cases(suite):
+        if mode not in case.spec:
+            continue
+        spec = case.sweep_spec(mode)
+        places = [os.path.join(output, "runs", f"{case.name}-{mode}", "points")]
+        if records:
+            places.append(os.path.join(record_folder(records, mode, case.name), "points"))
+        for place in places:
+            for key, path in sweeps.finished_points(spec, place).items():
+                found.setdefault(key, path)
+    return found
+
+
 def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases: Optional[list] = None,
               scheduler: Any = None, workers: Optional[int] = None, progress: bool = True, render_only: bool = False,
               records: Optional[str] = None):
@@ -289,11 +309,17 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                 _record.seed(records, mode, case.name, os.path.join(output, "runs", f"{case.name}-{mode}"))
             # in the order asked for (``cases``), else the suite's
             order = list(cases) if cases else [c.name for c in all_cases]
-            for k, case in enumerate(sorted(all_cases, key=lambda c: order.index(c.name))):
-                job = _SweepJob(case.sweep_spec(mode), output=os.path.join(output, "runs", f"{case.name}-{mode}"),
-                                progress=progress)
-                jobs[case.name] = job
-                job.submit(conn.client, priority=-k)
+            for case in sorted(all_cases, key=lambda c: order.index(c.name)):
+                jobs[case.name] = _SweepJob(case.sweep_spec(mode), output=os.path.join(
+                    output, "runs", f"{case.name}-{mode}"), progress=progress)
+            # A point that is the same run as another case's (the same scene and run options) runs
+            # once: finished in another case's runs or record, it is copied; sent by two cases now,
+            # the later one waits for the earlier one's and copies it.
+            finished = _finished_elsewhere(suite, mode, output, records)
+            twins: dict = {}
+            for k, job in enumerate(jobs.values()):
+                job.adopt(finished)
+                job.submit(conn.client, priority=-k, twins=twins)
         # rendered (and recorded) in the order the cases run, each as soon as its points are done:
         # a case finished early is in its record even if a later one is interrupted
         suite_order = [c.name for c in load_cases(suite)]

@@ -132,6 +132,36 @@ def test_two_workers_results_failures_and_skip(client, tmp_path):
     assert os.path.getsize(png) > 10000
 
 
+def test_a_point_that_is_the_same_run_as_another_runs_once(client, tmp_path):
+    """Two points that are the same run (the same resolved scene and run options: here the second
+    sets paper-water's own density ratio) run once: the second waits for the first and copies its
+    file, bit for bit, or takes over its failure; a point that differs runs."""
+    spec = {"scene": BASE, "points": [{"shields": 0.4}, {"shields": 0.4, "fluid.density_ratio": 2.0},
+                                      {"shields": 0.4, "fluid.density_ratio": 2.5},
+                                      {"shields": 90.0}, {"shields": 90.0, "fluid.density_ratio": 2.0}],
+            "run": {"until": 2.0, "sample_interval": 0.5}}
+    same = [sweeps.point_identity(sweeps.point_spec(BASE, p), spec["run"]) for p in spec["points"]]
+    assert same[0] == same[1] != same[2] and same[3] == same[4] != same[0]
+    assert sweeps.point_identity(sweeps.point_spec(BASE, {"shields": 0.4}), {"until": 3.0}) != same[0]
+    out = tmp_path / "sweep"
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    actions = {p["name"]: p["action"] for p in json.loads((out / "sweep.json").read_text())["points"]}
+    first, twin, other = (out / "points" / f"{sweeps.point_name(p)}.h5" for p in spec["points"][:3])
+    assert actions[twin.stem].startswith(f"copied from {first}") and actions[other.stem] == "run"
+    with h5py.File(first, "r") as a, h5py.File(twin, "r") as b, h5py.File(other, "r") as c:
+        assert "copied_from" not in a.attrs and b.attrs["copied_from"] == str(first)
+        assert np.array_equal(a["timeseries/q_sat"][()], b["timeseries/q_sat"][()])
+        assert not np.array_equal(a["timeseries/q_sat"][()], c["timeseries/q_sat"][()])
+    q = ds["q_sat"].values
+    assert q[0] == q[1] != q[2]
+    status, error = list(ds["status"].values), list(ds["error"].values)
+    assert status[3:] == ["failed", "failed"] and error[3] == error[4] and "too soft" in error[4]
+    # the copy is a finished point of its own: the next run skips it
+    mtimes = {p: os.stat(p).st_mtime_ns for p in (out / "points").glob("*.h5")}
+    pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert {p: os.stat(p).st_mtime_ns for p in (out / "points").glob("*.h5")} == mtimes
+
+
 def test_summaries_stand_for_deleted_run_files_and_a_longer_run_extends_a_point(client, tmp_path):
     out = tmp_path / "sweep"
     spec = {"scene": BASE, "grid": {"shields": [0.4], "seed": [1, 2]}, "run": {"until": 2.0, "sample_interval": 0.5}}

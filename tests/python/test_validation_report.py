@@ -228,12 +228,12 @@ def test_the_cases_points_share_the_workers_in_case_order(tmp_path):
     (suite / "cases").mkdir(parents=True)
     (suite / "data").mkdir()
     names = ("alpha", "beta", "gamma")
-    for name in names:
+    for seed, name in enumerate(names, 1):  # each its own bed: the same run in two cases would run once
         (suite / "cases" / f"{name}.toml").write_text(f"""
 title = "case {name}"
 analysis = "flux-curve"
 [quick]
-scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0 }}, domain = {{ length_x = 40.0 }} }}
+scene = {{ preset = "paper-water", size = "small", bed = {{ thickness = 3.0, seed = {seed} }}, domain = {{ length_x = 40.0 }} }}
 grid = {{ shields = [0.5] }}
 run = {{ until = 40.0 }}
 """)
@@ -270,6 +270,37 @@ run = {{ until = 40.0 }}
     assert gathered < asked["alpha"][1] - 0.1
     page = (tmp_path / "asked" / "index.html").read_text()
     assert page.index("case alpha") < page.index("case gamma")
+
+
+def test_a_point_two_cases_share_runs_once(tmp_path):
+    """A point that is the same run in two cases (the same scene and run options) runs once: sent by
+    both, the later case copies the earlier one's file when it has run; run later, or on another
+    machine, a case copies it from the other case's runs or record. Its own points still run."""
+    import h5py
+    import numpy as np
+    suite = _small_suite(tmp_path, ("alpha", "beta"), until=2.0)
+    beta = suite / "cases" / "beta.toml"
+    beta.write_text(beta.read_text().replace("[0.4, 0.6]", "[0.6, 0.8]"))
+    out, records = tmp_path / "report", tmp_path / "records"
+    kw = dict(progress=False, workers=2, records=str(records))
+    checks = pysed.validation.run_suite(str(suite), "quick", str(out), **kw)
+    assert {c["case"] for c in checks} == {"alpha", "beta"}
+    ran, copy = (out / "runs" / f"{c}-quick" / "points" / "shields-0.6.h5" for c in ("alpha", "beta"))
+    with h5py.File(ran, "r") as a, h5py.File(copy, "r") as b:
+        assert "copied_from" not in a.attrs and b.attrs["copied_from"] == str(ran)
+        assert np.array_equal(a["timeseries/q_sat"][()], b["timeseries/q_sat"][()])
+    actions = {p["name"]: p["action"] for p in json.loads((out / "runs" / "beta-quick" / "sweep.json").read_text())["points"]}
+    assert actions["shields-0.6"].startswith("copied from") and actions["shields-0.8"] == "run"
+    assert (records / "quick" / "beta" / "points" / "shields-0.6.h5").exists()  # in beta's own record too
+    # elsewhere, with only alpha's record: beta copies the shared point from it, runs its own
+    shutil.rmtree(records / "quick" / "beta")
+    elsewhere = tmp_path / "elsewhere"
+    pysed.validation.run_suite(str(suite), "quick", str(elsewhere), cases=["beta"], **kw)
+    actions = {p["name"]: p["action"] for p in json.loads((elsewhere / "runs" / "beta-quick" / "sweep.json").read_text())["points"]}
+    assert actions["shields-0.6"] == f"copied from {records / 'quick' / 'alpha' / 'points' / 'shields-0.6.h5'} (the same run)"
+    assert actions["shields-0.8"] == "run"
+    ds = pysed.open_sweep(elsewhere / "runs" / "beta-quick")
+    assert ds["q_sat"].values[0] == pysed.open_sweep(out / "runs" / "alpha-quick")["q_sat"].values[1]
 
 
 def test_the_report_lists_the_points_still_drifting():
