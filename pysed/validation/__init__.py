@@ -240,11 +240,13 @@ def _drifting(ds):
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
+    copied = 0
     for r in results.values():
         wall += float(r.attrs.get("wall_seconds", 0.0))
         with h5py.File(r.path, "r", locking=False) as h5:
             cpu += float(h5.attrs.get("cpu_seconds", math.nan))
-    return {"wall_seconds": wall, "cpu_seconds": cpu, "points": len(results)}
+            copied += "copied_from" in h5.attrs
+    return {"wall_seconds": wall, "cpu_seconds": cpu, "points": len(results), "copied_points": copied}
 
 
 def _finished_elsewhere(suite: str, mode: str, output: str, records: Optional[str]) -> dict:

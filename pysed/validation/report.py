@@ -109,8 +109,10 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
             w(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>")
         cost = sec["cost"]
         w(f"<tr><th>cost</th><td>{cost['points']} point(s): wall {cost['wall_seconds']:.0f} s, CPU "
-          f"{_fmt(cost['cpu_seconds'])} s in all (summed over the runs, cached runs included); "
-          f"done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
+          f"{_fmt(cost['cpu_seconds'])} s in all (summed over the runs, cached runs included"
+          + (f"; {cost['copied_points']} of the points are the same runs as another case's, run once and copied: "
+             "their cost is counted in both cases" if cost.get("copied_points") else "")
+          + f"); done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
         if sec.get("from_record"):
             w(f"<tr><th>record</th><td class='record'>{sec['from_record']} of {cost['points']} point(s) from the "
               "case's record (digests of runs made earlier, perhaps on another machine: their time series and "

@@ -292,6 +292,8 @@ def test_a_point_two_cases_share_runs_once(tmp_path):
     actions = {p["name"]: p["action"] for p in json.loads((out / "runs" / "beta-quick" / "sweep.json").read_text())["points"]}
     assert actions["shields-0.6"].startswith("copied from") and actions["shields-0.8"] == "run"
     assert (records / "quick" / "beta" / "points" / "shields-0.6.h5").exists()  # in beta's own record too
+    page = (out / "index.html").read_text()
+    assert page.count("1 of the points are the same runs as another case's") == 1  # beta's, not alpha's
     # elsewhere, with only alpha's record: beta copies the shared point from it, runs its own
     shutil.rmtree(records / "quick" / "beta")
     elsewhere = tmp_path / "elsewhere"
