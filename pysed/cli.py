@@ -151,6 +151,10 @@ def cmd_validate(args) -> int:
         raise _core.ParameterError("validate: no validation/ folder here; give --suite PATH (the repository's validation/)")
     mode = "full" if args.full else "quick"
     records = None if args.no_records else args.records or (os.path.join(suite, "results") if mode == "full" else None)
+    if args.status:
+        from .validation.status import format_status, suite_status
+        print(format_status(suite_status(suite, mode, args.output, records, cases=args.case or None)))
+        return 0
     checks = run_suite(suite, mode, args.output, cases=args.case or None, scheduler=args.scheduler,
                        workers=args.workers, progress=not args.quiet, render_only=args.render_only,
                        records=records)
@@ -235,6 +239,8 @@ def main(argv=None) -> int:
     va.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     va.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")
+    va.add_argument("--status", action="store_true", help="where each case's points stand (finished, recorded, "
+                    "in progress at which time, failed, not started); runs nothing")
     va.add_argument("--records", default=None, help="the cases' records folder (their finished points, "
                     "digested, and what they measured; pysed.validation.record): recorded points are not rerun "
                     "(default with --full: the suite's results/; with --quick: none)")

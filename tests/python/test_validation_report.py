@@ -297,12 +297,54 @@ def test_a_point_two_cases_share_runs_once(tmp_path):
     # elsewhere, with only alpha's record: beta copies the shared point from it, runs its own
     shutil.rmtree(records / "quick" / "beta")
     elsewhere = tmp_path / "elsewhere"
+    from pysed.validation.status import format_status, suite_status
+    before = {c["case"]: {p["name"]: p for p in c["points"]} for c in suite_status(str(suite), "quick", str(elsewhere), str(records))}
+    assert before["alpha"]["shields-0.6"]["state"] == "finished" and before["alpha"]["shields-0.6"]["recorded"]
+    assert before["beta"]["shields-0.6"]["state"] == "not started"
+    assert before["beta"]["shields-0.6"]["detail"] == "the same run as alpha/shields-0.6: finished there; copied when this case runs"
     pysed.validation.run_suite(str(suite), "quick", str(elsewhere), cases=["beta"], **kw)
     actions = {p["name"]: p["action"] for p in json.loads((elsewhere / "runs" / "beta-quick" / "sweep.json").read_text())["points"]}
     assert actions["shields-0.6"] == f"copied from {records / 'quick' / 'alpha' / 'points' / 'shields-0.6.h5'} (the same run)"
     assert actions["shields-0.8"] == "run"
     ds = pysed.open_sweep(elsewhere / "runs" / "beta-quick")
     assert ds["q_sat"].values[0] == pysed.open_sweep(out / "runs" / "alpha-quick")["q_sat"].values[1]
+
+
+def test_the_status_of_a_suite_says_where_each_point_stands(tmp_path, capsys):
+    """`pysed validate --status` runs nothing and says per point: finished (recorded, or a copy of
+    another case's run), in progress (its last checkpoint against the time it may run to), failed
+    (why), not started; and per case the counts and the time spent."""
+    import h5py
+
+    from pysed.cli import main
+    from pysed.validation.status import suite_status
+    suite = _small_suite(tmp_path, ("alpha", "beta"), until=1.0)
+    beta = suite / "cases" / "beta.toml"
+    beta.write_text(beta.read_text().replace("[0.4, 0.6]", "[0.6, 0.8, 1.0]"))
+    out, records = tmp_path / "report", tmp_path / "records"
+    pysed.validation.run_suite(str(suite), "quick", str(out), cases=["alpha"], progress=False, workers=1,
+                               records=str(records))
+    points = out / "runs" / "beta-quick" / "points"
+    points.mkdir(parents=True)
+    shutil.copy2(out / "runs" / "alpha-quick" / "points" / "shields-0.4.h5", points / "shields-0.8.h5")
+    with h5py.File(points / "shields-0.8.h5", "r+") as h5:  # beta's 0.8 stopped mid-run: alpha's bed, its scene
+        h5.attrs["status"] = "interrupted"
+        h5.attrs["scene"] = h5.attrs["scene"].replace('"shields": 0.4', '"shields": 0.8')
+        checkpoint = float(h5["checkpoint"].attrs["time"])
+    (points / "shields-1.0.error.json").write_text(json.dumps({"error": "UnstableError: grain 7 overlaps 0.3 d"}))
+    table = {c["case"]: c for c in suite_status(str(suite), "quick", str(out), str(records))}
+    alpha, beta = table["alpha"], {p["name"]: p for p in table["beta"]["points"]}
+    assert alpha["counts"] == {"finished": 2, "in progress": 0, "failed": 0, "not started": 0} and alpha["recorded"] == 2
+    assert alpha["wall_seconds"] > 0 and all(abs(p["time"] - 1.0) < 0.01 for p in alpha["points"])
+    assert beta["shields-0.6"]["state"] == "not started" and "alpha/shields-0.6: finished there" in beta["shields-0.6"]["detail"]
+    assert beta["shields-0.8"]["state"] == "in progress" and beta["shields-0.8"]["time"] == checkpoint
+    assert beta["shields-0.8"]["detail"] == "t: its last checkpoint; runs to t = 1 at most"
+    assert beta["shields-1.0"]["state"] == "failed" and beta["shields-1.0"]["detail"] == "UnstableError: grain 7 overlaps 0.3 d"
+    assert main(["validate", "--quick", "--status", "--suite", str(suite), "-o", str(out), "--records", str(records),
+                 "--case", "beta"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("beta (quick): 0 of 3 points finished (0 recorded), 1 in progress, 1 failed, 1 not started")
+    assert "alpha" not in text.splitlines()[0] and not (out / "runs" / "beta-quick" / "points" / "shields-0.6.h5").exists()
 
 
 def test_the_report_lists_the_points_still_drifting():
