@@ -112,11 +112,15 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
             continue
         src = os.path.join(points, name)
         dst = os.path.join(out, name)
-        if is_digest(src) or _status(src) != "finished":
+        if _status(src) != "finished":
             continue
         if os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src):
-            continue
-        digest(src, dst)
+            continue  # recorded already (a digest seeded from this record keeps its time)
+        if is_digest(src):  # a digest from elsewhere: another case's record, copied (the same run)
+            os.makedirs(out, exist_ok=True)
+            shutil.copy2(src, dst)
+        else:
+            digest(src, dst)
         written += 1
     return written
 

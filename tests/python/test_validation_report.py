@@ -306,6 +306,7 @@ def test_a_point_two_cases_share_runs_once(tmp_path):
     actions = {p["name"]: p["action"] for p in json.loads((elsewhere / "runs" / "beta-quick" / "sweep.json").read_text())["points"]}
     assert actions["shields-0.6"] == f"copied from {records / 'quick' / 'alpha' / 'points' / 'shields-0.6.h5'} (the same run)"
     assert actions["shields-0.8"] == "run"
+    assert {p.name for p in (records / "quick" / "beta" / "points").glob("*.h5")} == {"shields-0.6.h5", "shields-0.8.h5"}
     ds = pysed.open_sweep(elsewhere / "runs" / "beta-quick")
     assert ds["q_sat"].values[0] == pysed.open_sweep(out / "runs" / "alpha-quick")["q_sat"].values[1]
 
