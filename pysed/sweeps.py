@@ -638,17 +638,24 @@ def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Op
     return {"name": name, "file": path, "status": "finished", "action": "skipped", "summary": done}
 
 
+#: Run options that do not change a run's results: thread counts (bit-identical for any count) and
+#: how often it checkpoints (every sample is a state the run goes through whether it stops there
+#: or not: resuming from any checkpoint is bit-identical).
+RESULT_NEUTRAL_RUN_KEYS = ("threads", "checkpoint_interval")
+
+
 def point_identity(scene_spec: Mapping[str, Any], run: Mapping[str, Any]) -> Optional[str]:
     """What makes two points the same run, whatever sweep or case they belong to: the resolved scene
-    (every field, the preset's name included) and the run options, thread counts aside (results do
-    not depend on them). None for a point whose scene cannot be built."""
+    (every field, the preset's name included) and the run options, those that do not change the
+    results aside (:data:`RESULT_NEUTRAL_RUN_KEYS`). None for a point whose scene cannot be built."""
     from .runfile import scene_to_json
     try:
         scene = json.loads(scene_to_json(_point_scene(scene_spec, int(run.get("threads", 1)))))
     except Exception:  # noqa: BLE001 - an invalid point has no twin
         return None
     return json.dumps({"scene": json.loads(_without_threads(scene)),
-                       "run": {k: v for k, v in run.items() if k != "threads"}}, sort_keys=True, default=str)
+                       "run": {k: v for k, v in run.items() if k not in RESULT_NEUTRAL_RUN_KEYS}}, sort_keys=True,
+                      default=str)
 
 
 def finished_points(spec: Mapping[str, Any], folder: str) -> dict:

@@ -206,10 +206,11 @@ def _at_rest(ds):
 
 def _same_spec(stored, spec) -> bool:
     """Whether a cached sweep (its Dataset's ``spec`` attribute, JSON) was run for ``spec``, the
-    case's current sweep (thread counts aside: results do not depend on them)."""
+    case's current sweep (thread counts and checkpoint intervals aside: results do not depend on
+    them, pysed.sweeps.RESULT_NEUTRAL_RUN_KEYS)."""
     import json
 
-    from ..sweeps import _check_spec
+    from ..sweeps import RESULT_NEUTRAL_RUN_KEYS, _check_spec
     if not stored:
         return False
     try:
@@ -217,7 +218,8 @@ def _same_spec(stored, spec) -> bool:
     except Exception:  # noqa: BLE001 - unreadable: not the same
         return False
     for d in (a, b):
-        (d.get("run") or {}).pop("threads", None)
+        for key in RESULT_NEUTRAL_RUN_KEYS:
+            (d.get("run") or {}).pop(key, None)
     return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 

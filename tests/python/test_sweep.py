@@ -143,6 +143,8 @@ def test_a_point_that_is_the_same_run_as_another_runs_once(client, tmp_path):
     same = [sweeps.point_identity(sweeps.point_spec(BASE, p), spec["run"]) for p in spec["points"]]
     assert same[0] == same[1] != same[2] and same[3] == same[4] != same[0]
     assert sweeps.point_identity(sweeps.point_spec(BASE, {"shields": 0.4}), {"until": 3.0}) != same[0]
+    assert sweeps.point_identity(sweeps.point_spec(BASE, {"shields": 0.4}), {**spec["run"], "threads": 2,
+                                                                               "checkpoint_interval": 1.0}) == same[0]
     out = tmp_path / "sweep"
     ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
     actions = {p["name"]: p["action"] for p in json.loads((out / "sweep.json").read_text())["points"]}
