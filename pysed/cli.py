@@ -278,6 +278,13 @@ def main(argv=None) -> int:
         return demo.main(rest)
     if rest:
         p.error(f"unrecognised arguments: {' '.join(rest)}")
+    import signal
+    import threading
+
+    def on_sigterm(signum, frame):  # SIGTERM (a batch scheduler's limit, a shutdown) stops like Ctrl-C
+        from .simulation import Terminated
+        raise Terminated
+    previous = signal.signal(signal.SIGTERM, on_sigterm) if threading.current_thread() is threading.main_thread() else None
     try:
         if args.command == "version":
             from . import __version__
@@ -285,11 +292,15 @@ def main(argv=None) -> int:
             return 0
         return {"run": cmd_run, "resume": cmd_resume, "info": cmd_info, "plot": cmd_plot,
                 "scenes": cmd_scenes, "sweep": cmd_sweep, "validate": cmd_validate}[args.command](args)
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as stop:
+        from .simulation import Terminated
+        return 143 if isinstance(stop, Terminated) else 130
     except (_core.ParameterError, _core.IoError, OSError, ValueError) as err:
         print(f"pysed {args.command}: {str(err) or type(err).__name__}", file=sys.stderr)  # never an empty message
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

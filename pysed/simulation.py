@@ -63,6 +63,10 @@ def check_run_arguments(until: Union[float, str], *, time: float = 0.0, resumed:
     return end, converged
 
 
+class Terminated(KeyboardInterrupt):
+    """A run (or a command) stopped by SIGTERM: like Ctrl-C, it checkpointed first (exit status 143)."""
+
+
 class Simulation:
     """Grains moved by the DEM core (velocity Verlet with rotation).
 
@@ -393,20 +397,22 @@ class Simulation:
         next_snapshot = next_multiple(self.time, snapshot_interval) if snapshot_interval else math.inf
         if file is not None and snapshot_interval and self.steps == 0:
             file.snapshot()
-        # Ctrl-C: the first one finishes the current sample, writes a checkpoint and stops (a second
-        # one stops at once). Every sample canonicalizes the neighbour list, in every run, so a
-        # checkpoint at any sample is a state the uninterrupted run also went through: resuming from
-        # it is bit-identical to not having stopped.
+        # Ctrl-C or SIGTERM (a batch scheduler's time limit, a shutdown): the first one finishes the
+        # current sample, writes a checkpoint and stops (a second one stops at once). Every sample
+        # canonicalizes the neighbour list, in every run, so a checkpoint at any sample is a state
+        # the uninterrupted run also went through: resuming from it is bit-identical to not having
+        # stopped.
         import signal
         import threading
         interrupted = []
-        previous = None
+        previous = {}
         if threading.current_thread() is threading.main_thread():
-            def on_sigint(signum, frame):
+            def on_signal(signum, frame):
                 if interrupted:
                     raise KeyboardInterrupt
-                interrupted.append(True)
-            previous = signal.signal(signal.SIGINT, on_sigint)
+                interrupted.append(signum)
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                previous[sig] = signal.signal(sig, on_signal)
         try:
             while self.time < end - 1e-9:
                 t_sample = min(next_multiple(self.time, sample_interval), end)
@@ -482,11 +488,15 @@ class Simulation:
             if file is not None and file.h5.id.valid:
                 file.checkpoint(_time.perf_counter() - wall0)
                 file.close(status, _time.perf_counter() - wall0)
-                print(f"\ninterrupted at t = {self.time:.3f}: checkpoint written; continue with: pysed resume {file.path}")
+                by = " (SIGTERM)" if interrupted and interrupted[0] == signal.SIGTERM else ""
+                print(f"\ninterrupted{by} at t = {self.time:.3f}: checkpoint written; continue with: pysed resume "
+                      f"{file.path}", flush=True)
+            if interrupted and interrupted[0] == signal.SIGTERM:
+                raise Terminated
             raise
         finally:
-            if previous is not None:
-                signal.signal(signal.SIGINT, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             if bar is not None:
                 bar.close()
         wall = _time.perf_counter() - wall0

@@ -189,8 +189,10 @@ def _wait_for_checkpoint(path, proc, timeout=300):
     raise AssertionError("no checkpoint appeared")
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
 def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
+    """Ctrl-C and SIGTERM (a batch scheduler's time limit) checkpoint at the end of the sample and
+    stop (exit 130, 143); SIGKILL leaves the last regular checkpoint. Each resumes bit for bit."""
     out = tmp_path / "long.h5"
     proc = subprocess.Popen([PYSED, "run", "--preset", "paper-water", "--shields", "0.5",
                              "--set", "bed.thickness=3", "--set", "domain.length_x=12", "--until", "1000",
@@ -203,9 +205,10 @@ def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
     finally:
         if proc.poll() is None:
             proc.kill()
-    if sig == signal.SIGINT:
-        assert proc.returncode == 130
-        assert "pysed resume" in stdout
+    if sig != signal.SIGKILL:
+        assert proc.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[sig]
+        assert "pysed resume" in stdout and ("(SIGTERM)" in stdout) == (sig == signal.SIGTERM)
+        assert pysed.open(out).attrs["status"] == "interrupted"
     result = pysed.open(out)  # readable
     t = result.checkpoint_time
     assert t >= 1.0

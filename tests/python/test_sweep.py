@@ -234,7 +234,10 @@ def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
     assert sel["q_sat"].item() == ref["q_sat"] and sel["ubar"].item() == ref["ubar"]
 
 
-def test_interrupted_sweep_resumes_without_losing_finished_points(tmp_path, repo_root):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_sweep_resumes_without_losing_finished_points(tmp_path, repo_root, sig):
+    """Ctrl-C, or SIGTERM to the sweep's process (a batch scheduler's time limit): the points in
+    flight checkpoint and stop, the finished ones are kept; the same command goes on."""
     out = tmp_path / "sweep"
     toml = tmp_path / "sweep.toml"
     toml.write_text("""
@@ -256,11 +259,11 @@ checkpoint_interval = 2.0
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **interruptible())
     short, long_ = out / "points" / "domain.length_x-8.0__shields-0.4.h5", out / "points" / "domain.length_x-120.0__shields-0.4.h5"
     one_finished_one_in_flight(short, long_, proc, timeout=120)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     t0 = time.time()
     said, _ = proc.communicate(timeout=60)
-    print(f"the sweep stopped {time.time() - t0:.1f} s after Ctrl-C")
-    assert proc.returncode != 0
+    print(f"the sweep stopped {time.time() - t0:.1f} s after {signal.Signals(sig).name}")
+    assert proc.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[sig]
     assert "interrupted: the points in flight are writing their checkpoints" in said  # even with -q
     with h5py.File(long_, "r", locking=False) as b:
         assert b.attrs["status"] == "interrupted"  # stopped cleanly, with a checkpoint
