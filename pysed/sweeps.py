@@ -61,6 +61,7 @@ import math
 import os
 import re
 import sys
+import threading
 import time as _time
 import traceback
 from typing import Any, Mapping, Optional, Sequence, Union
@@ -255,9 +256,31 @@ def _nan_to_none(value: Any) -> Any:
     return value
 
 
+#: Set in a worker process of a LocalCluster that got SIGTERM (_GracefulSigterm): its points
+#: checkpoint at the end of their sample and stop, as on the sweep's own stop event.
+_TERMINATING = threading.Event()
+
+
+def _on_worker_sigterm(signum, frame) -> None:
+    _TERMINATING.set()
+
+
+def _graceful_sigterm(dask_worker=None) -> bool:
+    """Run in a LocalCluster worker's main thread (``Client.run``): SIGTERM (a batch scheduler's
+    time limit sends it to every process of the job) no longer kills the worker mid-point; its
+    points checkpoint and stop instead, and the sweep's client (which got it too) interrupts the
+    sweep as on Ctrl-C. Returns whether the handler is installed."""
+    import signal
+    if threading.current_thread() is not threading.main_thread():
+        return False
+    signal.signal(signal.SIGTERM, _on_worker_sigterm)
+    return True
+
+
 def _stop_poller(event_name: Optional[str]):
     """A ``stop()`` for Simulation.run: True once the sweep's Dask Event is set (polled at most
-    every half second of wall time, each poll being a round trip to the scheduler)."""
+    every half second of wall time, each poll being a round trip to the scheduler) or the worker
+    got SIGTERM."""
     if not event_name:
         return None
     from distributed import Event
@@ -265,6 +288,8 @@ def _stop_poller(event_name: Optional[str]):
     last = [0.0, False]
 
     def stop() -> bool:
+        if _TERMINATING.is_set():
+            return True
         now = _time.monotonic()
         if not last[1] and now - last[0] > 0.5:
             last[0] = now
@@ -375,6 +400,7 @@ class _Connection:
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             self.client = Client(cluster)
             self.owned = [self.client, cluster]
+            self.client.run(_graceful_sigterm, on_error="ignore")  # workers started later keep SIGTERM's default
         elif isinstance(scheduler, Client):
             self.client = scheduler
         elif isinstance(scheduler, str):

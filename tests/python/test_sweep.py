@@ -236,8 +236,9 @@ def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_sweep_resumes_without_losing_finished_points(tmp_path, repo_root, sig):
-    """Ctrl-C, or SIGTERM to the sweep's process (a batch scheduler's time limit): the points in
-    flight checkpoint and stop, the finished ones are kept; the same command goes on."""
+    """Ctrl-C, or SIGTERM to every process of the sweep, its workers too (as a batch scheduler's time
+    limit sends it): the points in flight checkpoint and stop, the finished ones are kept; the same
+    command goes on."""
     out = tmp_path / "sweep"
     toml = tmp_path / "sweep.toml"
     toml.write_text("""
@@ -256,10 +257,14 @@ checkpoint_interval = 2.0
 """)
     exe = os.path.join(os.path.dirname(sys.executable), "pysed")
     cmd = [exe, "sweep", str(toml), "-o", str(out), "--workers", "2", "-q"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **interruptible())
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            **interruptible())
     short, long_ = out / "points" / "domain.length_x-8.0__shields-0.4.h5", out / "points" / "domain.length_x-120.0__shields-0.4.h5"
     one_finished_one_in_flight(short, long_, proc, timeout=120)
-    proc.send_signal(sig)
+    if sig == signal.SIGTERM:
+        os.killpg(proc.pid, sig)  # the sweep's process group: the client and its workers
+    else:
+        proc.send_signal(sig)
     t0 = time.time()
     said, _ = proc.communicate(timeout=60)
     print(f"the sweep stopped {time.time() - t0:.1f} s after {signal.Signals(sig).name}")
