@@ -25,7 +25,7 @@ def _read(path: str) -> Optional[dict]:
         with h5py.File(path, "r", locking=False) as h5:
             a = h5.attrs
             times = h5["timeseries/time"][()] if "timeseries/time" in h5 else []
-            return {"status": str(a.get("status")), "scene": a.get("scene"), "digest": bool(a.get("digest", False)),
+            return {"status": str(a.get("status")), "scene": a.get("scene"),
                     "copied_from": str(a["copied_from"]) if "copied_from" in a else None,
                     "wall_seconds": float(a.get("wall_seconds", math.nan)),
                     "cpu_seconds": float(a.get("cpu_seconds", math.nan)),
