@@ -506,18 +506,15 @@ class _SweepJob:
 
     def adopt(self, finished: Mapping[str, str]) -> int:
         """Takes over the points not finished yet that are the same run as one in ``finished``
-        ({:func:`point_identity`: finished run file}, e.g. another sweep's): their files are copied,
-        not rerun. Returns how many."""
+        ({:func:`point_identity`: that point's record}, from :func:`finished_points`, e.g. another
+        sweep's): their files are copied, not rerun. Returns how many."""
         adopted = 0
         for name, params in list(self.todo):
             key = point_identity(point_spec(self.spec["scene"], params), self.spec["run"])
             source = finished.get(key) if key is not None else None
-            if source is None or os.path.abspath(source) == os.path.abspath(os.path.join(self.folder, name + ".h5")):
+            if source is None or os.path.abspath(source["file"]) == os.path.abspath(os.path.join(self.folder, name + ".h5")):
                 continue
-            rec = copy_point({"status": "finished", "file": source, "summary": _finished_summary(
-                os.path.dirname(source), os.path.splitext(os.path.basename(source))[0],
-                json.dumps(json.loads(key)["scene"]), self.spec["run"].get("until", "converged"))}, name, self.folder)
-            self.records[name] = rec
+            self.records[name] = copy_point(source, name, self.folder)
             self.todo.remove((name, params))
             adopted += 1
             if self.bar is not None:
@@ -643,7 +640,7 @@ def _resumable(path: str, identity: Optional[str]) -> bool:
     from .runfile import Result
     try:
         r = Result(path)
-        return same_scene(r.attrs.get("scene"), json.dumps(json.loads(identity)["scene"])) and \
+        return same_scene(r.attrs.get("scene"), identity_scene(identity)) and \
             math.isfinite(r.checkpoint_time)
     except Exception:  # noqa: BLE001 - unreadable: nothing to resume
         return False
@@ -684,9 +681,14 @@ def point_identity(scene_spec: Mapping[str, Any], run: Mapping[str, Any]) -> Opt
                       default=str)
 
 
+def identity_scene(identity: str) -> str:
+    """The scene JSON (without thread counts) of a :func:`point_identity`, for :func:`same_scene`."""
+    return json.dumps(json.loads(identity)["scene"])
+
+
 def finished_points(spec: Mapping[str, Any], folder: str) -> dict:
     """The finished points of a sweep ``spec`` found in ``folder`` (a sweep's ``points/``, or a
-    validation record's), as {point_identity: run file}."""
+    validation record's), as {point_identity: the point's record (its run file and summary)}."""
     spec = _check_spec(spec)
     found = {}
     if not os.path.isdir(folder):
@@ -695,10 +697,11 @@ def finished_points(spec: Mapping[str, Any], folder: str) -> dict:
         name = point_name(params)
         path = os.path.join(folder, name + ".h5")
         scene = point_spec(spec["scene"], params)
-        if os.path.exists(path) and _skip_if_finished(name, scene, spec["run"], folder) is not None:
+        done = _skip_if_finished(name, scene, spec["run"], folder) if os.path.exists(path) else None
+        if done is not None:
             key = point_identity(scene, spec["run"])
             if key is not None:
-                found.setdefault(key, path)
+                found.setdefault(key, done)
     return found
 
 

@@ -253,7 +253,7 @@ def _cost(results: dict) -> dict:
 
 def _finished_elsewhere(suite: str, mode: str, output: str, records: Optional[str]) -> dict:
     """Every case's finished points in this mode, from its runs folder or its record, as
-    {point identity: run file} (pysed.sweeps.point_identity): what another case need not rerun."""
+    {point identity: the point's record} (pysed.sweeps.finished_points): what another case need not rerun."""
     from .. import sweeps
     from .record import folder as record_folder
     found: dict = {}
@@ -265,8 +265,8 @@ def _finished_elsewhere(suite: str, mode: str, output: str, records: Optional[st
         if records:
             places.append(os.path.join(record_folder(records, mode, case.name), "points"))
         for place in places:
-            for key, path in sweeps.finished_points(spec, place).items():
-                found.setdefault(key, path)
+            for key, point in sweeps.finished_points(spec, place).items():
+                found.setdefault(key, point)
     return found
 
 

@@ -36,8 +36,8 @@ def _read(path: str) -> Optional[dict]:
 
 
 def _point_state(name: str, identity: Optional[str], run: dict, runs: str, record: Optional[str]) -> dict:
-    from ..sweeps import same_scene
-    scene_json = json.dumps(json.loads(identity)["scene"]) if identity else None
+    from ..sweeps import identity_scene, same_scene
+    scene_json = identity_scene(identity) if identity else None
     state = {"name": name, "state": "not started", "time": math.nan, "wall_seconds": math.nan,
              "cpu_seconds": math.nan, "recorded": False, "detail": ""}
     here = _read(os.path.join(runs, name + ".h5")) if os.path.exists(os.path.join(runs, name + ".h5")) else None
