@@ -385,6 +385,20 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
 
 # --- the sweep (client side) ------------------------------------------------------------------
 
+#: Dask settings for a LocalCluster the sweep makes itself (not for a scheduler or cluster it is
+#: given). A point runs for minutes to hours in one task, so the cluster's housekeeping at Dask's
+#: defaults only takes CPU from the points: with two single-threaded workers each running a task,
+#: the scheduler, client and nannies took 6.1 to 7.8 % of a core at the defaults and 2.7 to 3.0 %
+#: with these (20 s of two busy tasks on 2 cores, 2026-12-17); the 20 ms event-loop tick alone
+#: cost 4.5 %. The tick only watches for a blocked event loop; the system monitor samples memory
+#: and CPU for the dashboard, which is off. Work stealing stays on: it lets a free worker take a
+#: point queued behind another worker's long one.
+OWN_CLUSTER_CONFIG = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+
 class _Connection:
     """A dask.distributed Client for ``scheduler`` (see the module doc), closed on exit if we made it."""
 
@@ -397,8 +411,10 @@ class _Connection:
         if scheduler is None:
             from ._options import as_int
             n = as_int("workers", workers, 1, 4096) if workers is not None else (os.cpu_count() or 1)
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-            self.client = Client(cluster)
+            import dask
+            with dask.config.set(OWN_CLUSTER_CONFIG):  # read as the servers start (workers get a copy)
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+                self.client = Client(cluster)
             self.owned = [self.client, cluster]
             self.client.run(_graceful_sigterm, on_error="ignore")  # workers started later keep SIGTERM's default
         elif isinstance(scheduler, Client):

@@ -367,3 +367,22 @@ def test_an_interrupt_that_outlasts_its_wait_names_the_late_points(tmp_path, cap
             assert h5.attrs["status"] == "interrupted" and h5["checkpoint"].attrs["time"] > 0
     finally:
         conn.close()
+
+
+def test_a_cluster_the_sweep_makes_keeps_its_housekeeping_light():
+    """The LocalCluster a sweep makes runs the quieter event-loop tick and system monitor of
+    sweeps.OWN_CLUSTER_CONFIG in the scheduler and in the worker processes (they took 5 % of a core
+    from the points at Dask's defaults), and leaves the caller's own Dask configuration as it was."""
+    import dask
+    before = dask.config.get("distributed.admin.tick.interval")
+    conn = sweeps._Connection(None, 1)
+    try:
+        assert dask.config.get("distributed.admin.tick.interval") == before
+        for key, value in sweeps.OWN_CLUSTER_CONFIG.items():
+            on_workers = conn.client.run(lambda k=key: __import__("dask").config.get(k))
+            assert list(on_workers.values()) == [value], key
+        ticks = conn.client.run_on_scheduler(
+            lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
+        assert ticks == 1000.0  # ms: the scheduler's own tick follows the setting
+    finally:
+        conn.close()
