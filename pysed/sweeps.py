@@ -23,7 +23,7 @@ default 1: one point per worker thread).
 
 Where it runs (``scheduler``):
   - ``None``: a ``dask.distributed.LocalCluster`` with one single-threaded worker process per core
-    (``workers`` to choose);
+    (``workers`` to choose), its housekeeping slowed down by :data:`OWN_CLUSTER_CONFIG`;
   - an address ``"tcp://host:8786"``: an existing scheduler, for example one started by
     dask-jobqueue (``SLURMCluster(...).scheduler_address``) or ``dask scheduler`` by hand; the
     workers must have pysed installed and see the output folder (a shared file system);
