@@ -151,6 +151,12 @@ def cmd_validate(args) -> int:
         raise _core.ParameterError("validate: no validation/ folder here; give --suite PATH (the repository's validation/)")
     mode = "full" if args.full else "quick"
     records = None if args.no_records else args.records or (os.path.join(suite, "results") if mode == "full" else None)
+    if args.keep:
+        from .validation import keep_records
+        for case, (digested, carried) in keep_records(suite, mode, args.output, records, cases=args.case or None).items():
+            print(f"{case}: {digested} finished point(s) digested, {carried} unfinished point(s) carried into "
+                  f"{os.path.join(records, mode, case)}")
+        return 0
     if args.status:
         from .validation.status import format_status, suite_status
         print(format_status(suite_status(suite, mode, args.output, records, cases=args.case or None)))
@@ -246,6 +252,9 @@ def main(argv=None) -> int:
     va.add_argument("--render-only", action="store_true", help="re-render the report from the cached runs")
     va.add_argument("--status", action="store_true", help="where each case's points stand (finished, recorded, "
                     "in progress at which time, failed, not started); runs nothing")
+    va.add_argument("--keep", action="store_true", help="bring the records up to date with the runs: digest the "
+                    "finished points, carry the unfinished ones' checkpoints (in-progress/) so another machine "
+                    "resumes them; runs and renders nothing, safe while the runs go on (then commit the records)")
     va.add_argument("--records", default=None, help="the cases' records folder (their finished points, "
                     "digested, and what they measured; pysed.validation.record): recorded points are not rerun "
                     "(default with --full: the suite's results/; with --quick: none)")

@@ -426,14 +426,14 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                              "unfinished_points": [n for n, e in not_finished if e == NOT_FINISHED_YET]})
             if records and (error is None or partial is not None):
                 if (render_only or case.name not in selected) and not gathered_here:  # nothing ran: the record stands
-                    _record.keep_finished(records, mode, case.name, runs)
+                    _record.keep(records, mode, case.name, runs)
                 else:
                     _record.write(records, case, mode, sections[-1], runs)
     except KeyboardInterrupt:
         interrupt_all(list(jobs.values()))
         if records:  # what finished is kept
             for name in jobs:
-                _record.keep_finished(records, mode, name, os.path.join(output, "runs", f"{name}-{mode}"))
+                _record.keep(records, mode, name, os.path.join(output, "runs", f"{name}-{mode}"))
         raise
     finally:
         for job in jobs.values():
@@ -448,4 +448,24 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
     return checks
 
 
-__all__ = ["Case", "MODES", "evaluate", "load_case", "load_cases", "run_suite"]
+def keep_records(suite: str, mode: str = "full", output: str = "report", records: Optional[str] = None,
+                 cases: Optional[list] = None) -> dict:
+    """Brings the cases' records up to date with their runs folders without running or rendering
+    anything (``pysed validate --keep``): digests the finished points and carries the unfinished
+    points' checkpoints (:func:`pysed.validation.record.keep`). Safe while the runs go on: run it,
+    then commit the records, before a session (and its machine) ends. Returns {case: (digested,
+    carried)} for the cases with a runs folder."""
+    from . import record as _record
+    if mode not in MODES:
+        raise _core.ParameterError(f"mode = {mode!r} is invalid; valid: {', '.join(MODES)}")
+    if not records:
+        raise _core.ParameterError("records: keeping the records needs a records folder (--records)")
+    done = {}
+    for case in load_cases(os.path.abspath(suite), cases):
+        runs = os.path.join(output, "runs", f"{case.name}-{mode}")
+        if os.path.isdir(os.path.join(runs, "points")):
+            done[case.name] = _record.keep(records, mode, case.name, runs)
+    return done
+
+
+__all__ = ["Case", "MODES", "evaluate", "keep_records", "load_case", "load_cases", "run_suite"]

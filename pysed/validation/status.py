@@ -3,7 +3,8 @@
 A full case takes hours and goes on over several sessions; this reads its runs folder
 (``report/runs/<case>-<mode>/points/``) and its record (``validation/results/<mode>/<case>/``)
 and says for each point whether it is finished (and recorded), in progress (the time of its last
-checkpoint, against the time it may run to), failed (and why), or not started; a point that is the
+checkpoint, against the time it may run to; a point carried in the record, :data:`pysed.validation.record.IN_PROGRESS`,
+counts), failed (and why), or not started; a point that is the
 same run as another case's (:func:`pysed.sweeps.point_identity`) says where that run stands.
 """
 from __future__ import annotations
@@ -50,6 +51,14 @@ def _point_state(name: str, identity: Optional[str], run: dict, runs: str, recor
         state["detail"] = "its run file is for another scene (it runs again)"
         here = None
     source = here if here is not None else (kept if state["recorded"] else None)
+    if record and not state["recorded"] and (here is None or not math.isfinite(here["checkpoint_time"])):
+        from .record import IN_PROGRESS
+        path = os.path.join(os.path.dirname(record), IN_PROGRESS, name + ".h5")
+        carried = _read(path) if os.path.exists(path) else None
+        if carried is not None and scene_json and same_scene(carried["scene"], scene_json) and (
+                here is None or carried["checkpoint_time"] > here["checkpoint_time"] or
+                not math.isfinite(here["checkpoint_time"])):
+            source, state["carried"] = carried, True
     if source is not None:
         state.update(wall_seconds=source["wall_seconds"], cpu_seconds=source["cpu_seconds"])
         if source["status"] == "finished":
@@ -62,6 +71,8 @@ def _point_state(name: str, identity: Optional[str], run: dict, runs: str, recor
                          + (f"; {pace:.3g} s wall per sqrt(d/g) so far" if math.isfinite(pace) else ""))
         else:
             state["detail"] = "started, no checkpoint yet"
+    if state.get("carried") and state["state"] == "in progress":
+        state["detail"] += "; carried in the record (in-progress/): the next run resumes from it"
     if source is not None and source.get("copied_from"):
         state["detail"] = f"a copy of {source['copied_from']}"
     if state["state"] != "finished":

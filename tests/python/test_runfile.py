@@ -54,6 +54,19 @@ def test_layout_provenance_and_xarray(tmp_path):
     assert ds["q_sat"].dims == ("time",) and ds["u"].dims == ("profile_time", "z")
 
 
+def assert_same_run(whole, part):
+    """Two run files went through the same states: their checkpoints (grains, fluid) and time series
+    (wall time aside) are bit-identical."""
+    with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
+        for name in a["checkpoint/grains"]:
+            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+        for name in a["checkpoint/fluid"]:
+            assert np.array_equal(a["checkpoint/fluid"][name][()], b["checkpoint/fluid"][name][()]), name
+        for name in a["timeseries"]:
+            if name != "wall_seconds":
+                assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name
+
+
 def test_resume_is_bit_identical(tmp_path):
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
     pysed.Simulation(small_scene(), threads=2).run(4.0, output=str(whole), checkpoint_interval=2.0)
@@ -61,15 +74,9 @@ def test_resume_is_bit_identical(tmp_path):
     resumed = pysed.resume(str(part), threads=2)
     assert resumed.time == pytest.approx(2.0, abs=2 * resumed.time_step)
     resumed.run(4.0, checkpoint_interval=2.0)
-    with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
-        for name in a["checkpoint/grains"]:
-            assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
-        for name in a["checkpoint/fluid"]:
-            assert np.array_equal(a["checkpoint/fluid"][name][()], b["checkpoint/fluid"][name][()]), name
+    assert_same_run(whole, part)
+    with h5py.File(whole, "r") as a:
         assert "frozen" not in a["checkpoint/fluid"]  # sleeping's frozen sums only with sleeping on
-        for name in a["timeseries"]:
-            if name != "wall_seconds":
-                assert a["timeseries"][name][()].tobytes() == b["timeseries"][name][()].tobytes(), name
 
 
 def test_resuming_a_file_written_before_peak_overlap_was_recorded(tmp_path):
@@ -237,3 +244,52 @@ def test_a_run_without_fluid_writes_no_nan(tmp_path):
             assert np.all(np.isfinite(ds[()])), name
         # the bed surface from the grains: near the top of the 3 d bed
         assert 1.0 < h5["timeseries/bed_surface"][-1] < 6.0
+
+
+def test_a_run_carried_to_another_machine_resumes_bit_identically(tmp_path, monkeypatch):
+    """A point not finished is carried in its case's record (pysed.validation.record.carry): the run
+    file up to its checkpoint, compressed, without snapshots, the initial bed or what was written
+    after the checkpoint (a kill between a sample and the next checkpoint), with a few of its
+    profiles. Resumed from the carried file, the run is bit-identical to one never stopped."""
+    from pysed.validation import record
+    monkeypatch.setattr(record, "CARRIED_PROFILES", 2)
+    whole, part, carried = tmp_path / "whole.h5", tmp_path / "part.h5", tmp_path / "carried" / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(whole), checkpoint_interval=1.0)
+    sim = pysed.Simulation(small_scene(), threads=1)
+    summary = sim.run(4.0, output=str(part), checkpoint_interval=1.0, snapshot_interval=0.5,
+                      stop=lambda: sim.time >= 2.0 - 1e-9)
+    assert summary["status"] == "interrupted"
+    with h5py.File(part, "r+") as h5:  # a sample written after the checkpoint, then a kill
+        t_checkpoint = float(h5["checkpoint"].attrs["time"])
+        for name, ds in h5["timeseries"].items():
+            ds.resize(ds.shape[0] + 1, axis=0)
+            ds[-1] = t_checkpoint + 0.5 if name == "time" else 7.0
+        n_samples = h5["timeseries/time"].shape[0]
+        assert h5["particles/all/position/value"].shape[0] >= 4
+    assert record.carry(str(part), str(carried)) == t_checkpoint
+    with h5py.File(carried, "r") as h5:
+        assert h5.attrs["status"] == "interrupted" and "on " in h5.attrs["carried_from"]
+        assert h5["timeseries/time"].shape[0] == n_samples - 1 and h5["timeseries/time"][-1] == t_checkpoint
+        assert h5["particles/all/position/value"].shape[0] == 0 and h5["timeseries/time"].maxshape == (None,)
+        assert float(h5["checkpoint"].attrs["time"]) == t_checkpoint
+        # two profiles kept: the first and the last up to the checkpoint, as written
+        with h5py.File(part, "r") as src:
+            n = int((src["profiles/time"][()] <= t_checkpoint + 1e-12).sum())
+            assert n >= 4 and list(h5["profiles/time"][()]) == [src["profiles/time"][0], src["profiles/time"][n - 1]]
+            assert np.array_equal(h5["profiles/u"][1], src["profiles/u"][n - 1])
+        assert h5["profiles"].attrs["carried"].startswith(f"2 of the {n} profiles up to t = ")
+        # the bed's grains are the checkpoint's (links, not a copy)
+        assert h5["bed/grains/x"].id == h5["checkpoint/grains/x"].id and "not the initial bed" in h5["bed"].attrs["grains"]
+    assert carried.stat().st_size < part.stat().st_size
+    resumed = pysed.resume(str(carried), threads=1)
+    resumed.run(4.0, checkpoint_interval=1.0)
+    assert_same_run(whole, carried)
+    with h5py.File(carried, "r") as b:
+        assert b.attrs["status"] == "finished"
+    # its digest averages the profiles kept and those written since, and says so
+    digested = record.digest(str(carried), str(tmp_path / "digest.h5"))
+    with h5py.File(digested, "r") as h5:
+        assert "2 of the" in h5["profiles"].attrs["averaged_over"]
+    # nothing to carry: a finished run, a file without a checkpoint
+    with pytest.raises(pysed.IoError, match="no checkpoint of an unfinished run"):
+        record.carry(str(whole), str(tmp_path / "x.h5"))

@@ -120,8 +120,9 @@ def test_a_check_states_its_tolerance_and_can_fail():
 
 
 def test_a_full_run_resumes_where_it_stopped(tmp_path):
-    """`pysed validate --full` interrupted (Ctrl-C) and run again: finished points are kept, the one
-    in flight continues from its checkpoint (here a suite whose full run is tiny)."""
+    """`pysed validate --full` interrupted (Ctrl-C) and run again on another machine (a new runs
+    folder, the suite's record only): finished points are kept, the one in flight continues from
+    the checkpoint carried in the record (here a suite whose full run is tiny)."""
     import signal
     import time
 
@@ -156,19 +157,34 @@ range = [0.0, 1.0]
     proc.communicate(timeout=60)
     assert proc.returncode != 0
     kept = first.stat().st_mtime_ns
-    # interrupted: the finished point is in the suite's record already (results/full/<case>/points/)
-    assert os.listdir(suite / "results" / "full" / "tiny" / "points") == ["shields-0.3.h5"]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    # interrupted: the finished point is in the suite's record already (results/full/<case>/points/),
+    # the one in flight is carried there up to its checkpoint (in-progress/)
+    record = suite / "results" / "full" / "tiny"
+    assert os.listdir(record / "points") == ["shields-0.3.h5"]
+    assert os.listdir(record / "in-progress") == ["shields-0.5.h5"]
+    with h5py.File(second, "r") as h5:
+        stopped_at = float(h5["checkpoint"].attrs["time"])
+    with h5py.File(record / "in-progress" / "shields-0.5.h5", "r") as h5:
+        assert float(h5["checkpoint"].attrs["time"]) == stopped_at and h5.attrs["status"] == "interrupted"
+    # --keep has nothing new to keep; --status elsewhere (no runs folder) finds the carried point
+    kept_now = subprocess.run(cmd[:7] + ["--keep"], capture_output=True, text=True, timeout=120)
+    assert kept_now.returncode == 0 and "0 finished point(s) digested, 0 unfinished" in kept_now.stdout, kept_now
+    there = tmp_path / "there"
+    status = subprocess.run([exe, "validate", "--full", "-o", str(there), "--suite", str(suite), "--status"],
+                            capture_output=True, text=True, timeout=120).stdout
+    assert re.search(r"in progress\s+t = %.4g\s.*shields-0.5.*carried in the record" % stopped_at, status), status
+    # on another machine (a new runs folder: the record is all it has), the run goes on from there
+    done = subprocess.run(cmd[:4] + [str(there)] + cmd[5:], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert first.stat().st_mtime_ns == kept
-    manifest = {p["name"]: p for p in json.loads((out / "runs" / "tiny-full" / "sweep.json").read_text())["points"]}
+    manifest = {p["name"]: p for p in json.loads((there / "runs" / "tiny-full" / "sweep.json").read_text())["points"]}
     assert manifest["shields-0.3"]["action"] == "skipped"
-    assert manifest["shields-0.5"]["action"].startswith("resumed at t = ")
-    checks = json.loads((out / "checks.json").read_text())
-    assert checks[0]["passed"] and (out / "index.html").exists()
-    # --full records the finished points with the suite (results/full/<case>/)
-    record = suite / "results" / "full" / "tiny"
+    assert manifest["shields-0.5"]["action"] == f"resumed at t = {stopped_at:g}"
+    checks = json.loads((there / "checks.json").read_text())
+    assert checks[0]["passed"] and (there / "index.html").exists()
+    # --full records the finished points with the suite (results/full/<case>/); nothing is carried now
     assert sorted(os.listdir(record / "points")) == ["shields-0.3.h5", "shields-0.5.h5"]
+    assert os.listdir(record / "in-progress") == []
     assert json.loads((record / "record.json").read_text())["cost"]["points"] == 2
 
 
