@@ -15,7 +15,7 @@ PY_PACKAGES := "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.22" "h5py>=3
                "matplotlib>=3.5" "tqdm>=4.60" "xarray>=2023.1" "pytest>=7" \
                "dask[distributed]>=2023.1" "h5netcdf>=1.1" "sphinx>=7" "breathe>=4.35" "myst-parser>=2"
 
-.PHONY: help deps venv cpp python test test-cpp test-python demo bench bench-accuracy validate docs stubs clean
+.PHONY: help deps venv cpp python test test-cpp test-python demo bench bench-accuracy validate keep docs stubs clean
 
 help:
 	@echo "make demo   - the default scene (paper-water, Shields 0.3): demo/out.h5, demo/summary.png"
@@ -23,6 +23,7 @@ help:
 	@echo "make bench  - throughput (bare kernel, reference scenes), scaling, the cost of each physics, time to solution (bench/)"
 	@echo "make bench-accuracy - accuracy against cost of the numerical settings (hours; resumable) into bench/results/ (summaries meant to be committed)"
 	@echo "make validate - the full validation suite (paper-size runs, hours; resumable) into report/"
+	@echo "make keep   - before a session ends: carry the long runs' unfinished points into their committed folders"
 	@echo "make docs   - the documentation (Sphinx + Doxygen/Breathe, warnings are errors) into docs/_build/html"
 
 deps:
@@ -89,6 +90,19 @@ bench-accuracy: python
 validate: python cpp
 	cd $(BUILD) && OMP_WAIT_POLICY=PASSIVE tests/cpp/sed_tests "[slow]"
 	$(VENV)/bin/pysed validate --full -o report
+
+# Before a session (and its machine) ends: the long runs' finished points digested and their
+# unfinished ones carried (checkpoints, a few MB each) into the folders meant to be committed
+# (validation/results/full, bench/results/accuracy*/runs/in-progress); runs nothing, safe while
+# they run. Then: git add validation/results bench/results && git commit
+$(VENV)/bin/pysed: | venv
+	$(PY) -m pip install -q --no-build-isolation .
+
+keep: $(VENV)/bin/pysed
+	$(VENV)/bin/pysed validate --full -o report --keep
+	for d in bench/results/accuracy bench/results/accuracy-air; do \
+	  if [ -d $$d/runs ]; then $(PY) bench/accuracy.py --keep -o $$d; fi; \
+	done
 
 # Regenerates the type stubs of the extension (pysed/_core.pyi) after a binding change.
 stubs: python

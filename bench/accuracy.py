@@ -24,6 +24,7 @@ command to go on), so the points run in parallel on the Dask workers. Writes int
     python bench/accuracy.py --until 1500 -o bench/results/accuracy         # paper-water, Shields 0.3
     python bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
     python bench/accuracy.py --size small --until 30 --only fluid.update_interval -o /tmp/acc  # a quick look
+    python bench/accuracy.py --keep -o bench/results/accuracy   # before a session ends: carry the points in flight
 """
 from __future__ import annotations
 
@@ -303,7 +304,14 @@ def main(argv=None) -> int:
                     help="default bench/results/accuracy: its summaries are meant to be committed (a later session "
                     "goes on from them; the run files stay out of git)")
     ap.add_argument("--json", action="store_true", help="print the records as JSON")
+    ap.add_argument("--keep", action="store_true", help="carry the unfinished points into OUTPUT/runs/in-progress/ "
+                    "(a few MB each, meant to be committed: the next run, on any machine, resumes them) and stop; "
+                    "safe while the sweep runs")
     args = ap.parse_args(argv)
+    if args.keep:
+        print(f"{pysed.sweeps.keep(os.path.join(args.output, 'runs'))} unfinished point(s) carried into "
+              f"{os.path.join(args.output, 'runs', 'in-progress')}")
+        return 0
     with_scene(args.preset, args.shields, args.size)
     axes = args.only or list(AXES)
     os.makedirs(args.output, exist_ok=True)

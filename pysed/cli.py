@@ -5,8 +5,8 @@
   pysed resume out.h5 [--until T]
   pysed info out.h5 [--json]
   pysed plot out.h5 [-o DIR]          (a sweep folder: its flux curve)
-  pysed sweep sweep.toml [-o DIR] [--scheduler tcp://host:8786 | --workers N]
-  pysed validate --quick | --full [-o report/] [--suite validation/] [--case NAME ...]
+  pysed sweep sweep.toml [-o DIR] [--scheduler tcp://host:8786 | --workers N] [--keep]
+  pysed validate --quick | --full [-o report/] [--suite validation/] [--case NAME ...] [--status | --keep]
   pysed scenes
   pysed demo | version
 
@@ -180,7 +180,11 @@ def cmd_validate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweeps import sweep
+    from .sweeps import keep, sweep
+    if args.keep:
+        output = args.output or args.file.rsplit('.', 1)[0]
+        print(f"{keep(output)} unfinished point(s) carried into {output}/in-progress/")
+        return 0
     ds = sweep(args.file, output=args.output, scheduler=args.scheduler, workers=args.workers,
                progress=not args.quiet)
     failed = [str(v) for v in ds["error"].values.ravel() if str(v)]
@@ -265,6 +269,9 @@ def main(argv=None) -> int:
     sw.add_argument("-o", "--output", default=None, help="folder (default: the file's name without .toml)")
     sw.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
+    sw.add_argument("--keep", action="store_true", help="carry the unfinished points (their checkpoints, a few MB "
+                    "each) into the folder's in-progress/ for another machine to resume; runs nothing, safe while "
+                    "the sweep runs")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     fields: list[str] = []
     if argv[:1] == ["run"]:

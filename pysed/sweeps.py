@@ -39,6 +39,8 @@ On disk, under ``output``::
                         profiles and snapshots are then gone, the table of results is not)
     points/<name>.error.json   why a point failed (message and traceback)
     sweep.nc            the gathered results (``xarray.Dataset``, netCDF4/HDF5 via h5netcdf)
+    in-progress/<name>.h5  an unfinished point carried for another machine (:func:`keep`,
+                        :mod:`pysed.carry`): copied into points/ and resumed by the next run there
 
 Resuming: running the same sweep again skips every point whose file (or, without one, whose
 summary) is finished with the same scene, resumes interrupted points from their checkpoints
@@ -460,6 +462,16 @@ def sweep(spec: Union[Mapping[str, Any], str, os.PathLike], *, output: Optional[
         job.close()
 
 
+def keep(output: Union[str, os.PathLike]) -> int:
+    """Carries a sweep's unfinished points (those with a checkpoint) into ``output/in-progress/``
+    (:mod:`pysed.carry`: a few MB each), for another machine to resume: copy or commit that folder
+    with the sweep's ``sweep.json`` and summaries, and the next run of the sweep there goes on from
+    them. Runs nothing; safe while the sweep runs. Returns how many it wrote."""
+    from .carry import FOLDER, keep_unfinished
+    output = os.fspath(output)
+    return keep_unfinished(os.path.join(output, "points"), os.path.join(output, FOLDER))
+
+
 #: The Dask priorities one sweep's points take below its own (:meth:`_SweepJob.submit`): sweeps at
 #: priorities p and p - 1 keep their order for up to this many points each.
 POINT_PRIORITIES = 1_000_000
@@ -483,6 +495,8 @@ class _SweepJob:
         self.output = output = os.fspath(output or "sweep")
         self.folder = folder = os.path.join(output, "points")
         os.makedirs(folder, exist_ok=True)
+        from .carry import FOLDER, seed_unfinished
+        seed_unfinished(os.path.join(output, FOLDER), folder)  # runs carried from another machine
         self.points = points = expand(spec)
         self.names = names = [point_name(p) for p in points]
         if len(set(names)) != len(names):
@@ -601,6 +615,8 @@ class _SweepJob:
         self.save_manifest()
         ds = gather(self.spec, self.names, self.points, self.records)
         ds.to_netcdf(os.path.join(self.output, "sweep.nc"), engine="h5netcdf")
+        from .carry import FOLDER, drop_finished
+        drop_finished(os.path.join(self.output, FOLDER), [n for n, r in self.records.items() if r["status"] == "finished"])
         return ds
 
     def interrupt(self) -> None:
@@ -841,4 +857,4 @@ def open_sweep(path: Union[str, os.PathLike]):
     return xr.load_dataset(path, engine="h5netcdf")
 
 
-__all__ = ["expand", "gather", "load_spec", "open_sweep", "point_name", "point_spec", "run_point", "sweep"]
+__all__ = ["expand", "gather", "keep", "load_spec", "open_sweep", "point_name", "point_spec", "run_point", "sweep"]

@@ -18,7 +18,7 @@ sessions and machines, and a report rendered anywhere re-analyses them:
     points, date, machine); the per-point results (``pysed.open_sweep``) and the same as a table.
 
 ``in-progress/<point>.h5``
-    a point not finished yet, carried to the next machine (:func:`carry`, a few MB): its run file up
+    a point not finished yet, carried to the next machine (:func:`pysed.carry.carry`, a few MB): its run file up
     to its last checkpoint (attributes, time series, profiles, the bed, the checkpoint), so a point
     that takes longer than a session goes on where it stopped instead of starting again. Written by
     ``pysed validate --keep`` (runs nothing; safe while the runs go on), ``--render-only`` and an
@@ -47,7 +47,7 @@ from typing import Optional
 #: The format version of ``record.json``.
 RECORD_FORMAT = 1
 RECORD_FILE = "record.json"
-#: The record's folder of carried unfinished points (:func:`carry`).
+#: The record's folder of carried unfinished points (:mod:`pysed.carry`).
 IN_PROGRESS = "in-progress"
 
 
@@ -114,158 +114,11 @@ def digest(source: str, target: str) -> str:
     return target
 
 
-def _checkpoint_time(path: str) -> float:
-    """The time of a run file's checkpoint (nan: none, finished, a digest, or unreadable)."""
-    import h5py
-    try:
-        with h5py.File(path, "r", locking=False) as h5:
-            if h5.attrs.get("digest", False) or str(h5.attrs.get("status")) == "finished" or "checkpoint" not in h5:
-                return math.nan
-            return float(h5["checkpoint"].attrs["time"])
-    except (OSError, KeyError, RuntimeError, ValueError):
-        return math.nan
-
-
-#: The most profiles a carried point keeps of its run so far (:func:`carry`): a run writes one per
-#: sample on the whole fluid grid (10 profiles of 4000 cells, ~100 kB compressed, at the paper's
-#: size), so all of them would make a carried point tens of MB.
-CARRIED_PROFILES = 16
-
-
-def _copy_until(src, dst, t: float, rows=None, empty: bool = False) -> None:
-    """Copies the HDF5 group ``src`` into ``dst`` (attributes, subgroups, datasets with their
-    chunking and maximum shape, compressed), leaving out what was written after time ``t``: the
-    samples and snapshots after the checkpoint (a resumed run writes them again) and a checkpoint
-    being written (``checkpoint-new``). ``rows``: the rows of the growing datasets to keep (indices,
-    in place of all those up to ``t``); ``empty``: keep none of them."""
-    import h5py
-    for k, v in src.attrs.items():
-        dst.attrs[k] = v
-    times = None  # the time axis of this group's growing datasets, if it has one
-    if "time" in src and isinstance(src["time"], h5py.Dataset) and src["time"].maxshape[0] is None:
-        times = src["time"][()]
-    for name, item in src.items():
-        if name == "checkpoint-new":
-            continue
-        if isinstance(item, h5py.Group):
-            _copy_until(item, dst.create_group(name), t, rows, empty)
-            continue
-        growing = item.maxshape and item.maxshape[0] is None and name != "z"
-        if growing and empty:
-            data = item[()][:0] if item.shape[0] == 0 else item[:1][:0]
-        else:
-            data = item[()]
-            if growing and times is not None and data.shape and data.shape[0] == times.shape[0]:
-                data = data[rows] if rows is not None else data[: int((times <= t + 1e-12).sum())]
-        kw = {}
-        if item.chunks is not None:
-            kw.update(chunks=item.chunks, maxshape=item.maxshape)
-        if data.size and data.dtype.kind in "fiub":
-            kw.update(compression="gzip", shuffle=True)
-        out = dst.create_dataset(name, data=data, dtype=item.dtype, **kw)
-        for k, v in item.attrs.items():
-            out.attrs[k] = v
-
-
-def _profile_rows(times, t: float, most: int):
-    """The rows of the profiles up to ``t`` that a carried point keeps: all when there are at most
-    ``most``, else the ``most`` nearest to times evenly spread over the run so far (evenly in time,
-    not by row, so that a point carried again keeps its earlier part as sparse as before)."""
-    import numpy as np
-    n = int((times <= t + 1e-12).sum())
-    if n <= most:
-        return np.arange(n)
-    targets = np.linspace(times[0], times[n - 1], most)
-    return np.unique(np.abs(times[:n][None, :] - targets[:, None]).argmin(axis=1))
-
-
-def carry(source: str, target: str, *, tries: int = 5) -> float:
-    """Writes ``target``: the unfinished run file ``source`` up to its last checkpoint, in the
-    run-file format, compressed, status ``interrupted``; copied into a runs folder, the sweep
-    resumes from it. To stay a few MB at the paper's size it leaves out:
-
-    - the particle snapshots (their datasets kept, empty: results of the run, not its state);
-    - most profiles: :data:`CARRIED_PROFILES` of them, evenly spread over the run so far, stay
-      (``profiles`` attribute ``carried``). The digest averages the steady part's profiles: from a
-      carried point, over those kept and all written after (``averaged_over`` says how many), an
-      average of the same steady state over fewer samples;
-    - the initial bed: ``/bed/grains`` are the checkpoint's grains (links to them; ``/bed``
-      attribute ``grains``). A resumed run only takes the bed's attributes and then the
-      checkpoint's state; the initial bed stays in the run file that started the point.
-
-    Safe while the run goes on: a copy torn by a write (the checkpoint moved on while it was read)
-    is made again. Returns the checkpoint time; raises ``IoError`` when the file has no checkpoint
-    to carry."""
-    import h5py
-    from .. import _core
-    from ..runfile import load_checkpoint
-    tmp = target + ".tmp"
-    os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
-    last = None
-    for _ in range(tries):
-        t = _checkpoint_time(source)
-        if not math.isfinite(t):
-            raise _core.IoError(f"{source}: no checkpoint of an unfinished run to carry")
-        try:
-            with h5py.File(source, "r", locking=False) as src, h5py.File(tmp, "w") as dst:
-                for k, v in src.attrs.items():
-                    dst.attrs[k] = v
-                for name in src:
-                    if name not in ("bed", "profiles", "particles", "checkpoint-new"):
-                        _copy_until(src[name], dst.create_group(name), t)
-                _copy_until(src["particles"], dst.create_group("particles"), t, empty=True)
-                pr = src["profiles"]
-                rows = _profile_rows(pr["time"][()], t, CARRIED_PROFILES) if "time" in pr else None
-                _copy_until(pr, dst.create_group("profiles"), t, rows=rows)
-                if rows is not None:
-                    n = int((pr["time"][()] <= t + 1e-12).sum())
-                    dst["profiles"].attrs["carried"] = (f"{len(rows)} of the {n} profiles up to t = {t:.6g} "
-                                                        "(carried: evenly spread in time)")
-                bed = dst.create_group("bed")
-                for k, v in src["bed"].attrs.items():
-                    bed.attrs[k] = v
-                grains = bed.create_group("grains")
-                for name in dst["checkpoint/grains"]:
-                    grains[name] = dst["checkpoint/grains"][name]  # a hard link: no second copy
-                bed.attrs["grains"] = f"the grains at the carried checkpoint (t = {t:.6g}), not the initial bed"
-                dst.attrs["status"] = "interrupted"
-                dst.attrs["carried_from"] = f"{os.path.basename(source)} on {platform.node()}"
-            load_checkpoint(tmp)  # complete and readable
-            if _checkpoint_time(source) == t:  # not moved on while it was read
-                os.replace(tmp, target)
-                return t
-        except (OSError, KeyError, RuntimeError, ValueError, _core.IoError) as err:
-            last = err
-    if os.path.exists(tmp):
-        os.remove(tmp)
-    raise _core.IoError(f"{source}: could not be read consistently in {tries} tries (the run writes it): {last}")
-
-
 def keep_in_progress(records: str, mode: str, case_name: str, runs: str) -> int:
     """Carries every unfinished point of a runs folder that has a checkpoint into the case's record
-    (``in-progress/``), where the record has none of it or an earlier one; returns how many it
-    wrote. A point that cannot be read consistently now is left for the next call."""
-    from .. import _core
-    points = os.path.join(runs, "points")
-    if not os.path.isdir(points):
-        return 0
-    out = os.path.join(folder(records, mode, case_name), IN_PROGRESS)
-    written = 0
-    for name in sorted(os.listdir(points)):
-        if not name.endswith(".h5") or name.endswith(".stale.h5"):
-            continue
-        t = _checkpoint_time(os.path.join(points, name))
-        if not math.isfinite(t):
-            continue
-        dst = os.path.join(out, name)
-        if os.path.exists(dst) and _checkpoint_time(dst) >= t:
-            continue
-        try:
-            carry(os.path.join(points, name), dst)
-            written += 1
-        except _core.IoError:
-            pass
-    return written
+    (``in-progress/``; :func:`pysed.carry.keep_unfinished`); returns how many it wrote."""
+    from ..carry import keep_unfinished
+    return keep_unfinished(os.path.join(runs, "points"), os.path.join(folder(records, mode, case_name), IN_PROGRESS))
 
 
 def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
@@ -306,35 +159,16 @@ def seed(records: Optional[str], mode: str, case_name: str, runs: str, *, with_s
     """Copies the case's recorded points into its runs folder where that has no finished run of them,
     and its carried unfinished points where that has no run of them checkpointed as late (and, with
     ``with_sweep``, the record's ``sweep.nc`` where the folder has none); returns how many."""
+    from ..carry import copy_files, seed_unfinished
     if not records:
         return 0
     where = folder(records, mode, case_name)
-    recorded = os.path.join(where, "points")
-    if not os.path.isdir(recorded):
-        return 0
     points = os.path.join(runs, "points")
-    os.makedirs(points, exist_ok=True)
-    copied = 0
-    for name in sorted(os.listdir(recorded)):
-        if not name.endswith(".h5"):
-            continue
-        dst = os.path.join(points, name)
-        if os.path.exists(dst) and _status(dst) == "finished":
-            continue
-        shutil.copy2(os.path.join(recorded, name), dst)
-        copied += 1
-    carried = os.path.join(where, IN_PROGRESS)
-    for name in sorted(os.listdir(carried)) if os.path.isdir(carried) else []:
-        if not name.endswith(".h5"):
-            continue
-        dst = os.path.join(points, name)
-        if os.path.exists(dst) and (_status(dst) == "finished" or
-                                    _checkpoint_time(dst) >= _checkpoint_time(os.path.join(carried, name))):
-            continue
-        shutil.copy2(os.path.join(carried, name), dst)
-        copied += 1
+    copied = copy_files(os.path.join(where, "points"), points, lambda dst, src: _status(dst) == "finished")
+    copied += seed_unfinished(os.path.join(where, IN_PROGRESS), points)
     sweep_nc = os.path.join(where, "sweep.nc")
     if with_sweep and os.path.exists(sweep_nc) and not os.path.exists(os.path.join(runs, "sweep.nc")):
+        os.makedirs(runs, exist_ok=True)
         shutil.copy2(sweep_nc, os.path.join(runs, "sweep.nc"))
     return copied
 
@@ -400,5 +234,5 @@ def write(records: str, case, mode: str, section: dict, runs: str) -> str:
     return out
 
 
-__all__ = ["IN_PROGRESS", "CARRIED_PROFILES", "RECORD_FILE", "RECORD_FORMAT", "carry", "digest", "folder", "is_digest", "keep",
+__all__ = ["IN_PROGRESS", "RECORD_FILE", "RECORD_FORMAT", "digest", "folder", "is_digest", "keep",
            "keep_finished", "keep_in_progress", "recorded_points", "seed", "write"]

@@ -1,6 +1,7 @@
 """Run files: layout and provenance, exact resume, kill safety, the command line."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -247,12 +248,14 @@ def test_a_run_without_fluid_writes_no_nan(tmp_path):
 
 
 def test_a_run_carried_to_another_machine_resumes_bit_identically(tmp_path, monkeypatch):
-    """A point not finished is carried in its case's record (pysed.validation.record.carry): the run
+    """A run not finished is carried (pysed.carry.carry; a sweep's in-progress/, a validation case's
+    record): the run
     file up to its checkpoint, compressed, without snapshots, the initial bed or what was written
     after the checkpoint (a kill between a sample and the next checkpoint), with a few of its
     profiles. Resumed from the carried file, the run is bit-identical to one never stopped."""
+    from pysed import carry
     from pysed.validation import record
-    monkeypatch.setattr(record, "CARRIED_PROFILES", 2)
+    monkeypatch.setattr(carry, "CARRIED_PROFILES", 2)
     whole, part, carried = tmp_path / "whole.h5", tmp_path / "part.h5", tmp_path / "carried" / "part.h5"
     pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(whole), checkpoint_interval=1.0)
     sim = pysed.Simulation(small_scene(), threads=1)
@@ -266,7 +269,7 @@ def test_a_run_carried_to_another_machine_resumes_bit_identically(tmp_path, monk
             ds[-1] = t_checkpoint + 0.5 if name == "time" else 7.0
         n_samples = h5["timeseries/time"].shape[0]
         assert h5["particles/all/position/value"].shape[0] >= 4
-    assert record.carry(str(part), str(carried)) == t_checkpoint
+    assert carry.carry(str(part), str(carried)) == t_checkpoint
     with h5py.File(carried, "r") as h5:
         assert h5.attrs["status"] == "interrupted" and "on " in h5.attrs["carried_from"]
         assert h5["timeseries/time"].shape[0] == n_samples - 1 and h5["timeseries/time"][-1] == t_checkpoint
@@ -281,6 +284,13 @@ def test_a_run_carried_to_another_machine_resumes_bit_identically(tmp_path, monk
         # the bed's grains are the checkpoint's (links, not a copy)
         assert h5["bed/grains/x"].id == h5["checkpoint/grains/x"].id and "not the initial bed" in h5["bed"].attrs["grains"]
     assert carried.stat().st_size < part.stat().st_size
+    # a validation case whose record holds only this carried point seeds its runs folder with it
+    kept = tmp_path / "results" / "full" / "case" / record.IN_PROGRESS
+    kept.mkdir(parents=True)
+    shutil.copy2(carried, kept / "part.h5")
+    assert record.seed(str(tmp_path / "results"), "full", "case", str(tmp_path / "runs")) == 1
+    assert (tmp_path / "runs" / "points" / "part.h5").exists()
+    assert record.seed(str(tmp_path / "results"), "full", "case", str(tmp_path / "runs")) == 0  # there already
     resumed = pysed.resume(str(carried), threads=1)
     resumed.run(4.0, checkpoint_interval=1.0)
     assert_same_run(whole, carried)
@@ -292,4 +302,4 @@ def test_a_run_carried_to_another_machine_resumes_bit_identically(tmp_path, monk
         assert "2 of the" in h5["profiles"].attrs["averaged_over"]
     # nothing to carry: a finished run, a file without a checkpoint
     with pytest.raises(pysed.IoError, match="no checkpoint of an unfinished run"):
-        record.carry(str(whole), str(tmp_path / "x.h5"))
+        carry.carry(str(whole), str(tmp_path / "x.h5"))

@@ -386,3 +386,32 @@ def test_a_cluster_the_sweep_makes_keeps_its_housekeeping_light():
         assert ticks == 1000.0  # ms: the scheduler's own tick follows the setting
     finally:
         conn.close()
+
+
+def test_a_point_carried_to_another_machine_goes_on_from_its_checkpoint(client, tmp_path, capsys):
+    """`pysed sweep --keep` (sweeps.keep) carries an unfinished point, cut at its checkpoint
+    (pysed.carry), into the sweep's in-progress/; the sweep run on another machine (a new folder
+    holding only what was kept) resumes it from there, to the same results as a run never
+    stopped, and drops the carried file once the point is finished."""
+    import shutil
+
+    from pysed.cli import main
+    spec = {"scene": BASE, "grid": {"shields": [0.4]},
+            "run": {"until": 4.0, "sample_interval": 0.5, "checkpoint_interval": 1.0}}
+    here, there, name = tmp_path / "here", tmp_path / "there", "shields-0.4"
+    # the point as the sweep runs it, stopped at t = 2 (the machine's session ended)
+    sim = pysed.Simulation(sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.4}), 1))
+    (here / "points").mkdir(parents=True)
+    sim.run(4.0, output=str(here / "points" / f"{name}.h5"), sample_interval=0.5, checkpoint_interval=1.0,
+            stop=lambda: sim.time >= 2.0 - 1e-9)
+    assert sweeps.keep(here) == 1
+    assert main(["sweep", "unused.toml", "-o", str(here), "--keep"]) == 0  # nothing newer to carry
+    assert "0 unfinished point(s) carried" in capsys.readouterr().out
+    shutil.copytree(here / "in-progress", there / "in-progress")
+    ds = pysed.sweep(spec, output=str(there), scheduler=client, progress=False)
+    manifest = json.loads((there / "sweep.json").read_text())
+    assert manifest["points"][0]["action"].startswith("resumed at t = 2")
+    assert os.listdir(there / "in-progress") == []
+    whole = pysed.sweep(spec, output=str(tmp_path / "whole"), scheduler=client, progress=False)
+    for key in ("q_sat", "q_sat_stderr", "n", "ubar", "time"):
+        assert ds[key].item() == whole[key].item(), key
