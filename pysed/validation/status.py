@@ -55,9 +55,7 @@ def _point_state(name: str, identity: Optional[str], run: dict, runs: str, recor
         from .record import IN_PROGRESS
         path = os.path.join(os.path.dirname(record), IN_PROGRESS, name + ".h5")
         carried = _read(path) if os.path.exists(path) else None
-        if carried is not None and scene_json and same_scene(carried["scene"], scene_json) and (
-                here is None or carried["checkpoint_time"] > here["checkpoint_time"] or
-                not math.isfinite(here["checkpoint_time"])):
+        if carried is not None and scene_json and same_scene(carried["scene"], scene_json):
             source, state["carried"] = carried, True
     if source is not None:
         state.update(wall_seconds=source["wall_seconds"], cpu_seconds=source["cpu_seconds"])
