@@ -44,11 +44,13 @@ import platform
 import shutil
 from typing import Optional
 
+from ..carry import FOLDER, copy_files, drop_finished, keep_unfinished, seed_unfinished
+
 #: The format version of ``record.json``.
 RECORD_FORMAT = 1
 RECORD_FILE = "record.json"
-#: The record's folder of carried unfinished points (:mod:`pysed.carry`).
-IN_PROGRESS = "in-progress"
+#: The record's folder of carried unfinished points: the same name as a sweep's (:data:`pysed.carry.FOLDER`).
+IN_PROGRESS = FOLDER
 
 
 def folder(records: str, mode: str, case_name: str) -> str:
@@ -117,7 +119,6 @@ def digest(source: str, target: str) -> str:
 def keep_in_progress(records: str, mode: str, case_name: str, runs: str) -> int:
     """Carries every unfinished point of a runs folder that has a checkpoint into the case's record
     (``in-progress/``; :func:`pysed.carry.keep_unfinished`); returns how many it wrote."""
-    from ..carry import keep_unfinished
     return keep_unfinished(os.path.join(runs, "points"), os.path.join(folder(records, mode, case_name), IN_PROGRESS))
 
 
@@ -144,9 +145,8 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
         else:
             digest(src, dst)
         written += 1
-        carried = os.path.join(folder(records, mode, case_name), IN_PROGRESS, name)
-        if os.path.exists(carried):  # finished: the record holds its digest now
-            os.remove(carried)
+        # finished: the record holds its digest now, not its carried run
+        drop_finished(os.path.join(folder(records, mode, case_name), IN_PROGRESS), [name[:-len(".h5")]])
     return written
 
 
@@ -159,7 +159,6 @@ def seed(records: Optional[str], mode: str, case_name: str, runs: str, *, with_s
     """Copies the case's recorded points into its runs folder where that has no finished run of them,
     and its carried unfinished points where that has no run of them checkpointed as late (and, with
     ``with_sweep``, the record's ``sweep.nc`` where the folder has none); returns how many."""
-    from ..carry import copy_files, seed_unfinished
     if not records:
         return 0
     where = folder(records, mode, case_name)
