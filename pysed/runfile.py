@@ -21,7 +21,9 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
     mobile grains move faster than :data:`pysed.measure.MOVING_FRACTION` of the settling velocity,
     or of sqrt(g d) without a fluid; nan in samples written before it was recorded).
 ``/profiles/z``, ``/profiles/time``, ``/profiles/<name>`` (time x z)
-    on the fluid grid, z from the bottom [d]; names in :data:`pysed.measure.PROFILES`.
+    on the fluid grid, z from the bottom [d]; names in :data:`pysed.measure.PROFILES`. Stored
+    gzip-compressed (with the shuffle filter), one chunk per sample: any HDF5 reader decompresses
+    them transparently.
 ``/particles/all`` (H5MD 1.1 layout, ``/h5md`` holds its version and creator)
     ``position/value`` (time x N x 3) [d], ``velocity/value`` [sqrt(g d)], each with ``step`` and
     ``time``; ``diameter`` [d], ``fixed``; ``box/edges``. An XDMF sidecar (``<file>.xdmf``) lets
@@ -133,8 +135,11 @@ class RunFile:
             z = np.asarray(sim.fluid.z)
             pr.create_dataset("z", data=0.5 * (z[1:] + z[:-1]))
             pr.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+            # one chunk per sample, compressed (lossless; a third of the size): each sample's chunk is
+            # written once, at its flush, and never rewritten as a chunk of several rows would be
             for name in measure.PROFILES:
-                pr.create_dataset(name, shape=(0, nz), maxshape=(None, nz), dtype="f8", chunks=(16, nz))
+                pr.create_dataset(name, shape=(0, nz), maxshape=(None, nz), dtype="f8", chunks=(1, nz),
+                                  compression="gzip", shuffle=True)
         h5md = self.h5.create_group("h5md")
         h5md.attrs["version"] = np.array([1, 1])
         h5md.create_group("creator").attrs.update({"name": "pysed", "version": _core.__version__})

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import pysed
-from pysed import runfile, scenes
+from pysed import measure, runfile, scenes
 from conftest import interruptible
 
 
@@ -42,6 +42,11 @@ def test_layout_provenance_and_xarray(tmp_path):
         assert sim.overlaps()["max_fraction"] * 0.8 <= peak[-1] * (1 + 1e-12)
         nz = h5["profiles/z"].shape[0]
         assert h5["profiles/tau_f"].shape == (6, nz)
+        # the profiles are compressed losslessly, a chunk per sample: the last row is the state's own
+        assert h5["profiles/u"].chunks == (1, nz) and h5["profiles/u"].compression == "gzip"
+        last = measure.profiles(sim.fluid, sim.bed.volume_fraction)
+        for name in measure.PROFILES:
+            assert h5["profiles"][name][-1].tobytes() == np.asarray(last[name]).tobytes(), name
         n = len(sim.grains)
         assert h5["particles/all/position/value"].shape == (4, n, 3)  # t = 0, 1, 2, 3
         assert list(h5["h5md"].attrs["version"]) == [1, 1]
