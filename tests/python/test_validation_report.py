@@ -431,7 +431,7 @@ def test_a_case_s_record_keeps_its_points_for_another_machine(tmp_path):
     # each digest: a fraction of its run file, the same summary and steady profiles
     for point in ("shields-0.4", "shields-0.6"):
         run, dig = here / "runs" / "alpha-quick" / "points" / f"{point}.h5", rec_dir / "points" / f"{point}.h5"
-        assert dig.stat().st_size < run.stat().st_size / 5
+        assert dig.stat().st_size < run.stat().st_size / 3  # (both compressed; a run's profiles too)
         a, b = Result(run), Result(dig)
         with h5py.File(dig, "r") as h5:
             assert b.attrs["digest"] and "particles" not in h5 and "checkpoint" not in h5
