@@ -1,7 +1,10 @@
 // pybind11 bindings: libsed types, zero-copy numpy views, errors. No physics here.
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
+#include <functional>
 #include <optional>
+#include <string>
+#include <type_traits>
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -23,6 +26,24 @@
 namespace py = pybind11;
 using namespace sed;
 
+// Whatever Python passed for a parameter of type D, taken as it is (the load always succeeds) so that
+// `checked` below can refuse a value of another type with a ParameterError that names the parameter,
+// instead of pybind11's "incompatible function arguments" listing. Signatures and stubs still show D.
+template <class D>
+struct python_value {
+  py::handle value;
+};
+namespace pybind11::detail {
+template <class D>
+struct type_caster<python_value<D>> {
+  PYBIND11_TYPE_CASTER(python_value<D>, make_caster<D>::name);
+  bool load(handle source, bool) {
+    value.value = source;
+    return true;
+  }
+};
+}  // namespace pybind11::detail
+
 namespace {
 
 // A numpy array viewing a std::vector owned by `owner` (kept alive by the array). Grains exposed to
@@ -39,6 +60,20 @@ template <class T>
 std::vector<T> to_vector(py::array_t<T, py::array::c_style | py::array::forcecast> a, const char* name) {
   if (a.ndim() != 1) throw ParameterError(std::string(name) + ": expected a 1-D array");
   return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+// A 1-D array of numbers from anything numpy converts (a list, an array), or a ParameterError.
+std::vector<double> numbers(py::handle value, const char* name) {
+  using array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  array a;
+  try {
+    a = value.cast<array>();  // (numpy's own ValueError or TypeError when it cannot convert)
+  } catch (const py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+    throw ParameterError(std::string(name) + " = " + py::repr(value).cast<std::string>() +
+                         " has the wrong type: expected a 1-D array of numbers");
+  }
+  return to_vector<double>(a, name);
 }
 
 // Copies (not views) for checkpoints.
@@ -90,6 +125,81 @@ Grains grains_from_state(const py::dict& d) {
   return g;
 }
 
+// --- values given from Python, checked for their type before they reach a C++ field
+
+template <class T>
+struct is_function : std::false_type {};
+template <class R, class... A>
+struct is_function<std::function<R(A...)>> : std::true_type {};
+
+// What a field of type D takes, in the words of a message ("a number", "a FluidOptions").
+template <class D>
+std::string expected_kind() {
+  if constexpr (std::is_same_v<D, bool>) return "true or false";
+  else if constexpr (std::is_floating_point_v<D>) return "a number";
+  else if constexpr (std::is_integral_v<D> && std::is_unsigned_v<D>) return "a non-negative integer";
+  else if constexpr (std::is_integral_v<D>) return "an integer";
+  else if constexpr (std::is_same_v<D, std::string>) return "a string";
+  else if constexpr (is_function<D>::value) return "a function";
+  else return "a " + py::type::of<D>().attr("__name__").template cast<std::string>();
+}
+
+// True or False (Python's or numpy's): the only values a flag takes, and never a number's.
+bool is_flag(py::handle value) {
+  if (PyBool_Check(value.ptr())) return true;
+  const auto type = py::type::handle_of(value);
+  const auto name = type.attr("__name__").cast<std::string>();
+  return type.attr("__module__").cast<std::string>() == "numpy" && (name == "bool_" || name == "bool");
+}
+
+// `value` as a D, or a ParameterError "<what> = <repr> has the wrong type: expected <kind>" (the
+// words of pysed._options.as_float): a flag takes only True or False, a number or an integer
+// never a flag, an integer never a float, a string only a str. Never pybind11's signature listing.
+template <class D>
+D checked(py::handle value, const std::string& what) {
+  const auto wrong = [&] {
+    return ParameterError(what + " = " + py::repr(value).cast<std::string>() + " has the wrong type: expected " +
+                          expected_kind<D>());
+  };
+  const bool flag = is_flag(value);
+  if constexpr (std::is_same_v<D, bool>) {
+    if (!flag) throw wrong();
+  } else if constexpr (std::is_arithmetic_v<D>) {
+    if (flag) throw wrong();
+  } else if constexpr (std::is_same_v<D, std::string>) {
+    if (!py::isinstance<py::str>(value)) throw wrong();
+  }
+  try {
+    return value.cast<D>();
+  } catch (const py::cast_error&) {
+    throw wrong();
+  }
+}
+
+// py::class_ whose def_field is def_readwrite with a checked setter: `options.shields = "a"` is a
+// ParameterError naming FluidOptions.shields and what it takes.
+template <class T>
+class checked_class : public py::class_<T> {
+ public:
+  using py::class_<T>::class_;
+
+  template <class... Args>
+  checked_class& def(Args&&... args) {
+    py::class_<T>::def(std::forward<Args>(args)...);
+    return *this;
+  }
+
+  template <class D, class... Extra>
+  checked_class& def_field(const char* name, D T::*member, const Extra&... extra) {
+    const std::string what = this->attr("__name__").template cast<std::string>() + "." + name;
+    py::cpp_function get([member](const T& self) -> const D& { return self.*member; }, py::is_method(*this));
+    py::cpp_function set([member, what](T& self, python_value<D> given) { self.*member = checked<D>(given.value, what); },
+                         py::is_method(*this));
+    this->def_property(name, get, set, py::return_value_policy::reference_internal, extra...);
+    return *this;
+  }
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -115,13 +225,14 @@ PYBIND11_MODULE(_core, m) {
   });
 
   py::class_<UnitSystem>(m, "UnitSystem", "SI <-> reduced units (d, g, m = pi/6 rho_p d^3); fields fixed at construction")
-      .def(py::init([](double d, double rho_p, double rho_f, double nu, double g) {
+      .def(py::init([](python_value<double> d, python_value<double> rho_p, python_value<double> rho_f,
+                       python_value<double> nu, python_value<double> g) {
              UnitSystem u;
-             u.diameter_m = d;
-             u.grain_density = rho_p;
-             u.fluid_density = rho_f;
-             u.kinematic_viscosity = nu;
-             u.gravity = g;
+             u.diameter_m = checked<double>(d.value, "UnitSystem.diameter_m");
+             u.grain_density = checked<double>(rho_p.value, "UnitSystem.grain_density");
+             u.fluid_density = checked<double>(rho_f.value, "UnitSystem.fluid_density");
+             u.kinematic_viscosity = checked<double>(nu.value, "UnitSystem.kinematic_viscosity");
+             u.gravity = checked<double>(g.value, "UnitSystem.gravity");
              u.validate();
              return u;
            }),
@@ -146,89 +257,91 @@ PYBIND11_MODULE(_core, m) {
       .def("angular_velocity", &UnitSystem::angular_velocity)
       .def("density_ratio", &UnitSystem::density_ratio)
       .def("galileo_number", &UnitSystem::galileo_number)
-      .def("shields_number", &UnitSystem::shields_number, py::arg("shear_velocity"))
+      .def("shields_number", [](const UnitSystem& u, python_value<double> shear_velocity) {
+             return u.shields_number(checked<double>(shear_velocity.value, "shear_velocity"));
+           }, py::arg("shear_velocity"))
       .def("reduced_viscosity", &UnitSystem::reduced_viscosity);
 
-  py::class_<contact::ContactOptions>(m, "ContactOptions")
+  checked_class<contact::ContactOptions>(m, "ContactOptions")
       .def(py::init<>())
-      .def_readwrite("law", &contact::ContactOptions::law)
-      .def_readwrite("normal_stiffness", &contact::ContactOptions::normal_stiffness)
-      .def_readwrite("young_modulus", &contact::ContactOptions::young_modulus)
-      .def_readwrite("poisson_ratio", &contact::ContactOptions::poisson_ratio)
-      .def_readwrite("reference_velocity", &contact::ContactOptions::reference_velocity)
-      .def_readwrite("normal_damping", &contact::ContactOptions::normal_damping)
-      .def_readwrite("restitution", &contact::ContactOptions::restitution)
-      .def_readwrite("tangential_stiffness_ratio", &contact::ContactOptions::tangential_stiffness_ratio)
-      .def_readwrite("friction", &contact::ContactOptions::friction)
-      .def_readwrite("tangential_damping_ratio", &contact::ContactOptions::tangential_damping_ratio)
-      .def_readwrite("rolling_friction", &contact::ContactOptions::rolling_friction)
-      .def_readwrite("rolling_damping", &contact::ContactOptions::rolling_damping)
+      .def_field("law", &contact::ContactOptions::law)
+      .def_field("normal_stiffness", &contact::ContactOptions::normal_stiffness)
+      .def_field("young_modulus", &contact::ContactOptions::young_modulus)
+      .def_field("poisson_ratio", &contact::ContactOptions::poisson_ratio)
+      .def_field("reference_velocity", &contact::ContactOptions::reference_velocity)
+      .def_field("normal_damping", &contact::ContactOptions::normal_damping)
+      .def_field("restitution", &contact::ContactOptions::restitution)
+      .def_field("tangential_stiffness_ratio", &contact::ContactOptions::tangential_stiffness_ratio)
+      .def_field("friction", &contact::ContactOptions::friction)
+      .def_field("tangential_damping_ratio", &contact::ContactOptions::tangential_damping_ratio)
+      .def_field("rolling_friction", &contact::ContactOptions::rolling_friction)
+      .def_field("rolling_damping", &contact::ContactOptions::rolling_damping)
       .def("validate", &contact::ContactOptions::validate);
 
-  py::class_<DomainOptions>(m, "DomainOptions")
+  checked_class<DomainOptions>(m, "DomainOptions")
       .def(py::init<>())
-      .def_readwrite("length_x", &DomainOptions::length_x)
-      .def_readwrite("width_y", &DomainOptions::width_y)
-      .def_readwrite("height_z", &DomainOptions::height_z)
-      .def_readwrite("top", &DomainOptions::top)
-      .def_readwrite("bottom", &DomainOptions::bottom)
+      .def_field("length_x", &DomainOptions::length_x)
+      .def_field("width_y", &DomainOptions::width_y)
+      .def_field("height_z", &DomainOptions::height_z)
+      .def_field("top", &DomainOptions::top)
+      .def_field("bottom", &DomainOptions::bottom)
       .def("validate", &DomainOptions::validate, py::arg("max_diameter"));
 
-  py::class_<GrainSizeOptions>(m, "GrainSizeOptions")
+  checked_class<GrainSizeOptions>(m, "GrainSizeOptions")
       .def(py::init<>())
-      .def_readwrite("distribution", &GrainSizeOptions::distribution)
-      .def_readwrite("uniform_half_width", &GrainSizeOptions::uniform_half_width)
-      .def_readwrite("lognormal_sigma", &GrainSizeOptions::lognormal_sigma)
-      .def_readwrite("lognormal_min", &GrainSizeOptions::lognormal_min)
-      .def_readwrite("lognormal_max", &GrainSizeOptions::lognormal_max)
+      .def_field("distribution", &GrainSizeOptions::distribution)
+      .def_field("uniform_half_width", &GrainSizeOptions::uniform_half_width)
+      .def_field("lognormal_sigma", &GrainSizeOptions::lognormal_sigma)
+      .def_field("lognormal_min", &GrainSizeOptions::lognormal_min)
+      .def_field("lognormal_max", &GrainSizeOptions::lognormal_max)
       .def("validate", &GrainSizeOptions::validate)
       .def("max_diameter", &GrainSizeOptions::max_diameter)
       .def("min_diameter", &GrainSizeOptions::min_diameter)
       .def("mean_volume", &GrainSizeOptions::mean_volume);
 
-  py::class_<SleepOptions>(m, "SleepOptions",
+  checked_class<SleepOptions>(m, "SleepOptions",
                            "Grain sleeping: grains slower than speed [sqrt(g d)] for duration [sqrt(d/g)] sleep "
                            "(velocity 0, no contact work with other sleeping or fixed grains) until a grain touching "
                            "them moves faster than speed or the fluid's drag at rest exceeds drag_fraction of their "
                            "buoyant weight")
       .def(py::init<>())
-      .def_readwrite("enabled", &SleepOptions::enabled)
-      .def_readwrite("speed", &SleepOptions::speed)
-      .def_readwrite("duration", &SleepOptions::duration)
-      .def_readwrite("drag_fraction", &SleepOptions::drag_fraction)
+      .def_field("enabled", &SleepOptions::enabled)
+      .def_field("speed", &SleepOptions::speed)
+      .def_field("duration", &SleepOptions::duration)
+      .def_field("drag_fraction", &SleepOptions::drag_fraction)
       .def("validate", &SleepOptions::validate);
 
-  py::class_<SimulationOptions>(m, "SimulationOptions")
+  checked_class<SimulationOptions>(m, "SimulationOptions")
       .def(py::init<>())
-      .def_readwrite("domain", &SimulationOptions::domain)
-      .def_readwrite("contact", &SimulationOptions::contact)
-      .def_readwrite("time_step", &SimulationOptions::time_step)
-      .def_readwrite("time_step_fraction", &SimulationOptions::time_step_fraction)
-      .def_readwrite("skin", &SimulationOptions::skin)
-      .def_readwrite("neighbour_rebuild", &SimulationOptions::neighbour_rebuild,
+      .def_field("domain", &SimulationOptions::domain)
+      .def_field("contact", &SimulationOptions::contact)
+      .def_field("time_step", &SimulationOptions::time_step)
+      .def_field("time_step_fraction", &SimulationOptions::time_step_fraction)
+      .def_field("skin", &SimulationOptions::skin)
+      .def_field("neighbour_rebuild", &SimulationOptions::neighbour_rebuild,
                      "'moved' (default): search again only the grains that moved more than skin/2; 'all': rebuild "
                      "the whole list")
-      .def_readwrite("gravity_x", &SimulationOptions::gravity_x)
-      .def_readwrite("gravity_y", &SimulationOptions::gravity_y)
-      .def_readwrite("gravity_z", &SimulationOptions::gravity_z)
-      .def_readwrite("density_ratio", &SimulationOptions::density_ratio)
-      .def_readwrite("threads", &SimulationOptions::threads)
-      .def_readwrite("max_overlap_fraction", &SimulationOptions::max_overlap_fraction)
-      .def_readwrite("sleep", &SimulationOptions::sleep)
-      .def_readwrite("rotation", &SimulationOptions::rotation);
+      .def_field("gravity_x", &SimulationOptions::gravity_x)
+      .def_field("gravity_y", &SimulationOptions::gravity_y)
+      .def_field("gravity_z", &SimulationOptions::gravity_z)
+      .def_field("density_ratio", &SimulationOptions::density_ratio)
+      .def_field("threads", &SimulationOptions::threads)
+      .def_field("max_overlap_fraction", &SimulationOptions::max_overlap_fraction)
+      .def_field("sleep", &SimulationOptions::sleep)
+      .def_field("rotation", &SimulationOptions::rotation);
 
-  py::class_<BedOptions>(m, "BedOptions")
+  checked_class<BedOptions>(m, "BedOptions")
       .def(py::init<>())
-      .def_readwrite("domain", &BedOptions::domain)
-      .def_readwrite("grain_size", &BedOptions::grain_size)
-      .def_readwrite("contact", &BedOptions::contact)
-      .def_readwrite("grains", &BedOptions::grains)
-      .def_readwrite("thickness", &BedOptions::thickness)
-      .def_readwrite("kinetic_energy_tolerance", &BedOptions::kinetic_energy_tolerance)
-      .def_readwrite("rattler_fraction", &BedOptions::rattler_fraction)
-      .def_readwrite("max_time", &BedOptions::max_time)
-      .def_readwrite("seed", &BedOptions::seed)
-      .def_readwrite("threads", &BedOptions::threads)
+      .def_field("domain", &BedOptions::domain)
+      .def_field("grain_size", &BedOptions::grain_size)
+      .def_field("contact", &BedOptions::contact)
+      .def_field("grains", &BedOptions::grains)
+      .def_field("thickness", &BedOptions::thickness)
+      .def_field("kinetic_energy_tolerance", &BedOptions::kinetic_energy_tolerance)
+      .def_field("rattler_fraction", &BedOptions::rattler_fraction)
+      .def_field("max_time", &BedOptions::max_time)
+      .def_field("seed", &BedOptions::seed)
+      .def_field("threads", &BedOptions::threads)
       .def("validate", &BedOptions::validate)
       .def("grain_count", &BedOptions::grain_count);
 
@@ -247,14 +360,14 @@ PYBIND11_MODULE(_core, m) {
       SED_READONLY_VIEW(diameter) SED_READONLY_VIEW(mass) SED_READONLY_VIEW(inv_mass) SED_READONLY_VIEW(inv_inertia)
       SED_READONLY_VIEW(fixed) SED_READONLY_VIEW(sleep_state)
 #undef SED_READONLY_VIEW
-      .def_static("from_arrays", [](py::array_t<double> x, py::array_t<double> y, py::array_t<double> z,
-                                    py::array_t<double> diameter, py::object fixed) {
-        const auto vx = to_vector<double>(x, "x"), vy = to_vector<double>(y, "y"), vz = to_vector<double>(z, "z"),
-                   vd = to_vector<double>(diameter, "diameter");
+      .def_static("from_arrays", [](python_value<py::array_t<double>> x, python_value<py::array_t<double>> y,
+                                    python_value<py::array_t<double>> z, python_value<py::array_t<double>> diameter,
+                                    py::object fixed) {
+        const auto vx = numbers(x.value, "x"), vy = numbers(y.value, "y"), vz = numbers(z.value, "z"),
+                   vd = numbers(diameter.value, "diameter");
         std::vector<std::uint8_t> vf(vx.size(), 0);
         if (!fixed.is_none()) {
-          const auto vb = to_vector<double>(fixed.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>(),
-                                            "fixed");
+          const auto vb = numbers(fixed, "fixed");
           vf.assign(vb.size(), 0);
           for (std::size_t i = 0; i < vb.size(); ++i) {
             if (vb[i] != 0.0 && vb[i] != 1.0)
@@ -298,43 +411,43 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("surface_height", &Bed::surface_height)
       .def_readonly("bottom_height", &Bed::bottom_height);
 
-  py::class_<drag::DragOptions>(m, "DragOptions")
+  checked_class<drag::DragOptions>(m, "DragOptions")
       .def(py::init<>())
-      .def_readwrite("law", &drag::DragOptions::law)
-      .def_readwrite("c_inf", &drag::DragOptions::c_inf)
-      .def_readwrite("r_c", &drag::DragOptions::r_c)
-      .def_readwrite("hindrance_exponent", &drag::DragOptions::hindrance_exponent)
-      .def_readwrite("user_re_times_cd", &drag::DragOptions::user_re_times_cd,
+      .def_field("law", &drag::DragOptions::law)
+      .def_field("c_inf", &drag::DragOptions::c_inf)
+      .def_field("r_c", &drag::DragOptions::r_c)
+      .def_field("hindrance_exponent", &drag::DragOptions::hindrance_exponent)
+      .def_field("user_re_times_cd", &drag::DragOptions::user_re_times_cd,
                      "law = 'user': a function G(Re) = Re C_d(Re) (for prototyping; not saved in run files)");
-  py::class_<fluid::ClosureOptions>(m, "ClosureOptions")
+  checked_class<fluid::ClosureOptions>(m, "ClosureOptions")
       .def(py::init<>())
-      .def_readwrite("closure", &fluid::ClosureOptions::closure)
-      .def_readwrite("kappa", &fluid::ClosureOptions::kappa)
-      .def_readwrite("gamma", &fluid::ClosureOptions::gamma)
-      .def_readwrite("r_c", &fluid::ClosureOptions::r_c)
-      .def_readwrite("user_mixing_length", &fluid::ClosureOptions::user_mixing_length,
+      .def_field("closure", &fluid::ClosureOptions::closure)
+      .def_field("kappa", &fluid::ClosureOptions::kappa)
+      .def_field("gamma", &fluid::ClosureOptions::gamma)
+      .def_field("r_c", &fluid::ClosureOptions::r_c)
+      .def_field("user_mixing_length", &fluid::ClosureOptions::user_mixing_length,
                      "closure = 'user': a function l(z, u*, nu) (for prototyping; not saved in run files)")
-      .def_readwrite("van_driest_a_plus", &fluid::ClosureOptions::van_driest_a_plus);
-  py::class_<fluid::FluidOptions>(m, "FluidOptions")
+      .def_field("van_driest_a_plus", &fluid::ClosureOptions::van_driest_a_plus);
+  checked_class<fluid::FluidOptions>(m, "FluidOptions")
       .def(py::init<>())
-      .def_readwrite("density_ratio", &fluid::FluidOptions::density_ratio)
-      .def_readwrite("galileo_number", &fluid::FluidOptions::galileo_number)
-      .def_readwrite("shields", &fluid::FluidOptions::shields)
-      .def_readwrite("drag", &fluid::FluidOptions::drag)
-      .def_readwrite("closure", &fluid::FluidOptions::closure)
-      .def_readwrite("dz", &fluid::FluidOptions::dz)
-      .def_readwrite("height", &fluid::FluidOptions::height)
-      .def_readwrite("update_interval", &fluid::FluidOptions::update_interval)
-      .def_readwrite("averaging_time", &fluid::FluidOptions::averaging_time)
-      .def_readwrite("top", &fluid::FluidOptions::top)
-      .def_readwrite("slope", &fluid::FluidOptions::slope)
-      .def_readwrite("water_depth", &fluid::FluidOptions::water_depth)
-      .def_readwrite("rtol", &fluid::FluidOptions::rtol)
-      .def_readwrite("archimedes_shear", &fluid::FluidOptions::archimedes_shear)
-      .def_readwrite("column", &fluid::FluidOptions::column)
-      .def_readwrite("atol", &fluid::FluidOptions::atol)
-      .def_readwrite("linear_solver", &fluid::FluidOptions::linear_solver)
-      .def_readwrite("steady_tolerance", &fluid::FluidOptions::steady_tolerance)
+      .def_field("density_ratio", &fluid::FluidOptions::density_ratio)
+      .def_field("galileo_number", &fluid::FluidOptions::galileo_number)
+      .def_field("shields", &fluid::FluidOptions::shields)
+      .def_field("drag", &fluid::FluidOptions::drag)
+      .def_field("closure", &fluid::FluidOptions::closure)
+      .def_field("dz", &fluid::FluidOptions::dz)
+      .def_field("height", &fluid::FluidOptions::height)
+      .def_field("update_interval", &fluid::FluidOptions::update_interval)
+      .def_field("averaging_time", &fluid::FluidOptions::averaging_time)
+      .def_field("top", &fluid::FluidOptions::top)
+      .def_field("slope", &fluid::FluidOptions::slope)
+      .def_field("water_depth", &fluid::FluidOptions::water_depth)
+      .def_field("rtol", &fluid::FluidOptions::rtol)
+      .def_field("archimedes_shear", &fluid::FluidOptions::archimedes_shear)
+      .def_field("column", &fluid::FluidOptions::column)
+      .def_field("atol", &fluid::FluidOptions::atol)
+      .def_field("linear_solver", &fluid::FluidOptions::linear_solver)
+      .def_field("steady_tolerance", &fluid::FluidOptions::steady_tolerance)
       .def("validate", &fluid::FluidOptions::validate)
       .def("rho_f", &fluid::FluidOptions::rho_f)
       .def("nu", &fluid::FluidOptions::nu)
@@ -473,16 +586,16 @@ PYBIND11_MODULE(_core, m) {
         s.restore(g, d["time"].cast<double>(), d["steps"].cast<std::size_t>(), c);
       }, py::arg("state"), "Restores a state from checkpoint() (after the fluid is added; restore the fluid too)");
 
-  py::class_<Scene>(m, "Scene", "Everything a run is built from: the bed, the DEM options, the fluid")
+  checked_class<Scene>(m, "Scene", "Everything a run is built from: the bed, the DEM options, the fluid")
       .def(py::init<>())
-      .def_readwrite("preset", &Scene::preset)
-      .def_readwrite("size", &Scene::size)
-      .def_readwrite("bed", &Scene::bed)
-      .def_readwrite("simulation", &Scene::simulation)
-      .def_readwrite("with_fluid", &Scene::with_fluid)
-      .def_readwrite("fluid", &Scene::fluid)
-      .def_readwrite("launch_speed", &Scene::launch_speed)
-      .def_readwrite("launch_fraction", &Scene::launch_fraction)
+      .def_field("preset", &Scene::preset)
+      .def_field("size", &Scene::size)
+      .def_field("bed", &Scene::bed)
+      .def_field("simulation", &Scene::simulation)
+      .def_field("with_fluid", &Scene::with_fluid)
+      .def_field("fluid", &Scene::fluid)
+      .def_field("launch_speed", &Scene::launch_speed)
+      .def_field("launch_fraction", &Scene::launch_fraction)
       .def("validate", &Scene::validate);
   m.def("scene_preset", &scene_preset, py::arg("name"), py::arg("shields"), py::arg("size") = "small");
   m.def("scene_preset_names", &scene_preset_names);

@@ -30,24 +30,16 @@ def _fields(obj: Any) -> list[str]:
 
 
 def _set(obj: Any, key: str, value: Any, what: str) -> None:
-    """``obj.key = value`` with the field's own type: a flag takes only True or False, a number
-    only a number (not a flag), so that nan, 2 or "no" never become True and True never becomes 1."""
-    current = getattr(obj, key)
-    is_flag = isinstance(value, bool) or type(value).__name__ == "bool_"
-    if isinstance(current, bool):
-        ok, expected = is_flag, "true or false"
-    elif isinstance(current, numbers.Integral):
-        ok, expected = isinstance(value, numbers.Integral) and not is_flag, "an integer"
-    elif isinstance(current, numbers.Real):
-        ok, expected = isinstance(value, numbers.Real) and not is_flag, "a number"
-    else:
-        ok, expected = True, type(current).__name__
+    """``obj.key = value``. The core takes only a value of the field's own type (a flag only True
+    or False, a number only a number and not a flag, so that nan, 2 or "no" never become True and
+    True never becomes 1) and names the struct's type in its ParameterError; this names ``what``."""
     try:
-        if not ok:
-            raise TypeError
         setattr(obj, key, value)
-    except TypeError as err:
-        raise ParameterError(f"{what}.{key} = {value!r} has the wrong type: expected {expected}") from err
+    except ParameterError as err:
+        own = f"{type(obj).__name__}.{key} = "
+        if not str(err).startswith(own):
+            raise
+        raise ParameterError(f"{what}.{key} = {str(err)[len(own):]}") from None
 
 
 def fill(obj: Any, values: Optional[Mapping[str, Any]], what: str) -> Any:

@@ -87,7 +87,7 @@ def test_a_scene_s_own_settings_are_not_silently_replaced():
     ({"simulation": {"rotation": 2}}, "scene.simulation.rotation = 2 has the wrong type: expected true or false"),
     ({"simulation": {"sleep": {"enabled": "yes"}}}, "sleep.enabled = 'yes' has the wrong type"),
     ({"bed": {"thickness": True}}, "scene.bed.thickness = True has the wrong type: expected a number"),
-    ({"bed": {"grains": True}}, "scene.bed.grains = True has the wrong type: expected an integer"),
+    ({"bed": {"grains": True}}, "scene.bed.grains = True has the wrong type: expected a non-negative integer"),
     ({"contact": {"normal_stiffness": True}}, "normal_stiffness = True has the wrong type: expected a number"),
     ({"domain": "x"}, "domain = 'x' is invalid: expected a dict"),
     ({"bed": [1, 2]}, r"bed = \[1, 2\] is invalid: expected a dict"),

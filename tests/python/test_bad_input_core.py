@@ -105,3 +105,88 @@ def test_a_bed_from_saved_values_needs_finite_heights_and_a_volume_fraction_in_0
     assert ok.volume_fraction == 0.6 and ok.surface_height == 3.0
     with pytest.raises(pysed.ParameterError, match=fragment):
         pysed.Bed.from_state(domain, grains, volume_fraction, surface_height, bottom_height)
+
+
+OPTION_STRUCTS = ["ContactOptions", "DomainOptions", "GrainSizeOptions", "SleepOptions", "SimulationOptions",
+                  "BedOptions", "DragOptions", "ClosureOptions", "FluidOptions", "Scene"]
+
+
+def fields_of(obj):
+    return [n for n in dir(obj) if not n.startswith("_") and not callable(getattr(obj, n))]
+
+
+def wrong_value_for(current):
+    """A value of another type than the field's: a string for a number, a flag or a struct, a float
+    for an integer, 1 for a flag, a number for a string or a function."""
+    if isinstance(current, bool):
+        return 1, "true or false"
+    if isinstance(current, int):
+        return 2.5, "integer"
+    if isinstance(current, float):
+        return "0.1", "a number"
+    if isinstance(current, str):
+        return 3, "a string"
+    if current is None or callable(current):  # a user function (none set)
+        return 3, "a function"
+    return "x", f"a {type(current).__name__}"
+
+
+@pytest.mark.parametrize("struct", OPTION_STRUCTS)
+def test_every_option_field_refuses_a_value_of_another_type_by_name(struct):
+    """Setting a field of a core struct directly (``scene.fluid.shields = "0.1"``) is the same
+    ParameterError as through a scene's dict: the struct, the field, the value, what it takes. Never
+    pybind11's TypeError with its signature listing, and the field keeps its value."""
+    obj = getattr(pysed._core, struct)()
+    names = fields_of(obj)
+    assert len(names) >= 4
+    for name in names:
+        before = getattr(obj, name)
+        value, expected = wrong_value_for(before)
+        with pytest.raises(pysed.ParameterError,
+                           match=rf"^{struct}\.{name} = .* has the wrong type: expected .*{expected}") as err:
+            setattr(obj, name, value)
+        assert repr(value) in str(err.value)
+        after = getattr(obj, name)
+        assert after is before or after == before or (after != after and before != before), name
+
+
+def test_option_fields_take_their_own_type_including_numpy_scalars_and_nest_in_place():
+    import numpy as np
+    scene = small()
+    scene.fluid.shields = np.float64(0.25)
+    scene.fluid.update_interval = np.int64(7)
+    scene.simulation.rotation = np.False_
+    scene.fluid.drag.c_inf = 0.7  # a nested struct is the scene's own, not a copy
+    assert (scene.fluid.shields, scene.fluid.update_interval, scene.simulation.rotation) == (0.25, 7, False)
+    assert scene.fluid.drag.c_inf == 0.7
+    for value in (True, np.True_, None, "0.25"):
+        with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.shields = .* expected a number"):
+            scene.fluid.shields = value
+    with pytest.raises(pysed.ParameterError, match=r"BedOptions\.seed = -1 has the wrong type: expected a non-negative"):
+        scene.bed.seed = -1
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda: pysed.UnitSystem(diameter_m="1"), r"UnitSystem\.diameter_m = '1' has the wrong type: expected a number"),
+    (lambda: pysed.UnitSystem(gravity=None), r"UnitSystem\.gravity = None has the wrong type"),
+    (lambda: pysed.UnitSystem(grain_density=True), r"UnitSystem\.grain_density = True has the wrong type"),
+    (lambda: pysed.UnitSystem().shields_number("a"), r"shear_velocity = 'a' has the wrong type: expected a number"),
+    (lambda: pysed.Grains.from_arrays(x=["a"], y=[0], z=[0], diameter=[1]),
+     r"x = \['a'\] has the wrong type: expected a 1-D array of numbers"),
+    (lambda: pysed.Grains.from_arrays(x=[0.0], y=[0], z=[0], diameter=[1], fixed=["yes"]),
+     r"fixed = \['yes'\] has the wrong type"),
+    (lambda: pysed.Grains.from_arrays(x=[[0.0]], y=[0], z=[0], diameter=[1]), r"x: expected a 1-D array"),
+])
+def test_core_constructors_name_an_argument_of_the_wrong_type(call, fragment):
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        call()
+
+
+def test_core_constructors_still_take_numbers_and_numpy_scalars():
+    import numpy as np
+    units = pysed.UnitSystem(diameter_m=np.float32(2.5e-4), grain_density=2650, fluid_density=1.2)
+    assert units.diameter_m == pytest.approx(2.5e-4) and units.grain_density == 2650.0
+    # Shields number of u* = 0.3 m/s on 250 um sand in air: rho_f u*^2 / ((rho_p - rho_f) g d)
+    assert units.shields_number(0.3) == pytest.approx(1.2 * 0.09 / (2648.8 * 9.81 * 2.5e-4), rel=1e-6)
+    g = pysed.Grains.from_arrays(x=np.zeros(2), y=[0, 1], z=(0.5, 0.5), diameter=[1, 1], fixed=[True, False])
+    assert len(g) == 2 and list(g.fixed) == [1, 0]
