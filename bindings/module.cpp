@@ -2,6 +2,7 @@
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -146,28 +147,38 @@ std::string expected_kind() {
 
 // True or False (Python's or numpy's): the only values a flag takes, and never a number's.
 bool is_flag(py::handle value) {
-  if (PyBool_Check(value.ptr())) return true;
-  const auto type = py::type::handle_of(value);
-  const auto name = type.attr("__name__").cast<std::string>();
-  return type.attr("__module__").cast<std::string>() == "numpy" && (name == "bool_" || name == "bool");
+  // numpy.bool_, looked up once and kept for the life of the process (never released)
+  static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();
+  return PyBool_Check(value.ptr()) || py::isinstance(value, numpy_bool);
 }
 
 // `value` as a D, or a ParameterError "<what> = <repr> has the wrong type: expected <kind>" (the
 // words of pysed._options.as_float): a flag takes only True or False, a number or an integer
-// never a flag, an integer never a float, a string only a str. Never pybind11's signature listing.
+// never a flag, an integer never anything but an integer (no float, Fraction or Decimal is
+// truncated), a string only a str, a struct only its own class. Never pybind11's signature listing.
 template <class D>
 D checked(py::handle value, const std::string& what) {
-  const auto wrong = [&] {
-    return ParameterError(what + " = " + py::repr(value).cast<std::string>() + " has the wrong type: expected " +
-                          expected_kind<D>());
-  };
-  const bool flag = is_flag(value);
+  const auto shown = [&] { return what + " = " + py::repr(value).cast<std::string>(); };
+  const auto wrong = [&] { return ParameterError(shown() + " has the wrong type: expected " + expected_kind<D>()); };
   if constexpr (std::is_same_v<D, bool>) {
-    if (!flag) throw wrong();
+    if (!is_flag(value)) throw wrong();
+  } else if constexpr (std::is_integral_v<D>) {
+    if (is_flag(value) || !PyIndex_Check(value.ptr())) throw wrong();
+    const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));  // a Python int
+    if (!index) throw py::error_already_set();
+    py::detail::make_caster<D> integer;
+    if (!integer.load(index, /*convert=*/false)) {
+      PyErr_Clear();
+      throw ParameterError(shown() + " is invalid: must be in [" + std::to_string(std::numeric_limits<D>::min()) +
+                           ", " + std::to_string(std::numeric_limits<D>::max()) + "]");
+    }
+    return py::detail::cast_op<D>(integer);
   } else if constexpr (std::is_arithmetic_v<D>) {
-    if (flag) throw wrong();
+    if (is_flag(value)) throw wrong();
   } else if constexpr (std::is_same_v<D, std::string>) {
     if (!py::isinstance<py::str>(value)) throw wrong();
+  } else if constexpr (!is_function<D>::value) {
+    if (!py::isinstance<D>(value)) throw wrong();
   }
   try {
     return value.cast<D>();

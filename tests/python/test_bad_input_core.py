@@ -162,8 +162,23 @@ def test_option_fields_take_their_own_type_including_numpy_scalars_and_nest_in_p
     for value in (True, np.True_, None, "0.25"):
         with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.shields = .* expected a number"):
             scene.fluid.shields = value
-    with pytest.raises(pysed.ParameterError, match=r"BedOptions\.seed = -1 has the wrong type: expected a non-negative"):
+    # an integer field takes no other number, truncated: not a numpy float, a Fraction or a Decimal
+    import decimal
+    import fractions
+    for value in (np.float32(2.5), np.float32(2.0), fractions.Fraction(5, 2), decimal.Decimal("2")):
+        with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.update_interval = .* expected a non-negative"):
+            scene.fluid.update_interval = value
+    assert scene.fluid.update_interval == 7
+    # an integer out of the field's range says so
+    with pytest.raises(pysed.ParameterError, match=r"BedOptions\.seed = -1 is invalid: must be in \[0, 18446744073709551615\]"):
         scene.bed.seed = -1
+    with pytest.raises(pysed.ParameterError, match=r"SimulationOptions\.threads = 2147483648 is invalid: must be in \["):
+        scene.simulation.threads = 2**31
+    # a struct takes only its own class, None included (also through a helper's keywords)
+    with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.drag = None has the wrong type: expected a DragOptions"):
+        scene.fluid.drag = None
+    with pytest.raises(pysed.ParameterError, match=r"drag = None has the wrong type: expected a DragOptions"):
+        pysed.fluid.from_si(pysed.UnitSystem(), shear_velocity=0.05, drag=None)
 
 
 @pytest.mark.parametrize("call, fragment", [
