@@ -137,6 +137,9 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
         dst = os.path.join(out, name)
         if _status(src) != "finished":
             continue
+        # finished: the record holds its digest (now or already), not its carried run, whoever
+        # digested it (a validation run of older code left carried runs of finished points behind)
+        drop_finished(os.path.join(folder(records, mode, case_name), IN_PROGRESS), [name[:-len(".h5")]])
         if os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src):
             continue  # recorded already (a digest seeded from this record keeps its time)
         if is_digest(src):  # a digest from elsewhere: another case's record, copied (the same run)
@@ -145,8 +148,6 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
         else:
             digest(src, dst)
         written += 1
-        # finished: the record holds its digest now, not its carried run
-        drop_finished(os.path.join(folder(records, mode, case_name), IN_PROGRESS), [name[:-len(".h5")]])
     return written
 
 
