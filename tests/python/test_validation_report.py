@@ -606,3 +606,26 @@ def test_a_case_s_options_and_checks_are_refused_with_what_is_allowed(tmp_path):
     for checks, message in bad_checks:
         with pytest.raises(pysed.ParameterError, match=r"check 'c'.*" + message):
             load("", checks)
+
+
+def test_a_finished_point_digested_before_loses_its_carried_run(tmp_path):
+    """A point finished and digested (by an earlier run, or by older code) whose carried run is still in
+    the record's in-progress/: keeping the finished points drops that carried run, so that a new machine
+    does not seed it and run the point again; an unfinished point's carried run stays."""
+    import h5py
+    from pysed.validation import record
+    runs, records = tmp_path / "runs", str(tmp_path / "records")
+    case = record.folder(records, "full", "alpha")
+    for sub in ("points", "in-progress"):
+        os.makedirs(os.path.join(case, sub))
+    os.makedirs(runs / "points")
+    for name, status in (("shields-0.1", "finished"), ("shields-0.2", "running")):
+        with h5py.File(runs / "points" / f"{name}.h5", "w") as h5:
+            h5.attrs["status"] = status
+        with h5py.File(os.path.join(case, "in-progress", f"{name}.h5"), "w") as h5:
+            h5.attrs["status"] = "interrupted"
+    with h5py.File(os.path.join(case, "points", "shields-0.1.h5"), "w") as h5:  # its digest, written after the run
+        h5.attrs.update({"status": "finished", "digest": True})
+    assert record.keep_finished(records, "full", "alpha", str(runs)) == 0  # nothing to digest again
+    assert sorted(os.listdir(os.path.join(case, "in-progress"))) == ["shields-0.2.h5"]
+    assert os.path.exists(os.path.join(case, "points", "shields-0.1.h5"))
