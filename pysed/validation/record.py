@@ -137,17 +137,17 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
         dst = os.path.join(out, name)
         if _status(src) != "finished":
             continue
-        # finished: the record holds its digest (now or already), not its carried run, whoever
-        # digested it (a validation run of older code left carried runs of finished points behind)
+        # recorded already: a digest seeded from this record keeps its time
+        if not (os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src)):
+            if is_digest(src):  # a digest from elsewhere: another case's record, copied (the same run)
+                os.makedirs(out, exist_ok=True)
+                shutil.copy2(src, dst)
+            else:
+                digest(src, dst)
+            written += 1
+        # finished and digested: the record holds its digest, not its carried run, whoever digested
+        # it (a validation run of older code left carried runs of finished points behind)
         drop_finished(os.path.join(folder(records, mode, case_name), IN_PROGRESS), [name[:-len(".h5")]])
-        if os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src):
-            continue  # recorded already (a digest seeded from this record keeps its time)
-        if is_digest(src):  # a digest from elsewhere: another case's record, copied (the same run)
-            os.makedirs(out, exist_ok=True)
-            shutil.copy2(src, dst)
-        else:
-            digest(src, dst)
-        written += 1
     return written
 
 
