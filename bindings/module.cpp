@@ -63,18 +63,24 @@ std::vector<T> to_vector(py::array_t<T, py::array::c_style | py::array::forcecas
   return std::vector<T>(a.data(), a.data() + a.size());
 }
 
-// A 1-D array of numbers from anything numpy converts (a list, an array), or a ParameterError.
-std::vector<double> numbers(py::handle value, const char* name) {
+// A 1-D array of numbers from a list or an array of integers or floats (with flags, of bools too),
+// or a ParameterError: numpy would also convert strings ("1.5") and bools to floats.
+std::vector<double> numbers(py::handle value, const char* name, bool flags = false) {
   using array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  array a;
+  const auto wrong = [&] {
+    return ParameterError(std::string(name) + " = " + py::repr(value).cast<std::string>() +
+                          " has the wrong type: expected a 1-D array of numbers" + (flags ? " or bools" : ""));
+  };
+  py::object given;
   try {
-    a = value.cast<array>();  // (numpy's own ValueError or TypeError when it cannot convert)
+    given = py::module_::import("numpy").attr("asarray")(value);  // (numpy's own ValueError or TypeError)
   } catch (const py::error_already_set& e) {
     if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
-    throw ParameterError(std::string(name) + " = " + py::repr(value).cast<std::string>() +
-                         " has the wrong type: expected a 1-D array of numbers");
+    throw wrong();
   }
-  return to_vector<double>(a, name);
+  const char kind = given.attr("dtype").attr("kind").cast<std::string>().at(0);
+  if (!(kind == 'i' || kind == 'u' || kind == 'f' || (flags && kind == 'b'))) throw wrong();
+  return to_vector<double>(given.cast<array>(), name);
 }
 
 // Copies (not views) for checkpoints.
@@ -149,7 +155,14 @@ std::string expected_kind() {
 bool is_flag(py::handle value) {
   // numpy.bool_, looked up once and kept for the life of the process (never released)
   static const py::handle numpy_bool = py::object(py::module_::import("numpy").attr("bool_")).release();
-  return PyBool_Check(value.ptr()) || py::isinstance(value, numpy_bool);
+  return PyBool_Check(value.ptr()) || py::isinstance(value, numpy_bool) ||
+         (py::isinstance<py::array>(value) && value.attr("dtype").attr("kind").cast<std::string>() == "b");
+}
+
+// An array that is not a single value (numpy converts a one-element array to a float, or fails
+// with its own TypeError for an integer): never a parameter's value.
+bool is_array_of_values(py::handle value) {
+  return py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() != 0;
 }
 
 // `value` as a D, or a ParameterError "<what> = <repr> has the wrong type: expected <kind>" (the
@@ -161,9 +174,9 @@ D checked(py::handle value, const std::string& what) {
   const auto shown = [&] { return what + " = " + py::repr(value).cast<std::string>(); };
   const auto wrong = [&] { return ParameterError(shown() + " has the wrong type: expected " + expected_kind<D>()); };
   if constexpr (std::is_same_v<D, bool>) {
-    if (!is_flag(value)) throw wrong();
+    if (!is_flag(value) || is_array_of_values(value)) throw wrong();
   } else if constexpr (std::is_integral_v<D>) {
-    if (is_flag(value) || !PyIndex_Check(value.ptr())) throw wrong();
+    if (is_flag(value) || is_array_of_values(value) || !PyIndex_Check(value.ptr())) throw wrong();
     const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));  // a Python int
     if (!index) throw py::error_already_set();
     py::detail::make_caster<D> integer;
@@ -174,7 +187,7 @@ D checked(py::handle value, const std::string& what) {
     }
     return py::detail::cast_op<D>(integer);
   } else if constexpr (std::is_arithmetic_v<D>) {
-    if (is_flag(value)) throw wrong();
+    if (is_flag(value) || is_array_of_values(value)) throw wrong();
   } else if constexpr (std::is_same_v<D, std::string>) {
     if (!py::isinstance<py::str>(value)) throw wrong();
   } else if constexpr (!is_function<D>::value) {
@@ -378,7 +391,7 @@ PYBIND11_MODULE(_core, m) {
                    vd = numbers(diameter.value, "diameter");
         std::vector<std::uint8_t> vf(vx.size(), 0);
         if (!fixed.is_none()) {
-          const auto vb = numbers(fixed, "fixed");
+          const auto vb = numbers(fixed, "fixed", /*flags=*/true);
           vf.assign(vb.size(), 0);
           for (std::size_t i = 0; i < vb.size(); ++i) {
             if (vb[i] != 0.0 && vb[i] != 1.0)

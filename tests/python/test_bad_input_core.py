@@ -159,9 +159,19 @@ def test_option_fields_take_their_own_type_including_numpy_scalars_and_nest_in_p
     scene.fluid.drag.c_inf = 0.7  # a nested struct is the scene's own, not a copy
     assert (scene.fluid.shields, scene.fluid.update_interval, scene.simulation.rotation) == (0.25, 7, False)
     assert scene.fluid.drag.c_inf == 0.7
-    for value in (True, np.True_, None, "0.25"):
+    for value in (True, np.True_, np.array(True), np.array([0.25]), None, "0.25"):
         with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.shields = .* expected a number"):
             scene.fluid.shields = value
+    assert scene.fluid.shields == 0.25
+    scene.fluid.shields = np.array(0.5)  # a 0-d array is one number, as numpy's scalars are
+    scene.simulation.rotation = np.array(True)
+    assert scene.fluid.shields == 0.5 and scene.simulation.rotation is True
+    for value in (np.array([True]), np.array(1.0)):
+        with pytest.raises(pysed.ParameterError, match=r"SimulationOptions\.rotation = .* expected true or false"):
+            scene.simulation.rotation = value
+    # a 1-element array is not an integer (numpy's own TypeError before)
+    with pytest.raises(pysed.ParameterError, match=r"FluidOptions\.update_interval = array\(\[3\]\) has the wrong type"):
+        scene.fluid.update_interval = np.array([3])
     # an integer field takes no other number, truncated: not a numpy float, a Fraction or a Decimal
     import decimal
     import fractions
@@ -191,6 +201,13 @@ def test_option_fields_take_their_own_type_including_numpy_scalars_and_nest_in_p
     (lambda: pysed.Grains.from_arrays(x=[0.0], y=[0], z=[0], diameter=[1], fixed=["yes"]),
      r"fixed = \['yes'\] has the wrong type"),
     (lambda: pysed.Grains.from_arrays(x=[[0.0]], y=[0], z=[0], diameter=[1]), r"x: expected a 1-D array"),
+    # numpy would convert these to floats; a position or a diameter is never a string or a flag
+    (lambda: pysed.Grains.from_arrays(x=["1.5"], y=[0], z=[0], diameter=[1]),
+     r"x = \['1.5'\] has the wrong type: expected a 1-D array of numbers$"),
+    (lambda: pysed.Grains.from_arrays(x=[0.0], y=[0], z=[0], diameter=[True]),
+     r"diameter = \[True\] has the wrong type: expected a 1-D array of numbers$"),
+    (lambda: pysed.Grains.from_arrays(x=[0.0], y=[0], z=[0], diameter=[1], fixed=["1"]),
+     r"fixed = \['1'\] has the wrong type: expected a 1-D array of numbers or bools"),
 ])
 def test_core_constructors_name_an_argument_of_the_wrong_type(call, fragment):
     with pytest.raises(pysed.ParameterError, match=fragment):
@@ -205,3 +222,5 @@ def test_core_constructors_still_take_numbers_and_numpy_scalars():
     assert units.shields_number(0.3) == pytest.approx(1.2 * 0.09 / (2648.8 * 9.81 * 2.5e-4), rel=1e-6)
     g = pysed.Grains.from_arrays(x=np.zeros(2), y=[0, 1], z=(0.5, 0.5), diameter=[1, 1], fixed=[True, False])
     assert len(g) == 2 and list(g.fixed) == [1, 0]
+    g = pysed.Grains.from_arrays(x=np.zeros(2, np.float32), y=np.arange(2), z=[0.5, 0.5], diameter=[1, 1], fixed=[0, 1])
+    assert list(g.fixed) == [0, 1] and list(g.y) == [0.0, 1.0]
