@@ -9,7 +9,9 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
     ``checkpoint_interval``, ``snapshot_interval``, ``bed_eroded_at`` (only when the bed was eroded
     down to its fixed bottom: the time, see :meth:`pysed.Simulation.run`), ``transport_ceased_at``
     (only when the run ended with the bed at rest: the time from which no grain moved, see
-    :func:`pysed.measure.ceased_since`).
+    :func:`pysed.measure.ceased_since`), ``started_from`` (only for a run started from another run's
+    checkpoint by :func:`pysed.from_checkpoint`: JSON with that run file's ``file``, the checkpoint's
+    ``time`` and ``steps`` and that run's ``scene``).
 ``/bed``
     the initial bed: ``grains/<array>`` and attributes ``volume_fraction``, ``surface_height``,
     ``bottom_height``, ``seed``.
@@ -119,6 +121,9 @@ class RunFile:
         a["pysed_version"], a["git_commit"] = _core.__version__, git_commit()
         a["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
         a["scene"] = scene_to_json(sim.scene)
+        started_from = getattr(sim, "_started_from", None)
+        if started_from:  # (pysed.from_checkpoint: the state this run started from)
+            a["started_from"] = json.dumps(started_from, sort_keys=True)
         a["status"], a["wall_seconds"] = "running", 0.0
         a["sample_interval"], a["checkpoint_interval"] = float(sample_interval), float(checkpoint_interval)
         a["snapshot_interval"] = float(snapshot_interval) if snapshot_interval else 0.0

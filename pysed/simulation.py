@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import os
 from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
 from . import _core
@@ -534,17 +535,43 @@ _DIRECT_DEFAULTS = {name: p.default for name, p in inspect.signature(Simulation.
 
 def from_checkpoint(path: str, *, threads: Optional[int] = None,
                     simulation: Optional[Mapping[str, Any]] = None,
-                    contact: Optional[Mapping[str, Any]] = None) -> "Simulation":
+                    contact: Optional[Mapping[str, Any]] = None,
+                    fluid: Optional[Mapping[str, Any]] = None) -> "Simulation":
     """A new Simulation in the state of a run file's checkpoint (positions, velocities, contact
     history, sleep states, the fluid), not attached to the file: a developed state to start other
-    runs from (another output file, other numerical settings). ``simulation`` changes fields of the
-    scene's :class:`SimulationOptions` first (for example ``{"skin": 0.3}``, nested ones as nested
-    dictionaries: ``{"sleep": {"enabled": True}}``), ``contact`` those of its contact law (for
-    example ``{"normal_stiffness": 4e4}``; the time step follows from it); changing the time step
-    or the contact law makes it a different run, not a continuation. The file is only read."""
-    from .runfile import load_checkpoint
+    runs from (another output file, other numerical settings, another flow). ``simulation`` changes
+    fields of the scene's :class:`SimulationOptions` first (for example ``{"skin": 0.3}``, nested
+    ones as nested dictionaries: ``{"sleep": {"enabled": True}}``), ``contact`` those of its contact
+    law (for example ``{"normal_stiffness": 4e4}``; the time step follows from it), ``fluid`` those
+    of its :class:`FluidOptions` (for example ``{"shields": 0.05}``: saltation developed at one
+    Shields number starts a run at another, without the hundreds of sqrt(d/g) it takes to develop
+    from a bed at rest; for an open channel ``{"slope": ...}``, the Shields number follows). The
+    fluid's grid (``height``, ``dz``, an open channel's ``water_depth``) stays the checkpoint's,
+    and so does a preset's stiffness chosen for its Shields number (the impact check still
+    refuses contacts too soft for the new flow). Changing the time step, the contact law or the
+    flow makes it a different run, not a continuation: its transient toward the new steady state
+    is the run's own (the statistics find where it ends), and its run file records where it
+    started (the attribute ``started_from``). The file is only read."""
+    from .runfile import load_checkpoint, scene_to_json
     from ._options import contact_changes, from_dict, refuse_scene_owned
     scene, bed, ck, _ = load_checkpoint(path)
+    source_scene = scene_to_json(scene)
+    if fluid is not None:
+        if not isinstance(fluid, Mapping):
+            raise _core.ParameterError(f"fluid: expected a dict of options, got {type(fluid).__name__}")
+        if not scene.with_fluid:
+            raise _core.ParameterError(f"fluid: the checkpoint of {path} has no fluid (Scene.with_fluid is False)")
+        grid = [k for k in ("height", "dz", "water_depth") if k in fluid]
+        if grid:
+            raise _core.ParameterError(
+                f"fluid.{grid[0]}: the fluid's grid cannot change from a checkpoint (its state lies on the "
+                f"checkpoint's grid: height {scene.fluid.height:g} d, dz {scene.fluid.dz:g} d); start from a bed instead")
+        if "shields" in fluid and scene.fluid.top == "free-surface":
+            raise _core.ParameterError("fluid.shields: an open channel's Shields number follows from its slope and "
+                                       "water depth (shields = slope * water_depth / (s - 1)); give fluid.slope")
+        f = scene.fluid
+        from_dict(f, fluid, "fluid")
+        scene.fluid = f
     o = scene.simulation
     if threads is not None:
         o.threads = as_int("threads", threads, 1, 256)
@@ -565,6 +592,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     if sim.fluid is not None:
         sim.fluid.restore(ck["fluid"])
     sim._wall_before = float(ck.get("wall_seconds", 0.0))
+    sim._started_from = {"file": os.path.abspath(path), "time": float(ck["time"]), "steps": int(ck["steps"]),
+                         "scene": source_scene}
     return sim
 
 
@@ -574,6 +603,7 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
     :meth:`Simulation.run` on it to go on; it appends to the same file."""
     from .runfile import RunFile
     sim = from_checkpoint(path, threads=threads)
+    sim._started_from = None  # (the file's own record stays)
     # the samples so far, for the convergence test and the error bars
     import h5py
     with h5py.File(path, "r", locking=False) as h5:

@@ -129,6 +129,44 @@ def test_from_checkpoint_starts_a_new_run_from_the_state_and_leaves_the_file_alo
         pysed.from_checkpoint(str(part), contact={"stiffness": 4e4})
 
 
+def test_from_checkpoint_starts_another_flow_from_a_developed_state(tmp_path):
+    part = tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    faster = pysed.from_checkpoint(str(part), fluid={"shields": 0.8})
+    assert faster.scene.fluid.shields == 0.8 and faster.fluid.options.shields == 0.8
+    assert faster.time == pytest.approx(2.0, abs=2 * faster.time_step)
+    out = tmp_path / "faster.h5"
+    faster.run(3.0, output=str(out), sample_interval=0.5, checkpoint_interval=1.0)
+    with h5py.File(out, "r") as h5:
+        # the fluid is driven by the new u*: far above the grains the stress its velocity profile
+        # carries, nu du/dz + (l du/dz)^2, is rho_f u*^2 of Shields 0.8 (the old flow's u* would give
+        # 0.5 / 0.8 of it)
+        z = h5["profiles/z"][()]
+        above = z > h5["timeseries/bed_surface"][-1] + 20.0
+        carried = h5["profiles/tau_viscous"][-1] + h5["profiles/tau_turbulent"][-1]
+        np.testing.assert_allclose(carried[above], 1.0, rtol=0.02)
+        started = json.loads(h5.attrs["started_from"])
+        assert started["file"] == str(part) and started["time"] == pytest.approx(2.0, abs=2 * faster.time_step)
+        assert runfile.scene_from_json(started["scene"]).fluid.shields == 0.5
+        assert runfile.scene_from_json(h5.attrs["scene"]).fluid.shields == 0.8
+    # resuming it goes on with its own record; a run started from a bed has none
+    pysed.resume(str(out)).run(3.5)
+    with h5py.File(out, "r") as h5, h5py.File(part, "r") as plain:
+        assert json.loads(h5.attrs["started_from"]) == started and "started_from" not in plain.attrs
+    # the grid stays the checkpoint's; unknown fields, a scene without fluid and contacts too soft for
+    # the new flow are refused before anything runs
+    with pytest.raises(pysed.ParameterError, match=r"fluid.height: the fluid's grid cannot change from a checkpoint"):
+        pysed.from_checkpoint(str(part), fluid={"height": 100.0})
+    with pytest.raises(pysed.ParameterError, match="fluid: unknown option 'shield'"):
+        pysed.from_checkpoint(str(part), fluid={"shield": 0.8})
+    with pytest.raises(pysed.ParameterError, match=r"fluid.shields = -1 is invalid"):
+        pysed.from_checkpoint(str(part), fluid={"shields": -1.0})
+    with pytest.raises(pysed.ParameterError, match=r"normal_stiffness = 5000 is too soft for this scene"):
+        pysed.from_checkpoint(str(part), fluid={"shields": 200.0})
+    with pytest.raises(pysed.ParameterError, match="fluid: expected a dict of options"):
+        pysed.from_checkpoint(str(part), fluid=0.8)
+
+
 def test_until_converged_stops_at_the_requested_error(tmp_path):
     sim = pysed.Simulation(small_scene(), threads=2)
     # (the transient of this small bed lasts 40 to 70 sqrt(d/g), depending on its realisation)
