@@ -536,7 +536,8 @@ _DIRECT_DEFAULTS = {name: p.default for name, p in inspect.signature(Simulation.
 def from_checkpoint(path: str, *, threads: Optional[int] = None,
                     simulation: Optional[Mapping[str, Any]] = None,
                     contact: Optional[Mapping[str, Any]] = None,
-                    fluid: Optional[Mapping[str, Any]] = None) -> "Simulation":
+                    fluid: Optional[Mapping[str, Any]] = None,
+                    scene: Optional[_core.Scene] = None) -> "Simulation":
     """A new Simulation in the state of a run file's checkpoint (positions, velocities, contact
     history, sleep states, the fluid), not attached to the file: a developed state to start other
     runs from (another output file, other numerical settings, another flow). ``simulation`` changes
@@ -551,11 +552,24 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     refuses contacts too soft for the new flow). Changing the time step, the contact law or the
     flow makes it a different run, not a continuation: its transient toward the new steady state
     is the run's own (the statistics find where it ends), and its run file records where it
-    started (the attribute ``started_from``). The file is only read."""
+    started (the attribute ``started_from``). ``scene`` instead gives the new run's whole scene
+    (what :func:`pysed.sweep` does for a point started from another's state): its bed section but
+    for the contact law and its fluid's grid must be the checkpoint's. The file is only read."""
     from .runfile import load_checkpoint, scene_to_json
     from ._options import contact_changes, from_dict, refuse_scene_owned
-    scene, bed, ck, _ = load_checkpoint(path)
-    source_scene = scene_to_json(scene)
+    source, bed, ck, _ = load_checkpoint(path)
+    source_scene = scene_to_json(source)
+    if scene is not None:
+        if simulation is not None or contact is not None or fluid is not None:
+            raise _core.ParameterError("from_checkpoint: give either scene or simulation/contact/fluid changes, not both "
+                                       "(set them in the scene)")
+        if not isinstance(scene, _core.Scene):
+            raise _core.ParameterError(f"scene: expected a pysed Scene, got {type(scene).__name__}")
+        _check_same_state(source, scene, path)
+        from .runfile import scene_from_json
+        scene = scene_from_json(scene_to_json(scene))  # (a copy: the caller's scene is left alone)
+    else:
+        scene = source
     if fluid is not None:
         if not isinstance(fluid, Mapping):
             raise _core.ParameterError(f"fluid: expected a dict of options, got {type(fluid).__name__}")
@@ -591,10 +605,38 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     sim._sim.restore({"time": ck["time"], "steps": ck["steps"], "grains": ck["grains"], "history": ck["history"]})
     if sim.fluid is not None:
         sim.fluid.restore(ck["fluid"])
-    sim._wall_before = float(ck.get("wall_seconds", 0.0))
+    sim._wall_before = 0.0  # a run of its own: its wall time starts here (resume() continues the file's)
     sim._started_from = {"file": os.path.abspath(path), "time": float(ck["time"]), "steps": int(ck["steps"]),
                          "scene": source_scene}
+    sim._checkpoint_wall = float(ck.get("wall_seconds", 0.0))
     return sim
+
+
+def _check_same_state(source: _core.Scene, scene: _core.Scene, path: str) -> None:
+    """A ParameterError unless a checkpoint of ``source`` can start a run of ``scene``: the same bed
+    (its box, grains and preparation; the contact law and thread counts may differ) and, with a
+    fluid, the same fluid grid."""
+    from ._options import to_dict
+
+    def differences(a: Any, b: Any, where: str) -> list:
+        if isinstance(a, dict) and isinstance(b, dict):
+            return [d for k in sorted(a) for d in differences(a[k], b.get(k), f"{where}.{k}")]
+        same = a == b or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+        return [] if same else [(where, a, b)]
+
+    a, b = to_dict(source.bed), to_dict(scene.bed)
+    for key in ("contact", "threads"):
+        a.pop(key, None), b.pop(key, None)
+    diff = differences(a, b, "bed")
+    if scene.with_fluid != source.with_fluid:
+        diff.append(("with_fluid", source.with_fluid, scene.with_fluid))
+    elif scene.with_fluid:
+        diff += [d for k in ("height", "dz", "water_depth")
+                 for d in differences(getattr(source.fluid, k), getattr(scene.fluid, k), f"fluid.{k}")]
+    if diff:
+        where, was, now = diff[0]
+        raise _core.ParameterError(f"scene: {where} = {now!r} differs from the checkpoint's {was!r} ({path}): a run "
+                                   "starts from another's state only on the same bed and fluid grid")
 
 
 def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
@@ -604,6 +646,7 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
     from .runfile import RunFile
     sim = from_checkpoint(path, threads=threads)
     sim._started_from = None  # (the file's own record stays)
+    sim._wall_before = sim._checkpoint_wall  # the same run: its wall time goes on
     # the samples so far, for the convergence test and the error bars
     import h5py
     with h5py.File(path, "r", locking=False) as h5:

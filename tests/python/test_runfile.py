@@ -167,6 +167,36 @@ def test_from_checkpoint_starts_another_flow_from_a_developed_state(tmp_path):
         pysed.from_checkpoint(str(part), fluid=0.8)
 
 
+def test_from_checkpoint_takes_a_whole_scene_on_the_same_bed_and_grid(tmp_path):
+    part = tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    target = scenes.paper_water(0.8, bed={"thickness": 3.0, "contact": {"normal_stiffness": 2e4}},
+                                domain={"length_x": 12.0})
+    sim = pysed.from_checkpoint(str(part), scene=target)
+    assert sim.scene.fluid.shields == 0.8 and sim.options.contact.normal_stiffness == 2e4
+    # the step follows the scene's contacts: dt ~ t_c ~ k_n^(-1/2) (the dashpot shifts it a little)
+    assert sim.time_step == pytest.approx(pysed.from_checkpoint(str(part)).time_step / 2, rel=0.01)
+    assert sim.grains.x.tobytes() == pysed.from_checkpoint(str(part)).grains.x.tobytes()  # the checkpoint's state
+    out = tmp_path / "target.h5"
+    sim.run(3.0, output=str(out), sample_interval=0.5, checkpoint_interval=1.0)
+    with h5py.File(out, "r") as h5, h5py.File(part, "r") as source:
+        assert runfile.scene_to_json(runfile.scene_from_json(h5.attrs["scene"])) == runfile.scene_to_json(target)
+        assert json.loads(h5.attrs["started_from"])["time"] == pytest.approx(2.0, abs=1e-2)
+        # its wall time is its own (half a unit at the first sample, against the source's two units)
+        assert h5["timeseries/wall_seconds"][0] < source["checkpoint"].attrs["wall_seconds"]
+    # another bed, another fluid grid, or both ways of changing the scene at once are refused by name
+    thick = scenes.paper_water(0.8, bed={"thickness": 4.0}, domain={"length_x": 12.0})
+    with pytest.raises(pysed.ParameterError, match=r"scene: bed.thickness = 4.0 differs from the checkpoint's 3.0"):
+        pysed.from_checkpoint(str(part), scene=thick)
+    fine = scenes.paper_water(0.8, bed={"thickness": 3.0}, domain={"length_x": 12.0}, fluid={"dz": 0.05})
+    with pytest.raises(pysed.ParameterError, match=r"scene: fluid.dz = 0.05 differs from the checkpoint's"):
+        pysed.from_checkpoint(str(part), scene=fine)
+    with pytest.raises(pysed.ParameterError, match="give either scene or simulation/contact/fluid changes"):
+        pysed.from_checkpoint(str(part), scene=target, fluid={"shields": 0.8})
+    with pytest.raises(pysed.ParameterError, match="scene: expected a pysed Scene"):
+        pysed.from_checkpoint(str(part), scene={"shields": 0.8})
+
+
 def test_until_converged_stops_at_the_requested_error(tmp_path):
     sim = pysed.Simulation(small_scene(), threads=2)
     # (the transient of this small bed lasts 40 to 70 sqrt(d/g), depending on its realisation)
