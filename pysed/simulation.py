@@ -537,7 +537,7 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
                     simulation: Optional[Mapping[str, Any]] = None,
                     contact: Optional[Mapping[str, Any]] = None,
                     fluid: Optional[Mapping[str, Any]] = None,
-                    scene: Optional[_core.Scene] = None) -> "Simulation":
+                    scene: Optional[_core.Scene] = None, restart_clock: bool = False) -> "Simulation":
     """A new Simulation in the state of a run file's checkpoint (positions, velocities, contact
     history, sleep states, the fluid), not attached to the file: a developed state to start other
     runs from (another output file, other numerical settings, another flow). ``simulation`` changes
@@ -554,7 +554,9 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     is the run's own (the statistics find where it ends), and its run file records where it
     started (the attribute ``started_from``). ``scene`` instead gives the new run's whole scene
     (what :func:`pysed.sweep` does for a point started from another's state): its bed section but
-    for the contact law and its fluid's grid must be the checkpoint's. The file is only read."""
+    for the contact law and its fluid's grid must be the checkpoint's. ``restart_clock`` sets the
+    time and step count to 0 (the fluid's clocks shifted alike), so that the new run's times count
+    from its start (a sweep's points started from another's state do this). The file is only read."""
     from .runfile import load_checkpoint, scene_to_json
     from ._options import contact_changes, from_dict, refuse_scene_owned
     source, bed, ck, _ = load_checkpoint(path)
@@ -601,10 +603,17 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
         b.contact = from_dict(b.contact, contact_changes(contact), "contact")
         scene.bed = b
     scene.validate()
+    if not isinstance(restart_clock, bool):
+        raise _core.ParameterError(f"restart_clock = {restart_clock!r} has the wrong type: expected True or False")
     sim = Simulation(scene, bed=bed)
-    sim._sim.restore({"time": ck["time"], "steps": ck["steps"], "grains": ck["grains"], "history": ck["history"]})
+    t0 = float(ck["time"]) if restart_clock else 0.0
+    sim._sim.restore({"time": ck["time"] - t0, "steps": 0 if restart_clock else ck["steps"], "grains": ck["grains"],
+                      "history": ck["history"]})
     if sim.fluid is not None:
-        sim.fluid.restore(ck["fluid"])
+        state = dict(ck["fluid"])
+        for key in ("column_time", "last_update_time", "time"):  # (the fluid's clocks, shifted with the run's)
+            state[key] = float(state[key]) - t0
+        sim.fluid.restore(state)
     sim._wall_before = 0.0  # a run of its own: its wall time starts here (resume() continues the file's)
     sim._started_from = {"file": os.path.abspath(path), "time": float(ck["time"]), "steps": int(ck["steps"]),
                          "scene": source_scene}

@@ -16,6 +16,18 @@ section, dotted: ``"fluid.density_ratio"``, ``"bed.thickness"``, ``"contact.fric
 ``"fluid.closure.gamma"``. ``points`` is an explicit list of parameter tables; with both
 ``points`` and ``grid`` every point is combined with every grid node.
 
+``start_from`` (``[start_from]`` in a file) starts points from another point's final state
+instead of a bed at rest: ``{"shields-0.05": "shields-0.035"}`` runs shields-0.05 once
+shields-0.035 has finished, from its last checkpoint (:func:`pysed.from_checkpoint` with the
+point's own scene, which must have the same bed and fluid grid). Saltation in air takes hundreds of
+sqrt(d/g) to develop from rest; from a developed state at a nearby Shields number the transient is
+shorter, and the statistics cut whatever transient there is. Such a point's clock starts at 0
+from that state (``until`` and ``max_time`` count from it), its run file records where it
+started (``started_from``: the file and the time of the state), and it is never another point's
+twin. A point whose
+start point stopped unfinished waits for the next run of the sweep; one whose start point failed,
+or left only a summary (its run file deleted), starts from the bed and says so in its action.
+
 ``run`` holds the arguments of :meth:`pysed.Simulation.run` (``until`` a time or
 ``"converged"``, ``rtol``, ``min_time``, ``max_time``, ``sample_interval``,
 ``checkpoint_interval``, ``snapshot_interval``) and ``threads`` (OpenMP threads per point,
@@ -73,7 +85,7 @@ from . import _core
 RUN_KEYS = ("until", "rtol", "quantity", "min_time", "max_time", "sample_interval", "checkpoint_interval",
             "snapshot_interval", "threads")
 QUANTITIES = ("q_sat", "n", "ubar")
-SPEC_KEYS = ("scene", "grid", "points", "run", "name")
+SPEC_KEYS = ("scene", "grid", "points", "run", "name", "start_from")
 
 
 # --- the specification -----------------------------------------------------------------------
@@ -122,8 +134,32 @@ def _check_spec(spec: Mapping[str, Any]) -> dict:
     from .simulation import check_run_arguments
     as_int("sweep: run.threads", run["threads"], 1, 256)
     check_run_arguments(run["until"], **{k: v for k, v in run.items() if k not in ("until", "threads")})
+    start_from = spec.get("start_from") or {}
+    if not isinstance(start_from, Mapping) or not all(isinstance(k, str) and isinstance(v, str)
+                                                       for k, v in start_from.items()):
+        raise _core.ParameterError(f"sweep: start_from = {start_from!r} is invalid: a table of point names, "
+                                   "{point: the point whose final state it starts from}")
     spec.update(grid=grid, points=points, run=run, scene=dict(spec.get("scene") or {}))
+    spec.pop("start_from", None)
+    if start_from:  # (only when given: a stored specification without it stays the same one)
+        spec["start_from"] = dict(start_from)
     return spec
+
+
+def _check_start_from(start_from: Mapping[str, str], names: Sequence[str]) -> None:
+    """A ParameterError unless every point of ``start_from`` and every point it starts from is a point
+    of the sweep (``names``) and no point depends on itself through others."""
+    for point, source in start_from.items():
+        for what, name in (("point", point), ("start point", source)):
+            if name not in names:
+                raise _core.ParameterError(f"sweep: start_from: {what} {name!r} is not a point of the sweep; its points: "
+                                           f"{', '.join(names)}")
+        seen, at = [point], source
+        while at in start_from:
+            if at in seen:
+                raise _core.ParameterError(f"sweep: start_from: {' -> '.join(seen + [at])} is a cycle")
+            seen.append(at)
+            at = start_from[at]
 
 
 def expand(spec: Mapping[str, Any]) -> list[dict]:
@@ -322,12 +358,17 @@ def _add_cpu_seconds(path: str, seconds: float) -> float:
     return total
 
 
-def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None) -> dict:
+def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None,
+              start: Optional[Mapping[str, Any]] = None) -> dict:
     """Runs (or resumes, or skips) one point into ``folder/<name>.h5``; never raises: a failure is
     returned (and written to ``<name>.error.json``) with its message and traceback. With
-    ``stop_event`` (the name of a Dask Event) the run checkpoints and stops when it is set."""
+    ``stop_event`` (the name of a Dask Event) the run checkpoints and stops when it is set. With
+    ``start`` (the record of the point it starts from, once that one has run) a new run starts
+    from that point's final checkpoint (:func:`pysed.from_checkpoint` with this point's scene);
+    if that point stopped unfinished this one does not start, if it failed or left no checkpoint
+    this one starts from the bed, and says so in its action."""
     from .runfile import Result, scene_to_json
-    from .simulation import Simulation, resume
+    from .simulation import Simulation, from_checkpoint, resume
     path = os.path.join(folder, name + ".h5")
     error_path = os.path.join(folder, name + ".error.json")
     record: dict[str, Any] = {"name": name, "file": path, "status": "failed", "error": None, "action": None}
@@ -365,8 +406,20 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                 os.remove(path)
         cpu0 = _time.process_time()
         if sim is None:
-            sim = Simulation(scene)
-            record["action"] = record["action"] or "run"
+            source = _start_state(start)
+            if start is not None and start.get("status") == "interrupted":
+                record.update(status="interrupted", action=f"not started: {start.get('name')}, its start point, was stopped")
+                return record
+            if source is not None:
+                sim = from_checkpoint(source, scene=scene, restart_clock=True)
+                record["action"] = (f"run from the state of {start.get('name')} at t = "
+                                    f"{sim._started_from['time']:g}")
+            else:
+                sim = Simulation(scene)
+                record["action"] = record["action"] or "run"
+                if start is not None:
+                    record["action"] += (f" from the bed: {start.get('name')}, its start point, left no checkpoint "
+                                         f"({start.get('status')})")
             summary = sim.run(until, output=path, stop=stop, **run)
         else:
             summary = sim.run(until, stop=stop, **run)
@@ -383,6 +436,20 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                        "traceback": record["traceback"]}, f, indent=2, default=str)
     record["wall_seconds_this_call"] = _time.perf_counter() - wall0
     return record
+
+
+def _start_state(start: Optional[Mapping[str, Any]]) -> Optional[str]:
+    """The run file whose checkpoint a point starts from: its start point's, when that one finished
+    and its file (with a checkpoint) is still there (a summary alone holds no state)."""
+    if start is None or start.get("status") != "finished" or not start.get("file"):
+        return None
+    path = start["file"]
+    try:
+        import h5py
+        with h5py.File(path, "r", locking=False) as h5:
+            return path if "checkpoint" in h5 else None
+    except Exception:  # noqa: BLE001 - gone or unreadable: no state to start from
+        return None
 
 
 # --- the sweep (client side) ------------------------------------------------------------------
@@ -501,6 +568,8 @@ class _SweepJob:
         self.names = names = [point_name(p) for p in points]
         if len(set(names)) != len(names):
             raise _core.ParameterError("sweep: two points have the same parameters")
+        self.start_from = dict(spec.get("start_from") or {})
+        _check_start_from(self.start_from, names)
         from . import scenes
         for name, params in zip(names, points):  # every point's scene, here rather than on a worker
             try:
@@ -545,6 +614,8 @@ class _SweepJob:
         sweep's): their files are copied, not rerun. Returns how many."""
         adopted = 0
         for name, params in list(self.todo):
+            if name in self.start_from:  # (a run from another point's state is its own)
+                continue
             key = point_identity(point_spec(self.spec["scene"], params), self.spec["run"])
             source = finished.get(key) if key is not None else None
             if source is None or os.path.abspath(source["file"]) == os.path.abspath(os.path.join(self.folder, name + ".h5")):
@@ -579,16 +650,26 @@ class _SweepJob:
         # the points with a run to resume first (their results come soonest), then in the sweep's
         # order; each its own priority below ``priority`` (Dask does not keep the order of equal ones)
         todo.sort(key=lambda t: not t[3])
+        # a point started from another's state is sent after it, with that point's future (Dask runs
+        # it once that one has run) or, when that one is done already, its record
+        todo = _after_their_start_points(todo, self.start_from)
+        sent = {}
         for rank, (name, scene, key, resumable) in enumerate(todo):
             order = priority * POINT_PRIORITIES - rank
-            if key in twins and not resumable:
+            warm = name in self.start_from
+            if key in twins and not resumable and not warm:
                 fut = self.conn.client.submit(copy_point, twins[key], name, folder, key=f"pysed-copy-{name}-{token}",
                                               pure=False, priority=order)
             else:
-                fut = self.conn.client.submit(run_point, name, scene, self.spec["run"], folder, self.stop_name,
+                start = None
+                if warm:
+                    source = self.start_from[name]
+                    start = sent.get(source) or self.records.get(source) or {"name": source, "status": "missing"}
+                fut = self.conn.client.submit(run_point, name, scene, self.spec["run"], folder, self.stop_name, start,
                                               key=f"pysed-point-{name}-{token}", pure=False, priority=order)
-                if key is not None:
+                if key is not None and not warm:
                     twins.setdefault(key, fut)
+            sent[name] = fut
             self.futures[fut] = name
 
     def _collect(self, fut) -> None:
@@ -676,6 +757,26 @@ def interrupt_all(jobs: list, timeout: float = 120.0) -> list:
     return late
 
 
+def _after_their_start_points(todo: list, start_from: Mapping[str, str]) -> list:
+    """``todo`` (tuples whose first item is a point's name) reordered so that every point comes after
+    the point it starts from (when that one is in ``todo`` too), the order otherwise kept."""
+    names = {t[0] for t in todo}
+    done: set = set()
+    ordered: list = []
+    pending = list(todo)
+    while pending:
+        for t in pending:
+            source = start_from.get(t[0])
+            if source is None or source not in names or source in done:
+                ordered.append(t)
+                done.add(t[0])
+                pending.remove(t)
+                break
+        else:  # pragma: no cover - cycles are refused with the specification
+            raise _core.ParameterError("sweep: start_from has a cycle")
+    return ordered
+
+
 def _resumable(path: str, identity: Optional[str]) -> bool:
     """Whether a point's run file holds a checkpoint of this point's scene (``identity``, from
     :func:`point_identity`) to go on from."""
@@ -739,6 +840,8 @@ def finished_points(spec: Mapping[str, Any], folder: str) -> dict:
         return found
     for params in expand(spec):
         name = point_name(params)
+        if name in spec.get("start_from", {}):  # (a run from another point's state is no cold run's twin)
+            continue
         path = os.path.join(folder, name + ".h5")
         scene = point_spec(spec["scene"], params)
         done = _skip_if_finished(name, scene, spec["run"], folder) if os.path.exists(path) else None

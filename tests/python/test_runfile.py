@@ -197,6 +197,20 @@ def test_from_checkpoint_takes_a_whole_scene_on_the_same_bed_and_grid(tmp_path):
         pysed.from_checkpoint(str(part), scene={"shields": 0.8})
 
 
+def test_a_restarted_clock_changes_no_physics(tmp_path):
+    part = tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    on, restarted = pysed.from_checkpoint(str(part)), pysed.from_checkpoint(str(part), restart_clock=True)
+    assert restarted.time == 0.0 and restarted.steps == 0 and on.time == pytest.approx(2.0, abs=0.01)
+    on.step(400), restarted.step(400)  # the fluid's clocks shifted with the run's: the same motion
+    assert on.time - restarted.time == pytest.approx(2.0, abs=0.01) and restarted.steps == 400
+    for name in ("x", "z", "vx"):
+        np.testing.assert_allclose(getattr(restarted.grains, name), getattr(on.grains, name), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(restarted.fluid.u, on.fluid.u, rtol=1e-9)
+    with pytest.raises(pysed.ParameterError, match="restart_clock = 1 has the wrong type"):
+        pysed.from_checkpoint(str(part), restart_clock=1)
+
+
 def test_until_converged_stops_at_the_requested_error(tmp_path):
     sim = pysed.Simulation(small_scene(), threads=2)
     # (the transient of this small bed lasts 40 to 70 sqrt(d/g), depending on its realisation)

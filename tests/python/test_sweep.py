@@ -415,3 +415,54 @@ def test_a_point_carried_to_another_machine_goes_on_from_its_checkpoint(client, 
     whole = pysed.sweep(spec, output=str(tmp_path / "whole"), scheduler=client, progress=False)
     for key in ("q_sat", "q_sat_stderr", "n", "ubar", "time"):
         assert ds[key].item() == whole[key].item(), key
+
+
+def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
+    out = tmp_path / "warm"
+    spec = {"scene": BASE, "grid": {"shields": [0.3, 0.5]}, "run": {"until": 2.0, "sample_interval": 0.5},
+            "start_from": {"shields-0.5": "shields-0.3"}}
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert list(ds["status"].values) == ["finished", "finished"]
+    points = out / "points"
+    with h5py.File(points / "shields-0.5.h5", "r") as warm, h5py.File(points / "shields-0.3.h5", "r") as cold:
+        started = json.loads(warm.attrs["started_from"])
+        assert started["file"] == str(points / "shields-0.3.h5") and "started_from" not in cold.attrs
+        # from the start point's last checkpoint (t = 2), its clock from 0, in its own scene
+        assert started["time"] == cold["checkpoint"].attrs["time"] and warm["timeseries/time"][0] == pytest.approx(0.5, abs=0.01)
+        assert warm["checkpoint"].attrs["time"] == pytest.approx(2.0, abs=0.01)
+        assert pysed.runfile.scene_from_json(warm.attrs["scene"]).fluid.shields == 0.5
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    assert manifest["shields-0.5"]["action"].startswith("run from the state of shields-0.3 at t = 2")
+    # the same as starting it by hand: bit-identical measurements
+    by_hand = pysed.from_checkpoint(str(points / "shields-0.3.h5"),
+                                    scene=sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.5}), 1),
+                                    restart_clock=True)
+    assert by_hand.time == 0.0 and by_hand.steps == 0
+    ref = by_hand.run(2.0, output=str(tmp_path / "by-hand.h5"), sample_interval=0.5)
+    assert ds["q_sat"].sel(shields=0.5).item() == ref["q_sat"]
+    # run again: both skipped; with the start point's file gone (a summary left), a new point that
+    # starts from it starts from the bed instead, and says so
+    again = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert again["q_sat"].equals(ds["q_sat"])
+    os.remove(points / "shields-0.3.h5")
+    spec2 = {**spec, "grid": {"shields": [0.3, 0.4]}, "start_from": {"shields-0.4": "shields-0.3"}}
+    pysed.sweep(spec2, output=str(out), scheduler=client, progress=False)
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    assert "from the bed: shields-0.3, its start point, left no checkpoint" in manifest["shields-0.4"]["action"]
+    with h5py.File(points / "shields-0.4.h5", "r") as h5:
+        assert "started_from" not in h5.attrs
+
+
+@pytest.mark.parametrize("start_from, message", [
+    ({"shields-0.5": "shields-0.7"}, r"start point 'shields-0.7' is not a point of the sweep"),
+    ({"shields-9": "shields-0.3"}, r"point 'shields-9' is not a point of the sweep"),
+    ({"shields-0.5": "shields-0.3", "shields-0.3": "shields-0.5"}, r"shields-0.5 -> shields-0.3 -> shields-0.5 is a cycle"),
+    ({"shields-0.5": "shields-0.5"}, r"is a cycle"),
+    ({"shields-0.5": 0.3}, r"start_from = .* is invalid: a table of point names"),
+    (["shields-0.5"], r"start_from = .* is invalid"),
+])
+def test_bad_start_points_are_refused_before_anything_runs(start_from, message, tmp_path):
+    spec = {"scene": BASE, "grid": {"shields": [0.3, 0.5]}, "run": {"until": 2.0}, "start_from": start_from}
+    with pytest.raises(pysed.ParameterError, match=message):
+        pysed.sweep(spec, output=str(tmp_path / "s"), progress=False)
+    assert not (tmp_path / "s" / "points").exists() or not list((tmp_path / "s" / "points").glob("*.h5"))
