@@ -7,7 +7,10 @@ against the run file's tens of MB; what it leaves out is listed there), small en
 version control or copy to another machine. :func:`keep_unfinished` carries every unfinished run
 of a sweep's ``points/`` folder into a folder of carried runs; :func:`seed_unfinished` copies them
 back into a ``points/`` folder, where the sweep resumes them; :func:`drop_finished` removes those
-whose points have finished since.
+whose points have finished since. :func:`keep_start_states` carries, the same way, the final state
+of a finished point that an unfinished one starts from (a sweep's ``start_from``), into
+``start-states/`` (:data:`START_FOLDER`), where the sweep looks for it once the point's run file is
+gone (a validation record keeps digests of finished points, not their run files).
 
 Where they live: a sweep's ``<output>/in-progress/`` (:data:`FOLDER`; ``pysed sweep FILE --keep``
 writes it, every run of the sweep reads it), and a validation case's record
@@ -28,14 +31,18 @@ from . import _core
 
 #: A sweep's folder of carried runs, beside its ``points/``.
 FOLDER = "in-progress"
+#: A sweep's folder of the carried final states of finished start points (``start_from``).
+START_FOLDER = "start-states"
 
 
-def _checkpoint_time(path: str) -> float:
-    """The time of a run file's checkpoint (nan: none, finished, a digest, or unreadable)."""
+def _checkpoint_time(path: str, finished: bool = False) -> float:
+    """The time of a run file's checkpoint (nan: none, a digest, unreadable, or, unless
+    ``finished``, a finished run's)."""
     import h5py
     try:
         with h5py.File(path, "r", locking=False) as h5:
-            if h5.attrs.get("digest", False) or str(h5.attrs.get("status")) == "finished" or "checkpoint" not in h5:
+            done = str(h5.attrs.get("status")) == "finished" and not finished
+            if h5.attrs.get("digest", False) or done or "checkpoint" not in h5:
                 return math.nan
             return float(h5["checkpoint"].attrs["time"])
     except (OSError, KeyError, RuntimeError, ValueError):
@@ -95,7 +102,7 @@ def _profile_rows(times, t: float, most: int):
     return np.unique(np.abs(times[:n][None, :] - targets[:, None]).argmin(axis=1))
 
 
-def carry(source: str, target: str, *, tries: int = 5) -> float:
+def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -> float:
     """Writes ``target``: the unfinished run file ``source`` up to its last checkpoint, in the
     run-file format, compressed, status ``interrupted``; copied into a runs folder, the sweep
     resumes from it. To stay a few MB at the paper's size it leaves out:
@@ -111,14 +118,15 @@ def carry(source: str, target: str, *, tries: int = 5) -> float:
 
     Safe while the run goes on: a copy torn by a write (the checkpoint moved on while it was read)
     is made again. Returns the checkpoint time; raises ``IoError`` when the file has no checkpoint
-    to carry."""
+    to carry. With ``finished`` a finished run's final state is carried too (its status kept: a
+    start state, :func:`keep_start_states`, not a run to resume)."""
     import h5py
     from .runfile import load_checkpoint
     tmp = target + ".tmp"
     os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
     last = None
     for _ in range(tries):
-        t = _checkpoint_time(source)
+        t = _checkpoint_time(source, finished)
         if not math.isfinite(t):
             raise _core.IoError(f"{source}: no checkpoint of an unfinished run to carry")
         try:
@@ -143,10 +151,11 @@ def carry(source: str, target: str, *, tries: int = 5) -> float:
                 for name in dst["checkpoint/grains"]:
                     grains[name] = dst["checkpoint/grains"][name]  # a hard link: no second copy
                 bed.attrs["grains"] = f"the grains at the carried checkpoint (t = {t:.6g}), not the initial bed"
-                dst.attrs["status"] = "interrupted"
+                if not finished:
+                    dst.attrs["status"] = "interrupted"
                 dst.attrs["carried_from"] = f"{os.path.basename(source)} on {platform.node()}"
             load_checkpoint(tmp)  # complete and readable
-            if _checkpoint_time(source) == t:  # not moved on while it was read
+            if _checkpoint_time(source, finished) == t:  # not moved on while it was read
                 os.replace(tmp, target)
                 return t
         except (OSError, KeyError, RuntimeError, ValueError, _core.IoError) as err:
@@ -226,4 +235,37 @@ def drop_finished(into: str, names) -> int:
     return dropped
 
 
-__all__ = ["CARRIED_PROFILES", "FOLDER", "carry", "copy_files", "drop_finished", "keep_unfinished", "seed_unfinished"]
+def keep_start_states(runs: str, into: str) -> int:
+    """Carries into ``into`` the final state of every finished point of the sweep in ``runs`` (its
+    ``sweep.json``) that a point not finished yet starts from (``start_from``), where ``into`` has
+    none of it, and removes the states no unfinished point needs any more; returns how many it
+    wrote. The carried file is the start point's run cut at its last checkpoint (:func:`carry`),
+    from which the sweep starts its dependants as from the run file itself."""
+    import json
+    manifest_path = os.path.join(runs, "sweep.json")
+    if not os.path.exists(manifest_path):
+        return 0
+    with open(manifest_path) as f:
+        manifest = json.load(f)
+    start_from = (manifest.get("spec") or {}).get("start_from") or {}
+    status = {p["name"]: p.get("status") for p in manifest.get("points", [])}
+    needed = {source for point, source in start_from.items() if status.get(point) != "finished"}
+    written = 0
+    for name in sorted(needed):
+        src, dst = os.path.join(runs, "points", name + ".h5"), os.path.join(into, name + ".h5")
+        if os.path.exists(dst) or not os.path.exists(src) or not _finished(src):
+            continue
+        try:
+            carry(src, dst, finished=True)
+            written += 1
+        except _core.IoError:
+            pass
+    if os.path.isdir(into):
+        for name in os.listdir(into):
+            if name.endswith(".h5") and name[:-len(".h5")] not in needed:
+                os.remove(os.path.join(into, name))
+    return written
+
+
+__all__ = ["CARRIED_PROFILES", "FOLDER", "START_FOLDER", "carry", "copy_files", "drop_finished", "keep_start_states",
+           "keep_unfinished", "seed_unfinished"]

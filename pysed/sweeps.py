@@ -406,7 +406,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                 os.remove(path)
         cpu0 = _time.process_time()
         if sim is None:
-            source = _start_state(start)
+            source = _start_state(start, os.path.dirname(os.path.abspath(folder)))
             if start is not None and start.get("status") == "interrupted":
                 record.update(status="interrupted", action=f"not started: {start.get('name')}, its start point, was stopped")
                 return record
@@ -438,18 +438,22 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
     return record
 
 
-def _start_state(start: Optional[Mapping[str, Any]]) -> Optional[str]:
-    """The run file whose checkpoint a point starts from: its start point's, when that one finished
-    and its file (with a checkpoint) is still there (a summary alone holds no state)."""
-    if start is None or start.get("status") != "finished" or not start.get("file"):
+def _start_state(start: Optional[Mapping[str, Any]], output: str) -> Optional[str]:
+    """The run file whose checkpoint a point starts from, when its start point finished: that
+    point's run file, or else its final state carried into ``output/start-states/``
+    (:func:`pysed.carry.keep_start_states`); None when neither is there (a summary holds no state)."""
+    if start is None or start.get("status") != "finished":
         return None
-    path = start["file"]
-    try:
-        import h5py
-        with h5py.File(path, "r", locking=False) as h5:
-            return path if "checkpoint" in h5 else None
-    except Exception:  # noqa: BLE001 - gone or unreadable: no state to start from
-        return None
+    from .carry import START_FOLDER
+    import h5py
+    for path in (start.get("file"), os.path.join(output, START_FOLDER, f"{start.get('name')}.h5")):
+        try:
+            with h5py.File(path, "r", locking=False) as h5:
+                if "checkpoint" in h5:
+                    return path
+        except Exception:  # noqa: BLE001 - gone or unreadable: no state there
+            continue
+    return None
 
 
 # --- the sweep (client side) ------------------------------------------------------------------
@@ -534,8 +538,9 @@ def keep(output: Union[str, os.PathLike]) -> int:
     (:mod:`pysed.carry`: a few MB each), for another machine to resume: copy or commit that folder
     with the sweep's ``sweep.json`` and summaries, and the next run of the sweep there goes on from
     them. Runs nothing; safe while the sweep runs. Returns how many it wrote."""
-    from .carry import FOLDER, keep_unfinished
+    from .carry import FOLDER, START_FOLDER, keep_start_states, keep_unfinished
     output = os.fspath(output)
+    keep_start_states(output, os.path.join(output, START_FOLDER))
     return keep_unfinished(os.path.join(output, "points"), os.path.join(output, FOLDER))
 
 

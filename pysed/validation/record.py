@@ -24,6 +24,11 @@ sessions and machines, and a report rendered anywhere re-analyses them:
     ``pysed validate --keep`` (runs nothing; safe while the runs go on), ``--render-only`` and an
     interrupt; removed once the point is finished and digested. Commit them at the end of a
     session; they are replaced, not accumulated, from one session to the next.
+``start-states/<point>.h5``
+    the final state of a finished point that a point not finished yet starts from (the case's
+    ``start_from``; :func:`pysed.carry.keep_start_states`, a few MB): its digest holds no
+    checkpoint. Written and removed with ``in-progress/``, copied back into the runs folder's
+    ``start-states/`` before the case runs.
 
 Before a case runs, its recorded points are copied into its runs folder (:func:`seed`) where that
 has no finished run of them: the sweep skips them (a digest is a finished run of the same scene),
@@ -44,7 +49,7 @@ import platform
 import shutil
 from typing import Optional
 
-from ..carry import FOLDER, copy_files, drop_finished, keep_unfinished, seed_unfinished
+from ..carry import FOLDER, START_FOLDER, copy_files, drop_finished, keep_start_states, keep_unfinished, seed_unfinished
 
 #: The format version of ``record.json``.
 RECORD_FORMAT = 1
@@ -119,6 +124,7 @@ def digest(source: str, target: str) -> str:
 def keep_in_progress(records: str, mode: str, case_name: str, runs: str) -> int:
     """Carries every unfinished point of a runs folder that has a checkpoint into the case's record
     (``in-progress/``; :func:`pysed.carry.keep_unfinished`); returns how many it wrote."""
+    keep_start_states(runs, os.path.join(folder(records, mode, case_name), START_FOLDER))
     return keep_unfinished(os.path.join(runs, "points"), os.path.join(folder(records, mode, case_name), IN_PROGRESS))
 
 
@@ -166,6 +172,8 @@ def seed(records: Optional[str], mode: str, case_name: str, runs: str, *, with_s
     points = os.path.join(runs, "points")
     copied = copy_files(os.path.join(where, "points"), points, lambda dst, src: _status(dst) == "finished")
     copied += seed_unfinished(os.path.join(where, IN_PROGRESS), points)
+    # the carried final states of start points (start_from), for the points that start from them
+    copied += copy_files(os.path.join(where, START_FOLDER), os.path.join(runs, START_FOLDER), lambda dst, src: True)
     sweep_nc = os.path.join(where, "sweep.nc")
     if with_sweep and os.path.exists(sweep_nc) and not os.path.exists(os.path.join(runs, "sweep.nc")):
         os.makedirs(runs, exist_ok=True)

@@ -440,16 +440,36 @@ def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
     assert by_hand.time == 0.0 and by_hand.steps == 0
     ref = by_hand.run(2.0, output=str(tmp_path / "by-hand.h5"), sample_interval=0.5)
     assert ds["q_sat"].sel(shields=0.5).item() == ref["q_sat"]
-    # run again: both skipped; with the start point's file gone (a summary left), a new point that
-    # starts from it starts from the bed instead, and says so
+    # run again: both skipped; keep carries no start state (no point needs one)
     again = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
     assert again["q_sat"].equals(ds["q_sat"])
-    os.remove(points / "shields-0.3.h5")
+    sweeps.keep(str(out))
+    assert not list((out / "start-states").glob("*.h5"))
+    # a point not run yet that starts from shields-0.3: keep carries 0.3's final state, which stands
+    # for its run file once that is gone (a summary holds no state): the same start, the same run
     spec2 = {**spec, "grid": {"shields": [0.3, 0.4]}, "start_from": {"shields-0.4": "shields-0.3"}}
-    pysed.sweep(spec2, output=str(out), scheduler=client, progress=False)
+    sweeps._SweepJob(spec2, output=str(out), progress=False)  # (its manifest: 0.4 not run)
+    sweeps.keep(str(out))
+    carried = out / "start-states" / "shields-0.3.h5"
+    assert carried.exists() and carried.stat().st_size < (points / "shields-0.3.h5").stat().st_size
+    scene_04 = sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.4}), 1)
+    ref = pysed.from_checkpoint(str(points / "shields-0.3.h5"), scene=scene_04, restart_clock=True).run(
+        2.0, output=str(tmp_path / "by-hand-0.4.h5"), sample_interval=0.5)
+    os.remove(points / "shields-0.3.h5")
+    ds2 = pysed.sweep(spec2, output=str(out), scheduler=client, progress=False)
     manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
-    assert "from the bed: shields-0.3, its start point, left no checkpoint" in manifest["shields-0.4"]["action"]
+    assert manifest["shields-0.4"]["action"].startswith("run from the state of shields-0.3 at t = 2")
     with h5py.File(points / "shields-0.4.h5", "r") as h5:
+        assert json.loads(h5.attrs["started_from"])["file"] == str(carried)
+    assert ds2["q_sat"].sel(shields=0.4).item() == ref["q_sat"]
+    sweeps.keep(str(out))  # every point finished: the carried state goes
+    assert not carried.exists()
+    # with neither the run file nor a carried state, a new point starts from the bed and says so
+    spec3 = {**spec, "grid": {"shields": [0.3, 0.45]}, "start_from": {"shields-0.45": "shields-0.3"}}
+    pysed.sweep(spec3, output=str(out), scheduler=client, progress=False)
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    assert "from the bed: shields-0.3, its start point, left no checkpoint" in manifest["shields-0.45"]["action"]
+    with h5py.File(points / "shields-0.45.h5", "r") as h5:
         assert "started_from" not in h5.attrs
 
 
