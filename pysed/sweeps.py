@@ -24,9 +24,10 @@ sqrt(d/g) to develop from rest; from a developed state at a nearby Shields numbe
 shorter, and the statistics cut whatever transient there is. Such a point's clock starts at 0
 from that state (``until`` and ``max_time`` count from it), its run file records where it
 started (``started_from``: the file and the time of the state), and it is never another point's
-twin. A point whose
-start point stopped unfinished waits for the next run of the sweep; one whose start point failed,
-or left only a summary (its run file deleted), starts from the bed and says so in its action.
+twin. A point whose start point stopped unfinished waits for the next run of the sweep; one whose
+start point failed, or left no state (its run file deleted, and no carried state in
+``start-states/``, which :func:`keep` writes for the start points that unfinished points still
+need), starts from the bed and says so in its action.
 
 ``run`` holds the arguments of :meth:`pysed.Simulation.run` (``until`` a time or
 ``"converged"``, ``rtol``, ``min_time``, ``max_time``, ``sample_interval``,
