@@ -35,6 +35,10 @@ def _scene_rows(case, mode: str) -> list[tuple[str, str]]:
     for k, p in enumerate(spec.get("points") or []):
         rows.append((f"point {k}", ", ".join(f"{a} = {v}" for a, v in p.items())))
     rows.append(("run", ", ".join(f"{k} = {v}" for k, v in (spec.get("run") or {}).items())))
+    if spec.get("start_from"):
+        rows.append(("started from", "; ".join(f"{point} from the final state of {source}"
+                                               for point, source in spec["start_from"].items())
+                     + " (their clocks from 0 there; the rest from the bed)"))
     return rows
 
 

@@ -629,3 +629,11 @@ def test_a_finished_point_digested_before_loses_its_carried_run(tmp_path):
     assert record.keep_finished(records, "full", "alpha", str(runs)) == 0  # nothing to digest again
     assert sorted(os.listdir(os.path.join(case, "in-progress"))) == ["shields-0.2.h5"]
     assert os.path.exists(os.path.join(case, "points", "shields-0.1.h5"))
+
+
+def test_the_report_says_which_points_start_from_another_s_state(repo_root):
+    from pysed.validation.report import _scene_rows
+    case = {c.name: c for c in load_cases(os.path.join(repo_root, "validation"))}["aeolian-creyssels"]
+    rows = dict(_scene_rows(case, "full"))
+    assert rows["started from"].startswith("shields-0.05 from the final state of shields-0.035; shields-0.07 from")
+    assert "started from" not in dict(_scene_rows(case, "quick"))  # the quick sweep starts every point from the bed
