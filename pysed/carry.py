@@ -128,7 +128,7 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
     for _ in range(tries):
         t = _checkpoint_time(source, finished)
         if not math.isfinite(t):
-            raise _core.IoError(f"{source}: no checkpoint of an unfinished run to carry")
+            raise _core.IoError(f"{source}: no checkpoint of {'a' if finished else 'an unfinished'} run to carry")
         try:
             with h5py.File(source, "r", locking=False) as src, h5py.File(tmp, "w") as dst:
                 for k, v in src.attrs.items():
@@ -235,12 +235,25 @@ def drop_finished(into: str, names) -> int:
     return dropped
 
 
+def _same_state(carried: str, source: str) -> bool:
+    """Whether ``carried`` holds the final state of the run file ``source``: the same scene and
+    checkpoint time."""
+    import h5py
+    try:
+        with h5py.File(carried, "r", locking=False) as a, h5py.File(source, "r", locking=False) as b:
+            return a.attrs.get("scene") == b.attrs.get("scene") and \
+                _checkpoint_time(carried, finished=True) == _checkpoint_time(source, finished=True)
+    except OSError:
+        return False
+
+
 def keep_start_states(runs: str, into: str) -> int:
     """Carries into ``into`` the final state of every finished point of the sweep in ``runs`` (its
     ``sweep.json``) that a point not finished yet starts from (``start_from``), where ``into`` has
-    none of it, and removes the states no unfinished point needs any more; returns how many it
-    wrote. The carried file is the start point's run cut at its last checkpoint (:func:`carry`),
-    from which the sweep starts its dependants as from the run file itself."""
+    none of it or another (another scene or checkpoint), and removes the states no unfinished point
+    needs any more; returns how many it wrote. The carried file is the start point's run cut at its
+    last checkpoint (:func:`carry`), from which the sweep starts its dependants as from the run
+    file itself."""
     import json
     manifest_path = os.path.join(runs, "sweep.json")
     if not os.path.exists(manifest_path):
@@ -253,7 +266,7 @@ def keep_start_states(runs: str, into: str) -> int:
     written = 0
     for name in sorted(needed):
         src, dst = os.path.join(runs, "points", name + ".h5"), os.path.join(into, name + ".h5")
-        if os.path.exists(dst) or not os.path.exists(src) or not _finished(src):
+        if not os.path.exists(src) or not _finished(src) or _same_state(dst, src):
             continue
         try:
             carry(src, dst, finished=True)

@@ -24,10 +24,13 @@ sqrt(d/g) to develop from rest; from a developed state at a nearby Shields numbe
 shorter, and the statistics cut whatever transient there is. Such a point's clock starts at 0
 from that state (``until`` and ``max_time`` count from it), its run file records where it
 started (``started_from``: the file and the time of the state), and it is never another point's
-twin. A point whose start point stopped unfinished waits for the next run of the sweep; one whose
-start point failed, or left no state (its run file deleted, and no carried state in
-``start-states/``, which :func:`keep` writes for the start points that unfinished points still
-need), starts from the bed and says so in its action.
+twin; a finished or interrupted run of it stands for it only if it started from a point of the
+start point's scene (a run from the bed, or from another start, is rerun, its file kept as
+``.stale.h5``). A point whose start point stopped unfinished waits for the next run of the sweep;
+one whose start point failed, or left no final state (its run file deleted and no carried state
+in ``start-states/``, which :func:`keep` writes for the start points that unfinished points still
+need), fails and says why: it is not run from the bed instead. The start point and its point must
+share their bed and fluid grid (refused with the specification otherwise).
 
 ``run`` holds the arguments of :meth:`pysed.Simulation.run` (``until`` a time or
 ``"converged"``, ``rtol``, ``min_time``, ``max_time``, ``sample_interval``,
@@ -144,7 +147,36 @@ def _check_spec(spec: Mapping[str, Any]) -> dict:
     spec.pop("start_from", None)
     if start_from:  # (only when given: a stored specification without it stays the same one)
         spec["start_from"] = dict(start_from)
+        _check_start_from(spec["start_from"], [point_name(p) for p in _expand(spec)])
     return spec
+
+
+def start_scenes(spec: Mapping[str, Any]) -> dict:
+    """{point: the scene (JSON) of the point it starts from} for the points of ``start_from``: what a
+    warm-started point's run file must have started from (its ``started_from``) to stand for it."""
+    from .runfile import scene_to_json
+    spec = _check_spec(spec)
+    if not spec.get("start_from"):
+        return {}
+    by_name = {point_name(p): p for p in _expand(spec)}
+    threads = int(spec["run"].get("threads", 1))
+    return {point: scene_to_json(_point_scene(point_spec(spec["scene"], by_name[source]), threads))
+            for point, source in spec["start_from"].items()}
+
+
+def _same_start(started_from: Any, start_scene: Optional[str]) -> bool:
+    """Whether a run that records ``started_from`` (a run file's attribute or a summary's entry:
+    JSON or a dict with the start state's ``scene``; None for a run from the bed) started as a point
+    whose start point has the scene ``start_scene`` (None: a point that starts from the bed)."""
+    if isinstance(started_from, (str, bytes)):
+        try:
+            started_from = json.loads(started_from)
+        except ValueError:
+            return False
+    started = started_from.get("scene") if isinstance(started_from, Mapping) else None
+    if start_scene is None or started is None:
+        return start_scene is None and started is None
+    return same_scene(started, start_scene)
 
 
 def _check_start_from(start_from: Mapping[str, str], names: Sequence[str]) -> None:
@@ -166,7 +198,10 @@ def _check_start_from(start_from: Mapping[str, str], names: Sequence[str]) -> No
 def expand(spec: Mapping[str, Any]) -> list[dict]:
     """The points of a sweep: a list of parameter tables (grid nodes in row-major order, each explicit
     point combined with every grid node)."""
-    spec = _check_spec(spec)
+    return _expand(_check_spec(spec))
+
+
+def _expand(spec: Mapping[str, Any]) -> list[dict]:
     grid = spec["grid"]
     nodes = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())] if grid else [{}]
     points = spec["points"] or [{}]
@@ -249,9 +284,11 @@ def same_scene(stored: Optional[str], scene_json: str) -> bool:
         return False
 
 
-def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "converged") -> Optional[dict]:
-    """The summary of a finished run of this exact scene that reached ``until``: from the run file,
-    or without one, from its summary file; else None."""
+def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "converged",
+                      start_scene: Optional[str] = None) -> Optional[dict]:
+    """The summary of a finished run of this exact scene that reached ``until``, started as the point
+    starts (from the bed, or from the final state of a point of the scene ``start_scene``): from the
+    run file, or without one, from its summary file; else None."""
     from .runfile import Result
     path = os.path.join(folder, name + ".h5")
     if os.path.exists(path):
@@ -259,7 +296,8 @@ def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "con
             r = Result(path)
         except Exception:  # noqa: BLE001 - unreadable: not finished
             return None
-        if not same_scene(r.attrs.get("scene"), scene_json) or r.attrs.get("status") != "finished":
+        if (not same_scene(r.attrs.get("scene"), scene_json) or r.attrs.get("status") != "finished"
+                or not _same_start(r.attrs.get("started_from"), start_scene)):
             return None
         summary = r.summary()
         return summary if _reaches(summary, until) else None
@@ -268,17 +306,20 @@ def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "con
             kept = json.load(f)
     except (OSError, ValueError):
         return None
-    if not same_scene(kept.get("scene"), scene_json) or kept.get("summary", {}).get("status") != "finished":
+    if (not same_scene(kept.get("scene"), scene_json) or kept.get("summary", {}).get("status") != "finished"
+            or not _same_start(kept.get("started_from"), start_scene)):
         return None
     summary = {k: (math.nan if v is None else v) for k, v in kept["summary"].items()}
     return summary if _reaches(summary, until) else None
 
 
 def _write_summary(folder: str, name: str, scene_json: str, run: Mapping[str, Any], summary: Mapping[str, Any],
-                   cpu_seconds: float) -> None:
+                   cpu_seconds: float, started_from: Any = None) -> None:
     from .runfile import git_commit
     record = {"name": name, "scene": scene_json, "run": dict(run), "summary": dict(summary),
               "cpu_seconds": cpu_seconds, "pysed_version": _core.__version__, "git_commit": git_commit()}
+    if started_from:  # (the run file's attribute: where a point started from another's state)
+        record["started_from"] = json.loads(started_from) if isinstance(started_from, (str, bytes)) else started_from
     tmp = summary_path(folder, name) + ".tmp"
     with open(tmp, "w") as f:  # NaN and inf as null: strict JSON
         f.write(json.dumps(_nan_to_none(record), indent=1, default=str))
@@ -360,14 +401,15 @@ def _add_cpu_seconds(path: str, seconds: float) -> float:
 
 
 def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: Optional[str] = None,
-              start: Optional[Mapping[str, Any]] = None) -> dict:
+              start: Optional[Mapping[str, Any]] = None, start_scene: Optional[str] = None) -> dict:
     """Runs (or resumes, or skips) one point into ``folder/<name>.h5``; never raises: a failure is
     returned (and written to ``<name>.error.json``) with its message and traceback. With
     ``stop_event`` (the name of a Dask Event) the run checkpoints and stops when it is set. With
-    ``start`` (the record of the point it starts from, once that one has run) a new run starts
-    from that point's final checkpoint (:func:`pysed.from_checkpoint` with this point's scene);
-    if that point stopped unfinished this one does not start, if it failed or left no checkpoint
-    this one starts from the bed, and says so in its action."""
+    ``start`` (the record of the point it starts from, once that one has run) and ``start_scene``
+    (that point's scene, JSON) a new run starts from that point's final checkpoint
+    (:func:`pysed.from_checkpoint` with this point's scene); if that point stopped unfinished this
+    one does not start; if it failed, or left no final state of that scene, this one fails and says
+    why (it is not run from the bed instead: its result would then stand for a warm start)."""
     from .runfile import Result, scene_to_json
     from .simulation import Simulation, from_checkpoint, resume
     path = os.path.join(folder, name + ".h5")
@@ -383,7 +425,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         scene = _point_scene(scene_spec, int(run.pop("threads", 1)))
         scene_json = scene_to_json(scene)
         until = run.pop("until", "converged")
-        done = _finished_summary(folder, name, scene_json, until)
+        done = _finished_summary(folder, name, scene_json, until, start_scene)
         if done is not None:
             record.update(status="finished", action="skipped", summary=done)
             return record
@@ -391,43 +433,50 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         if os.path.exists(path):
             try:
                 r = Result(path)
-                if same_scene(r.attrs.get("scene"), scene_json) and math.isfinite(r.checkpoint_time):
+                same = same_scene(r.attrs.get("scene"), scene_json) and _same_start(r.attrs.get("started_from"),
+                                                                                  start_scene)
+                if same and math.isfinite(r.checkpoint_time):
                     sim = resume(path, threads=scene.simulation.threads)  # the requested threads
                     record["action"] = f"resumed at t = {r.checkpoint_time:g}"
                     for key in ("sample_interval", "checkpoint_interval"):
                         run.setdefault(key, float(r.attrs[key]))
                     snap = float(r.attrs.get("snapshot_interval", 0.0) or 0.0)
                     run.setdefault("snapshot_interval", snap or None)
-                elif not same_scene(r.attrs.get("scene"), scene_json):
+                elif not same:
                     os.replace(path, os.path.join(folder, name + ".stale.h5"))
-                    record["action"] = "rerun: the scene changed (old file kept as .stale.h5)"
+                    record["action"] = "rerun: the scene or its start changed (old file kept as .stale.h5)"
             except Exception:  # noqa: BLE001 - an unreadable file (killed before its first flush)
                 sim = None
             if sim is None and os.path.exists(path):
                 os.remove(path)
         cpu0 = _time.process_time()
         if sim is None:
-            source = _start_state(start, os.path.dirname(os.path.abspath(folder)))
             if start is not None and start.get("status") == "interrupted":
                 record.update(status="interrupted", action=f"not started: {start.get('name')}, its start point, was stopped")
                 return record
-            if source is not None:
+            if start is not None:
+                source = _start_state(start, start_scene, os.path.dirname(os.path.abspath(folder)))
+                if source is None:
+                    why = (f"failed ({start.get('error')})" if start.get("status") == "failed" else
+                           "left no final state of its scene (neither its run file nor one carried in start-states/)"
+                           if start.get("status") == "finished" else f"is {start.get('status')}")
+                    raise _core.ParameterError(
+                        f"start_from: {name} starts from {start.get('name')}, which {why}: run {start.get('name')} "
+                        "again (or carry its state: pysed sweep --keep, pysed validate --keep), or drop this start")
                 sim = from_checkpoint(source, scene=scene, restart_clock=True)
                 record["action"] = (f"run from the state of {start.get('name')} at t = "
                                     f"{sim._started_from['time']:g}")
             else:
                 sim = Simulation(scene)
                 record["action"] = record["action"] or "run"
-                if start is not None:
-                    record["action"] += (f" from the bed: {start.get('name')}, its start point, left no checkpoint "
-                                         f"({start.get('status')})")
             summary = sim.run(until, output=path, stop=stop, **run)
         else:
             summary = sim.run(until, stop=stop, **run)
         cpu = _add_cpu_seconds(path, _time.process_time() - cpu0)
         record.update(status=summary["status"], summary=Result(path).summary())
         if record["status"] == "finished":
-            _write_summary(folder, name, scene_json, {"until": until, **run}, record["summary"], cpu)
+            _write_summary(folder, name, scene_json, {"until": until, **run}, record["summary"], cpu,
+                           Result(path).attrs.get("started_from"))
         if os.path.exists(error_path):
             os.remove(error_path)
     except Exception as err:  # noqa: BLE001 - a failed point is data, not a crash of the sweep
@@ -439,20 +488,22 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
     return record
 
 
-def _start_state(start: Optional[Mapping[str, Any]], output: str) -> Optional[str]:
+def _start_state(start: Optional[Mapping[str, Any]], start_scene: Optional[str], output: str) -> Optional[str]:
     """The run file whose checkpoint a point starts from, when its start point finished: that
     point's run file, or else its final state carried into ``output/start-states/``
-    (:func:`pysed.carry.keep_start_states`); None when neither is there (a summary holds no state)."""
+    (:func:`pysed.carry.keep_start_states`), either only with a checkpoint and the start point's
+    scene ``start_scene``; None when neither is there (a summary or a digest holds no state)."""
     if start is None or start.get("status") != "finished":
         return None
-    from .carry import START_FOLDER
-    import h5py
+    from .carry import START_FOLDER, _checkpoint_time
+    from .runfile import Result
     for path in (start.get("file"), os.path.join(output, START_FOLDER, f"{start.get('name')}.h5")):
+        if not path or not math.isfinite(_checkpoint_time(path, finished=True)):
+            continue
         try:
-            with h5py.File(path, "r", locking=False) as h5:
-                if "checkpoint" in h5:
-                    return path
-        except Exception:  # noqa: BLE001 - gone or unreadable: no state there
+            if start_scene is None or same_scene(Result(path).attrs.get("scene"), start_scene):
+                return path
+        except Exception:  # noqa: BLE001 - unreadable: no state there
             continue
     return None
 
@@ -575,13 +626,20 @@ class _SweepJob:
         if len(set(names)) != len(names):
             raise _core.ParameterError("sweep: two points have the same parameters")
         self.start_from = dict(spec.get("start_from") or {})
-        _check_start_from(self.start_from, names)
         from . import scenes
+        built = {}
         for name, params in zip(names, points):  # every point's scene, here rather than on a worker
             try:
-                scenes.from_spec(point_spec(spec["scene"], params))
+                built[name] = scenes.from_spec(point_spec(spec["scene"], params))
             except _core.ParameterError as err:
                 raise _core.ParameterError(f"sweep: point {name}: {err}") from None
+        from .simulation import _check_same_state
+        for name, source in self.start_from.items():  # a start that cannot work: refused now, not hours later
+            try:
+                _check_same_state(built[source], built[name], f"start point {source}")
+            except _core.ParameterError as err:
+                raise _core.ParameterError(f"sweep: start_from: point {name}: {err}") from None
+        self.start_scenes = start_scenes(spec)
         self.records: dict[str, dict] = {}
         self.manifest = {"spec": spec, "points": [{"name": n, "parameters": p} for n, p in zip(names, points)]}
         self.bar = None
@@ -591,7 +649,8 @@ class _SweepJob:
         # points already finished for the same scene are not even sent to a worker
         self.todo = []
         for name, params in zip(names, points):
-            rec = _skip_if_finished(name, point_spec(spec["scene"], params), spec["run"], folder)
+            rec = _skip_if_finished(name, point_spec(spec["scene"], params), spec["run"], folder,
+                                    self.start_scenes.get(name))
             if rec is not None:
                 self.records[name] = rec
                 if self.bar is not None:
@@ -652,7 +711,8 @@ class _SweepJob:
         for name, params in self.todo:
             scene = point_spec(self.spec["scene"], params)
             key = point_identity(scene, self.spec["run"])
-            todo.append((name, scene, key, _resumable(os.path.join(folder, name + ".h5"), key)))
+            todo.append((name, scene, key, _resumable(os.path.join(folder, name + ".h5"), key,
+                                                      self.start_scenes.get(name))))
         # the points with a run to resume first (their results come soonest), then in the sweep's
         # order; each its own priority below ``priority`` (Dask does not keep the order of equal ones)
         todo.sort(key=lambda t: not t[3])
@@ -672,7 +732,8 @@ class _SweepJob:
                     source = self.start_from[name]
                     start = sent.get(source) or self.records.get(source) or {"name": source, "status": "missing"}
                 fut = self.conn.client.submit(run_point, name, scene, self.spec["run"], folder, self.stop_name, start,
-                                              key=f"pysed-point-{name}-{token}", pure=False, priority=order)
+                                              self.start_scenes.get(name), key=f"pysed-point-{name}-{token}",
+                                              pure=False, priority=order)
                 if key is not None and not warm:
                     twins.setdefault(key, fut)
             sent[name] = fut
@@ -783,21 +844,23 @@ def _after_their_start_points(todo: list, start_from: Mapping[str, str]) -> list
     return ordered
 
 
-def _resumable(path: str, identity: Optional[str]) -> bool:
+def _resumable(path: str, identity: Optional[str], start_scene: Optional[str] = None) -> bool:
     """Whether a point's run file holds a checkpoint of this point's scene (``identity``, from
-    :func:`point_identity`) to go on from."""
+    :func:`point_identity`), started as the point starts (``start_scene``, see
+    :func:`_finished_summary`), to go on from."""
     if identity is None or not os.path.exists(path):
         return False
     from .runfile import Result
     try:
         r = Result(path)
         return same_scene(r.attrs.get("scene"), identity_scene(identity)) and \
-            math.isfinite(r.checkpoint_time)
+            _same_start(r.attrs.get("started_from"), start_scene) and math.isfinite(r.checkpoint_time)
     except Exception:  # noqa: BLE001 - unreadable: nothing to resume
         return False
 
 
-def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Optional[dict]:
+def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str,
+                      start_scene: Optional[str] = None) -> Optional[dict]:
     path = os.path.join(folder, name + ".h5")
     if not os.path.exists(path) and not os.path.exists(summary_path(folder, name)):
         return None
@@ -806,7 +869,7 @@ def _skip_if_finished(name: str, scene_spec: dict, run: dict, folder: str) -> Op
         scene_json = scene_to_json(_point_scene(scene_spec, int(run.get("threads", 1))))
     except Exception:  # noqa: BLE001 - an invalid point: let the worker report it
         return None
-    done = _finished_summary(folder, name, scene_json, run.get("until", "converged"))
+    done = _finished_summary(folder, name, scene_json, run.get("until", "converged"), start_scene)
     if done is None:
         return None
     return {"name": name, "file": path, "status": "finished", "action": "skipped", "summary": done}

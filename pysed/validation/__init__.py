@@ -289,6 +289,7 @@ def _partial(case, mode: str, runs: str, records: Optional[str]):
         places.append(os.path.join(record_folder(records, mode, case.name), "points"))
     points = sweeps.expand(spec)
     names = [sweeps.point_name(p) for p in points]
+    starts = sweeps.start_scenes(spec)
     recs: dict = {}
     results: dict = {}
     for name, params in zip(names, points):
@@ -296,7 +297,7 @@ def _partial(case, mode: str, runs: str, records: Optional[str]):
         for place in places:
             if not os.path.exists(os.path.join(place, name + ".h5")):
                 continue
-            rec = sweeps._skip_if_finished(name, scene, spec["run"], place)
+            rec = sweeps._skip_if_finished(name, scene, spec["run"], place, starts.get(name))
             if rec is not None:
                 recs[name] = rec
                 results[os.path.join("points", name + ".h5")] = Result(rec["file"])

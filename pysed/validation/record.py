@@ -27,8 +27,9 @@ sessions and machines, and a report rendered anywhere re-analyses them:
 ``start-states/<point>.h5``
     the final state of a finished point that a point not finished yet starts from (the case's
     ``start_from``; :func:`pysed.carry.keep_start_states`, a few MB): its digest holds no
-    checkpoint. Written and removed with ``in-progress/``, copied back into the runs folder's
-    ``start-states/`` before the case runs.
+    checkpoint. Written (or replaced, when its start point ran again) with the digests and removed
+    once no unfinished point needs it; copied back into the runs folder's ``start-states/`` before
+    the case runs (replacing what is there).
 
 Before a case runs, its recorded points are copied into its runs folder (:func:`seed`) where that
 has no finished run of them: the sweep skips them (a digest is a finished run of the same scene),
@@ -124,7 +125,6 @@ def digest(source: str, target: str) -> str:
 def keep_in_progress(records: str, mode: str, case_name: str, runs: str) -> int:
     """Carries every unfinished point of a runs folder that has a checkpoint into the case's record
     (``in-progress/``; :func:`pysed.carry.keep_unfinished`); returns how many it wrote."""
-    keep_start_states(runs, os.path.join(folder(records, mode, case_name), START_FOLDER))
     return keep_unfinished(os.path.join(runs, "points"), os.path.join(folder(records, mode, case_name), IN_PROGRESS))
 
 
@@ -154,6 +154,9 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
         # finished and digested: the record holds its digest, not its carried run, whoever digested
         # it (a validation run of older code left carried runs of finished points behind)
         drop_finished(os.path.join(folder(records, mode, case_name), IN_PROGRESS), [name[:-len(".h5")]])
+    # the final states of finished start points that unfinished points still need (start_from);
+    # those no point needs any more go (a case run to the end keeps none)
+    keep_start_states(runs, os.path.join(folder(records, mode, case_name), START_FOLDER))
     return written
 
 
@@ -173,7 +176,7 @@ def seed(records: Optional[str], mode: str, case_name: str, runs: str, *, with_s
     copied = copy_files(os.path.join(where, "points"), points, lambda dst, src: _status(dst) == "finished")
     copied += seed_unfinished(os.path.join(where, IN_PROGRESS), points)
     # the carried final states of start points (start_from), for the points that start from them
-    copied += copy_files(os.path.join(where, START_FOLDER), os.path.join(runs, START_FOLDER), lambda dst, src: True)
+    copied += copy_files(os.path.join(where, START_FOLDER), os.path.join(runs, START_FOLDER), lambda dst, src: False)
     sweep_nc = os.path.join(where, "sweep.nc")
     if with_sweep and os.path.exists(sweep_nc) and not os.path.exists(os.path.join(runs, "sweep.nc")):
         os.makedirs(runs, exist_ok=True)

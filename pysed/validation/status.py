@@ -99,10 +99,16 @@ def suite_status(suite: str, mode: str = "full", output: str = "report", records
         runs = os.path.join(output, "runs", f"{case.name}-{mode}", "points")
         record = os.path.join(record_folder(records, mode, case.name), "points") if records else None
         points = []
+        start_from = spec.get("start_from") or {}
         for params in sweeps.expand(spec):
             name = sweeps.point_name(params)
             identity = sweeps.point_identity(sweeps.point_spec(spec["scene"], params), spec["run"])
-            points.append((identity, _point_state(name, identity, spec["run"], runs, record)))
+            state = _point_state(name, identity, spec["run"], runs, record)
+            if name in start_from:  # a run from another point's state: its own, never another case's twin
+                identity = None
+                if state["state"] == "not started":
+                    state["detail"] = f"starts from the final state of {start_from[name]}"
+            points.append((identity, state))
         table.append({"case": case.name, "points": points})
     # a point not finished that is the same run as another case's says where that one stands
     rank = {"finished": 0, "in progress": 1, "failed": 2, "not started": 3}

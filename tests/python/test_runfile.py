@@ -197,9 +197,12 @@ def test_from_checkpoint_takes_a_whole_scene_on_the_same_bed_and_grid(tmp_path):
         pysed.from_checkpoint(str(part), scene={"shields": 0.8})
 
 
-def test_a_restarted_clock_changes_no_physics(tmp_path):
+@pytest.mark.parametrize("fluid", [{}, {"column": "transient", "averaging_time": 0.5}])
+def test_a_restarted_clock_changes_no_physics(tmp_path, fluid):
+    # (with the transient column and an averaging window the fluid's own clocks are read: its
+    # column's time and the window's start must move with the run's)
     part = tmp_path / "part.h5"
-    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    pysed.Simulation(small_scene(fluid=fluid), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
     on, restarted = pysed.from_checkpoint(str(part)), pysed.from_checkpoint(str(part), restart_clock=True)
     assert restarted.time == 0.0 and restarted.steps == 0 and on.time == pytest.approx(2.0, abs=0.01)
     on.step(400), restarted.step(400)  # the fluid's clocks shifted with the run's: the same motion

@@ -464,13 +464,26 @@ def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
     assert ds2["q_sat"].sel(shields=0.4).item() == ref["q_sat"]
     sweeps.keep(str(out))  # every point finished: the carried state goes
     assert not carried.exists()
-    # with neither the run file nor a carried state, a new point starts from the bed and says so
+    # with neither the run file nor a carried state, a new point fails and says why (run from the
+    # bed instead, its result would stand for a warm start)
     spec3 = {**spec, "grid": {"shields": [0.3, 0.45]}, "start_from": {"shields-0.45": "shields-0.3"}}
-    pysed.sweep(spec3, output=str(out), scheduler=client, progress=False)
-    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
-    assert "from the bed: shields-0.3, its start point, left no checkpoint" in manifest["shields-0.45"]["action"]
-    with h5py.File(points / "shields-0.45.h5", "r") as h5:
-        assert "started_from" not in h5.attrs
+    ds3 = pysed.sweep(spec3, output=str(out), scheduler=client, progress=False)
+    assert ds3["status"].sel(shields=0.45).item() == "failed"
+    assert ("start_from: shields-0.45 starts from shields-0.3, which left no final state of its scene"
+            in str(ds3["error"].sel(shields=0.45).item()))
+    # a finished point stands for itself only with the start it had: started from another point
+    # now, shields-0.5 runs again (its old file kept aside); its summary records its start
+    kept = json.loads((points / "shields-0.5.summary.json").read_text())
+    assert kept["started_from"]["time"] == started["time"]
+    spec4 = {**spec, "grid": {"shields": [0.4, 0.5]}, "start_from": {"shields-0.5": "shields-0.4"}}
+    ds4 = pysed.sweep(spec4, output=str(out), scheduler=client, progress=False)
+    assert list(ds4["status"].values) == ["finished", "finished"] and (points / "shields-0.5.stale.h5").exists()
+    with h5py.File(points / "shields-0.5.h5", "r") as h5:
+        assert json.loads(h5.attrs["started_from"])["file"] == str(points / "shields-0.4.h5")
+    assert ds4["q_sat"].sel(shields=0.5).item() != ds["q_sat"].sel(shields=0.5).item()
+    # and a stale start state (another scene's) is not used
+    assert sweeps._start_state({"name": "shields-0.4", "status": "finished", "file": str(points / "shields-0.4.h5")},
+                               json.dumps({"not": "this scene"}), str(out)) is None
 
 
 @pytest.mark.parametrize("start_from, message", [
@@ -484,5 +497,15 @@ def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
 def test_bad_start_points_are_refused_before_anything_runs(start_from, message, tmp_path):
     spec = {"scene": BASE, "grid": {"shields": [0.3, 0.5]}, "run": {"until": 2.0}, "start_from": start_from}
     with pytest.raises(pysed.ParameterError, match=message):
+        sweeps.expand(spec)  # (what the validation suite's cases and --status read, too)
+    with pytest.raises(pysed.ParameterError, match=message):
         pysed.sweep(spec, output=str(tmp_path / "s"), progress=False)
-    assert not (tmp_path / "s" / "points").exists() or not list((tmp_path / "s" / "points").glob("*.h5"))
+    assert not (tmp_path / "s" / "sweep.json").exists()  # refused before the sweep wrote anything
+
+
+def test_a_start_point_on_another_bed_is_refused_with_the_specification(tmp_path):
+    spec = {"scene": BASE, "grid": {"shields": [0.3]}, "points": [{"bed.thickness": 3.0}, {"bed.thickness": 4.0}],
+            "run": {"until": 2.0}, "start_from": {"bed.thickness-4.0__shields-0.3": "bed.thickness-3.0__shields-0.3"}}
+    with pytest.raises(pysed.ParameterError, match=r"start_from: point bed.thickness-4.0__shields-0.3: scene: "
+                                                   r"bed.thickness = 4.0 differs from the checkpoint's 3.0"):
+        pysed.sweep(spec, output=str(tmp_path / "s"), progress=False)
