@@ -589,7 +589,9 @@ def keep(output: Union[str, os.PathLike]) -> int:
     """Carries a sweep's unfinished points (those with a checkpoint) into ``output/in-progress/``
     (:mod:`pysed.carry`: a few MB each), for another machine to resume: copy or commit that folder
     with the sweep's ``sweep.json`` and summaries, and the next run of the sweep there goes on from
-    them. Runs nothing; safe while the sweep runs. Returns how many it wrote."""
+    them. Also carries, into ``output/start-states/``, the final states of finished start points
+    that unfinished points still start from (``start_from``; not counted in the return value).
+    Runs nothing; safe while the sweep runs. Returns how many unfinished points it wrote."""
     from .carry import FOLDER, START_FOLDER, keep_start_states, keep_unfinished
     output = os.fspath(output)
     keep_start_states(output, os.path.join(output, START_FOLDER))
