@@ -13,6 +13,8 @@ from typing import Callable
 
 import numpy as np
 
+from .. import _core
+
 PANELS = {
     "flux": "Q against Shields (or Theta^p), the fitted threshold law, laws and data",
     "moving-grains": "n and ubar against Shields (paper's Fig. 4)",
@@ -53,9 +55,23 @@ LAWS: dict[str, tuple[str, Callable]] = {
 
 # --- helpers --------------------------------------------------------------------------------
 
+def on_shields(ds):
+    """A sweep's dataset with ``shields`` as its dimension: as it is for a grid over Shields numbers;
+    for explicit points (a ``point`` dimension with a ``shields`` coordinate, e.g. points that set
+    their own contact stiffness) one Shields number per point, in increasing order."""
+    if "shields" in ds.dims or "point" not in ds.dims or "shields" not in ds.coords:
+        return ds
+    theta = np.asarray(ds["shields"].values, float)
+    if len(set(theta.tolist())) != len(theta):
+        raise _core.ParameterError("a flux curve over explicit points needs one point per Shields number (got "
+                                   f"{', '.join(f'{t:g}' for t in theta)}); sweep seeds with a grid instead")
+    return ds.swap_dims({"point": "shields"}).sortby("shields")
+
+
 def per_shields(ds, name: str):
     """Mean over seeds (and any other dimension but shields) of ``name``, with its standard error
     (the runs' own errors and the spread between seeds, whichever is larger)."""
+    ds = on_shields(ds)
     v = ds[name]
     e = ds[f"{name}_stderr"] if f"{name}_stderr" in ds else v * 0
     others = [d for d in v.dims if d != "shields"]
@@ -694,4 +710,4 @@ def names() -> list[str]:
 
 __all__ = ["ANALYSES", "LAWS", "OPTIONS", "PANELS", "charru_model", "check_options", "fit_threshold", "flume_as_run", "flux_curve",
            "keulegan_law", "mpm_law", "names",
-           "per_shields", "steady_profiles", "wong_parker_law"]
+           "on_shields", "per_shields", "steady_profiles", "wong_parker_law"]

@@ -635,5 +635,21 @@ def test_the_report_says_which_points_start_from_another_s_state(repo_root):
     from pysed.validation.report import _scene_rows
     case = {c.name: c for c in load_cases(os.path.join(repo_root, "validation"))}["aeolian-creyssels"]
     rows = dict(_scene_rows(case, "full"))
-    assert rows["started from"].startswith("shields-0.05 from the final state of shields-0.035; shields-0.07 from")
+    assert rows["started from"].startswith("shields-0.05 from the final state of shields-0.035; "
+                                           "contact.normal_stiffness-200000.0__shields-0.07 from")
     assert "started from" not in dict(_scene_rows(case, "quick"))  # the quick sweep starts every point from the bed
+
+
+def test_a_flux_curve_takes_explicit_points_one_per_shields_number():
+    # (points that set their own contact stiffness are a list, not a grid: a point dimension with a
+    # shields coordinate; before, the curve averaged them all into one value)
+    import numpy as np
+    import xarray as xr
+    from pysed.validation.analyses import per_shields
+    ds = xr.Dataset({"q_sat": ("point", [0.3, 0.1, 0.2]), "q_sat_stderr": ("point", [0.01, 0.02, 0.03])},
+                    coords={"shields": ("point", [0.3, 0.1, 0.2])})
+    theta, q, err = per_shields(ds, "q_sat")
+    assert list(theta) == [0.1, 0.2, 0.3] and list(q) == [0.1, 0.2, 0.3] and list(err) == [0.02, 0.03, 0.01]
+    with pytest.raises(pysed.ParameterError, match="one point per Shields number"):
+        per_shields(ds.assign_coords(shields=("point", [0.1, 0.1, 0.2])), "q_sat")
+    assert np.array_equal(per_shields(ds.swap_dims({"point": "shields"}), "q_sat")[1], [0.3, 0.1, 0.2])  # a grid: as is
