@@ -635,8 +635,8 @@ def test_the_report_says_which_points_start_from_another_s_state(repo_root):
     from pysed.validation.report import _scene_rows
     case = {c.name: c for c in load_cases(os.path.join(repo_root, "validation"))}["aeolian-creyssels"]
     rows = dict(_scene_rows(case, "full"))
-    assert rows["started from"].startswith("shields-0.05 from the final state of shields-0.035; "
-                                           "contact.normal_stiffness-200000.0__shields-0.07 from")
+    assert rows["started from"].startswith("contact.normal_stiffness-200000.0__shields-0.05 from the final state "
+                                           "of shields-0.035; contact.normal_stiffness-200000.0__shields-0.07 from")
     assert "started from" not in dict(_scene_rows(case, "quick"))  # the quick sweep starts every point from the bed
 
 
