@@ -533,6 +533,11 @@ _DIRECT_DEFAULTS = {name: p.default for name, p in inspect.signature(Simulation.
                     if name not in ("self", "grains", "bed", "threads")}
 
 
+#: The fluid options that shape its grid: a checkpoint's fluid state lies on its grid, so a run
+#: started from it keeps them (:func:`from_checkpoint`).
+_FLUID_GRID = ("height", "dz", "water_depth")
+
+
 def from_checkpoint(path: str, *, threads: Optional[int] = None,
                     simulation: Optional[Mapping[str, Any]] = None,
                     contact: Optional[Mapping[str, Any]] = None,
@@ -559,6 +564,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
     from its start (a sweep's points started from another's state do this). The file is only read."""
     from .runfile import load_checkpoint, scene_to_json
     from ._options import contact_changes, from_dict, refuse_scene_owned
+    if not isinstance(restart_clock, bool):
+        raise _core.ParameterError(f"restart_clock = {restart_clock!r} has the wrong type: expected True or False")
     source, bed, ck, _ = load_checkpoint(path)
     source_scene = scene_to_json(source)
     if scene is not None:
@@ -577,7 +584,7 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
             raise _core.ParameterError(f"fluid: expected a dict of options, got {type(fluid).__name__}")
         if not scene.with_fluid:
             raise _core.ParameterError(f"fluid: the checkpoint of {path} has no fluid (Scene.with_fluid is False)")
-        grid = [k for k in ("height", "dz", "water_depth") if k in fluid]
+        grid = [k for k in _FLUID_GRID if k in fluid]
         if grid:
             raise _core.ParameterError(
                 f"fluid.{grid[0]}: the fluid's grid cannot change from a checkpoint (its state lies on the "
@@ -603,8 +610,6 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
         b.contact = from_dict(b.contact, contact_changes(contact), "contact")
         scene.bed = b
     scene.validate()
-    if not isinstance(restart_clock, bool):
-        raise _core.ParameterError(f"restart_clock = {restart_clock!r} has the wrong type: expected True or False")
     sim = Simulation(scene, bed=bed)
     t0 = float(ck["time"]) if restart_clock else 0.0
     sim._sim.restore({"time": ck["time"] - t0, "steps": 0 if restart_clock else ck["steps"], "grains": ck["grains"],
@@ -640,7 +645,7 @@ def _check_same_state(source: _core.Scene, scene: _core.Scene, path: str) -> Non
     if scene.with_fluid != source.with_fluid:
         diff.append(("with_fluid", source.with_fluid, scene.with_fluid))
     elif scene.with_fluid:
-        diff += [d for k in ("height", "dz", "water_depth")
+        diff += [d for k in _FLUID_GRID
                  for d in differences(getattr(source.fluid, k), getattr(scene.fluid, k), f"fluid.{k}")]
     if diff:
         where, was, now = diff[0]
