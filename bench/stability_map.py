@@ -22,6 +22,7 @@ import os
 import platform
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -57,10 +58,16 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
     rec = {"s": s, "R": r, "shields": shields, "threshold_multiple": multiple, "k_n": kn}
     t0 = time.perf_counter()
     try:
-        sim = pysed.Simulation(scene_for(s, r, shields, kn), threads=threads)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", pysed.SoftContactWarning)
+            sim = pysed.Simulation(scene_for(s, r, shields, kn), threads=threads)
     except pysed.ParameterError as err:
         rec.update(outcome="refused", message=str(err))
         return rec
+    # built, but the fastest impacts of a long run (about 10 u*) would reach the stop
+    soft = [str(w.message) for w in caught if issubclass(w.category, pysed.SoftContactWarning)]
+    if soft:
+        rec["long_run_warning"] = soft[0]
     worst, mean, ke_max = 0.0, 0.0, 0.0
     ustar2 = shields * (s - 1.0)
     try:
@@ -122,6 +129,12 @@ def markdown(doc: dict) -> str:
         top = max(worst, key=lambda r: r["peak_overlap"])
         out += [f"Largest overlap of any step among the stable runs: {100 * top['peak_overlap']:.3g} % of d "
                 f"(s = {top['s']:g}, R = {top['R']:g}, Shields {top['shields']:.3g}, k_n = {top['k_n']:g}).", ""]
+    warned = [r for r in rows if r.get("long_run_warning")]
+    if warned:
+        out += [f"Built with a SoftContactWarning (the fastest impacts of a long run, about 10 u*, would reach the "
+                f"stop): {len(warned)} combinations, " + ", ".join(
+                    f"s = {r['s']:g} R = {r['R']:g} Shields {r['shields']:.3g} k_n = {r['k_n']:g} ({r['outcome']})"
+                    for r in warned[:12]) + (" and more" if len(warned) > 12 else "") + ".", ""]
     others = [r for r in rows if r["outcome"] != "stable"]
     if others:
         out += ["## Not stable: the messages", ""]

@@ -4,6 +4,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <type_traits>
 
@@ -630,9 +631,36 @@ PYBIND11_MODULE(_core, m) {
       py::gil_scoped_release release;
       run = bed ? build_run(scene, *bed) : build_run(scene);
     }
-    return py::make_tuple(std::move(run.bed), std::move(run.simulation), run.fluid);
+    return py::make_tuple(std::move(run.bed), std::move(run.simulation), run.fluid, run.soft_contact_warning);
   }, py::arg("scene"), py::arg("bed") = py::none(),
-     "Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None)");
+     "Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None, "
+     "soft-contact warning or '')");
+  py::class_<ImpactEstimate>(m, "ImpactEstimate",
+                             "The impacts a scene's contacts must absorb, as the undamped head-on overlap of two mean "
+                             "grains: typical (3 u*, refused at the stop) and fastest of a long run (10 u*, warned)")
+      .def_readonly("ustar", &ImpactEstimate::ustar, "u* [sqrt(g d)]")
+      .def_readonly("typical_speed", &ImpactEstimate::typical_speed, "3 u* [sqrt(g d)]")
+      .def_readonly("typical_overlap", &ImpactEstimate::typical_overlap, "[d]")
+      .def_readonly("fastest_speed", &ImpactEstimate::fastest_speed, "10 u* [sqrt(g d)]")
+      .def_readonly("fastest_overlap", &ImpactEstimate::fastest_overlap, "[d]")
+      .def_readonly("stop", &ImpactEstimate::stop, "simulation.max_overlap_fraction [d of the smaller grain]")
+      .def_readonly("stiffness_field", &ImpactEstimate::stiffness_field, "the option that stiffens the contact law")
+      .def_readonly("stiffness", &ImpactEstimate::stiffness, "its value")
+      .def_readonly("overlap_exponent", &ImpactEstimate::overlap_exponent,
+                    "the stiffness goes as overlap^-overlap_exponent")
+      .def("stiffness_for_fastest", &ImpactEstimate::stiffness_for_fastest, py::arg("target"),
+           "the stiffness option's value for which the fastest impacts overlap target [d]")
+      .def("__repr__", [](const ImpactEstimate& e) {
+        std::ostringstream o;
+        o << "ImpactEstimate(ustar=" << e.ustar << ", typical_overlap=" << e.typical_overlap
+          << ", fastest_overlap=" << e.fastest_overlap << ", stop=" << e.stop << ", " << e.stiffness_field << "="
+          << e.stiffness << ")";
+        return o.str();
+      });
+  m.def("estimate_impacts", py::overload_cast<const Scene&>(&estimate_impacts), py::arg("scene"),
+        "The impact estimate of a scene as it will run (see ImpactEstimate)");
+  m.attr("TYPICAL_IMPACT_FACTOR") = TYPICAL_IMPACT_FACTOR;
+  m.attr("FASTEST_IMPACT_FACTOR") = FASTEST_IMPACT_FACTOR;
 
   m.def("contact_names", &contact::names, "Names of the registered contact laws");
   m.def("drag_names", &drag::names, "Names of the registered drag laws");

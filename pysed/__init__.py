@@ -23,13 +23,15 @@ from ._core import (
 from . import closure, contact, drag, fluid, measure, scenes, statistics
 from .bed import load_bed, prepare_bed, save_bed
 from .scenes import Scene
-from .simulation import BedErodedWarning, Simulation, TransportCeasedWarning, from_checkpoint, resume
+from .simulation import (BedErodedWarning, Simulation, SoftContactWarning, TransportCeasedWarning, from_checkpoint,
+                         resume)
 from .runfile import open_run as open  # noqa: A001 - pysed.open("out.h5")
 from .sweeps import open_sweep, sweep
 
 __all__ = [
     "Bed",
     "BedErodedWarning",
+    "SoftContactWarning",
     "TransportCeasedWarning",
     "Grains",
     "InstabilityError",

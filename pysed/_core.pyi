@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SleepOptions', 'SolverError', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FASTEST_IMPACT_FACTOR', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'ImpactEstimate', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SleepOptions', 'SolverError', 'TYPICAL_IMPACT_FACTOR', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'estimate_impacts', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -797,13 +797,68 @@ class Scene:
     @launch_speed.setter
     def launch_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class ImpactEstimate:
+    """
+    The impacts a scene's contacts must absorb, as the undamped head-on overlap of two mean grains: typical (3 u*, refused at the stop) and fastest of a long run (10 u*, warned)
+    """
+    def __repr__(self) -> str:
+        ...
+    def stiffness_for_fastest(self, target: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        the stiffness option's value for which the fastest impacts overlap target [d]
+        """
+    @property
+    def fastest_overlap(self) -> float:
+        """
+        [d]
+        """
+    @property
+    def fastest_speed(self) -> float:
+        """
+        10 u* [sqrt(g d)]
+        """
+    @property
+    def overlap_exponent(self) -> float:
+        """
+        the stiffness goes as overlap^-overlap_exponent
+        """
+    @property
+    def stiffness(self) -> float:
+        """
+        its value
+        """
+    @property
+    def stiffness_field(self) -> str:
+        """
+        the option that stiffens the contact law
+        """
+    @property
+    def stop(self) -> float:
+        """
+        simulation.max_overlap_fraction [d of the smaller grain]
+        """
+    @property
+    def typical_overlap(self) -> float:
+        """
+        [d]
+        """
+    @property
+    def typical_speed(self) -> float:
+        """
+        3 u* [sqrt(g d)]
+        """
+    @property
+    def ustar(self) -> float:
+        """
+        u* [sqrt(g d)]
+        """
 def binary_contact_time(options: ContactOptions, d_i: typing.SupportsFloat | typing.SupportsIndex, d_j: typing.SupportsFloat | typing.SupportsIndex, fixed_partner: bool = False) -> float:
     ...
 def bottom_boundary_names() -> list[str]:
     ...
-def build_run(scene: Scene, bed: Bed | None = None) -> tuple[Bed, Simulation, CoupledFluid]:
+def build_run(scene: Scene, bed: Bed | None = None) -> tuple[Bed, Simulation, CoupledFluid, str]:
     """
-    Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None)
+    Prepares the bed (unless given) and builds the simulation and its fluid: (bed, simulation, fluid or None, soft-contact warning or '')
     """
 def calibrate_r_c(gamma: typing.SupportsFloat | typing.SupportsIndex, kappa: typing.SupportsFloat | typing.SupportsIndex = 0.4, intercept: typing.SupportsFloat | typing.SupportsIndex = 5.2) -> float:
     ...
@@ -822,6 +877,10 @@ def contact_names() -> list[str]:
 def drag_names() -> list[str]:
     """
     Names of the registered drag laws
+    """
+def estimate_impacts(scene: Scene) -> ImpactEstimate:
+    """
+    The impact estimate of a scene as it will run (see ImpactEstimate)
     """
 def fluid_from_si(units: UnitSystem, shear_velocity: typing.SupportsFloat | typing.SupportsIndex) -> FluidOptions:
     """
@@ -863,4 +922,6 @@ def top_boundary_names() -> list[str]:
     ...
 def volume_fraction_profile(grains: Grains, domain: DomainOptions, dz: typing.SupportsFloat | typing.SupportsIndex, z_max: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     ...
+FASTEST_IMPACT_FACTOR: float = 10.0
+TYPICAL_IMPACT_FACTOR: float = 3.0
 __version__: str = '0.1.0'

@@ -180,10 +180,17 @@ def cmd_validate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    import os
+
     from .sweeps import keep, sweep
     if args.keep:
         output = args.output or args.file.rsplit('.', 1)[0]
-        print(f"{keep(output)} unfinished point(s) carried into {output}/in-progress/")
+        kept = keep(output)
+        from .carry import START_FOLDER
+        starts = os.path.join(output, START_FOLDER)
+        held = sorted(f for f in os.listdir(starts) if f.endswith(".h5")) if os.path.isdir(starts) else []
+        print(f"{kept} unfinished point(s) carried into {output}/in-progress/"
+              + (f"; {len(held)} start state(s) in {starts}/" if held else ""))
         return 0
     ds = sweep(args.file, output=args.output, scheduler=args.scheduler, workers=args.workers,
                progress=not args.quiet)

@@ -201,7 +201,23 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
 
 
-__all__ = ["names", "sizes", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous"]
+def impact_estimate(scene: _core.Scene) -> _core.ImpactEstimate:
+    """The impacts ``scene``'s contacts must absorb, before anything is built: the largest overlap
+    [d] of two mean grains meeting head-on (undamped) at the typical impact speed of saltation,
+    3 u*, and at the fastest of a long developed run, 10 u* (the largest overlaps of whole measured
+    runs, from s = 2 to 2041, matched 5.3 to 9.3 u*). :class:`pysed.Simulation` refuses a scene
+    whose typical impacts reach the run's stop (``simulation.max_overlap_fraction``) and warns
+    (:class:`pysed.SoftContactWarning`) when the fastest would; ``stiffness_for_fastest(target)``
+    gives the stiffness that puts the fastest at ``target`` [d].
+    """
+    if not isinstance(scene, _core.Scene):
+        raise _core.ParameterError(f"scene = {repr(scene)[:60]} is invalid: expected a pysed Scene, got "
+                                   f"{type(scene).__name__}")
+    return _core.estimate_impacts(scene)
+
+
+__all__ = ["names", "sizes", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
+           "impact_estimate"]
 
 
 class Scene(_core.Scene):

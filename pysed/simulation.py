@@ -15,10 +15,23 @@ class BedErodedWarning(UserWarning):
     the supply of grains and is not the saturated flux (see :meth:`Simulation.run`)."""
 
 
+class SoftContactWarning(UserWarning):
+    """The scene's contacts may be too soft for a long run: the fastest impacts and pile-ups of
+    developed transport (about 10 u*, see :func:`pysed.scenes.impact_estimate`) would overlap past
+    the run's stop, ``simulation.max_overlap_fraction``. The run is built (short runs may well
+    finish); the message names the stiffness that keeps those impacts near 2/3 of the stop."""
+
+
 class TransportCeasedWarning(UserWarning):
     """No grain has moved for :func:`pysed.measure.cessation_span` (50 sqrt(d/g) plus 5 fluid
     averaging times, at least 20 samples): the bed has come to rest, the saturated flux is 0 (see
     :meth:`Simulation.run`)."""
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """repr(value), cut to ``limit`` characters, for a message naming a bad value."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 #: The bed counts as eroded when less than this thickness of mobile bed [d] is left above the top of
@@ -130,7 +143,10 @@ class Simulation:
             if bed is not None and not isinstance(bed, _core.Bed):
                 raise _core.ParameterError(f"bed: expected a pysed.Bed, got {type(bed).__name__}")
             self.scene = scene
-            self.bed, self._sim, self.fluid = _core.build_run(scene, bed)
+            self.bed, self._sim, self.fluid, soft = _core.build_run(scene, bed)
+            if soft:
+                import warnings
+                warnings.warn(soft, SoftContactWarning, stacklevel=2)
             return
         if bed is not None:
             raise _core.ParameterError("bed: only used with a Scene (pass the Bed as the first argument)")
@@ -573,7 +589,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
             raise _core.ParameterError("from_checkpoint: give either scene or simulation/contact/fluid changes, not both "
                                        "(set them in the scene)")
         if not isinstance(scene, _core.Scene):
-            raise _core.ParameterError(f"scene: expected a pysed Scene, got {type(scene).__name__}")
+            raise _core.ParameterError(f"scene = {_short(scene)} is invalid: expected a pysed Scene, got "
+                                       f"{type(scene).__name__}")
         _check_same_state(source, scene, path)
         from .runfile import scene_from_json
         scene = scene_from_json(scene_to_json(scene))  # (a copy: the caller's scene is left alone)
@@ -581,7 +598,8 @@ def from_checkpoint(path: str, *, threads: Optional[int] = None,
         scene = source
     if fluid is not None:
         if not isinstance(fluid, Mapping):
-            raise _core.ParameterError(f"fluid: expected a dict of options, got {type(fluid).__name__}")
+            raise _core.ParameterError(f"fluid = {_short(fluid)} is invalid: expected a dict of options, got "
+                                       f"{type(fluid).__name__}")
         if not scene.with_fluid:
             raise _core.ParameterError(f"fluid: the checkpoint of {path} has no fluid (Scene.with_fluid is False)")
         grid = [k for k in _FLUID_GRID if k in fluid]

@@ -106,27 +106,58 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
 
 namespace {
 
-// Refused before the first step: contacts too soft for the impacts the wind will drive. Saltating
-// grains hit the bed at about 3 u* (measured: 26 sqrt(g d) at Shields 0.06 and 44 at 0.1 in air,
-// 2.4 and 3.1 u*); two mean grains meeting head-on at that speed must overlap by less than the
-// run's limit. The advice keeps them near 10 %: the overlap goes as k_n^(-1/2) (linear) or
-// E^(-2/5) (Hertz).
-void check_impact_overlap(const SimulationOptions& o, const fluid::FluidOptions& f) {
-  const double v = 3.0 * f.ustar();
-  const auto& c = o.contact;
-  const double overlap = contact::impact_overlap(c, 1.0, v);
-  if (overlap < o.max_overlap_fraction) return;
-  const contact::StiffnessKnob knob = contact::stiffness_knob(c);
-  const char* field = knob.field;
-  const double value = knob.value;
-  const double needed = value * std::pow(overlap / 0.1, knob.overlap_exponent);
+ImpactEstimate estimate_impacts(const SimulationOptions& o, const fluid::FluidOptions& f, bool with_fluid) {
+  ImpactEstimate e;
+  const contact::StiffnessKnob knob = contact::stiffness_knob(o.contact);
+  e.stiffness_field = knob.field;
+  e.stiffness = knob.value;
+  e.overlap_exponent = knob.overlap_exponent;
+  e.stop = o.max_overlap_fraction;
+  if (!with_fluid) return e;
+  e.ustar = f.ustar();
+  e.typical_speed = TYPICAL_IMPACT_FACTOR * e.ustar;
+  e.fastest_speed = FASTEST_IMPACT_FACTOR * e.ustar;
+  e.typical_overlap = contact::impact_overlap(o.contact, 1.0, e.typical_speed);
+  e.fastest_overlap = contact::impact_overlap(o.contact, 1.0, e.fastest_speed);
+  return e;
+}
+
+// An open channel's Shields number follows from its slope and water depth.
+fluid::FluidOptions run_fluid(const Scene& scene) {
+  fluid::FluidOptions f = scene.fluid;
+  if (scene.with_fluid && f.top == "free-surface" && f.water_depth > 0.0)
+    f.shields = f.slope * f.water_depth / (f.density_ratio - 1.0);
+  return f;
+}
+
+// Refused before the first step: contacts too soft for the typical impacts the flow will drive.
+// The advice keeps those near 10 % and the fastest of a long run near 2/3 of the stop (the larger
+// of the two; the second with the default stop), so that it draws no SoftContactWarning.
+void check_typical_impacts(const ImpactEstimate& e, const fluid::FluidOptions& f) {
+  if (e.typical_overlap < e.stop) return;
+  const double needed = std::max(e.stiffness * std::pow(e.typical_overlap / 0.1, e.overlap_exponent),
+                                 e.stiffness_for_fastest(2.0 / 3.0 * e.stop));
   std::ostringstream m;
-  m << field << " = " << value << " is too soft for this scene: with u* = " << f.ustar()
-    << " sqrt(g d) (Shields " << f.shields << ", s = " << f.density_ratio << ") saltating grains hit the bed at about 3 u* = " << v
-    << " sqrt(g d) and would overlap by " << 100.0 * overlap << " % of d (a run stops at "
-    << 100.0 * o.max_overlap_fraction << " %); use " << field << " >= " << needed
-    << " (overlaps near 10 %), with the time step following from it";
+  m << e.stiffness_field << " = " << e.stiffness << " is too soft for this scene: with u* = " << e.ustar
+    << " sqrt(g d) (Shields " << f.shields << ", s = " << f.density_ratio << ") saltating grains hit the bed at about "
+    << TYPICAL_IMPACT_FACTOR << " u* = " << e.typical_speed << " sqrt(g d) and would overlap by "
+    << 100.0 * e.typical_overlap << " % of d (a run stops at " << 100.0 * e.stop << " %); use " << e.stiffness_field
+    << " >= " << needed << " (the fastest impacts of a long run, at about " << FASTEST_IMPACT_FACTOR
+    << " u*, then overlap near 2/3 of the stop, typical ones less), with the time step following from it";
   throw ParameterError(m.str());
+}
+
+// Built, with a warning: the fastest impacts of a long run would reach the stop.
+std::string fastest_impacts_warning(const ImpactEstimate& e) {
+  if (e.fastest_overlap < e.stop) return "";
+  std::ostringstream m;
+  m << e.stiffness_field << " = " << e.stiffness << " may be too soft for a long run of this scene: over hundreds "
+    << "of sqrt(d/g) of developed transport the fastest impacts and pile-ups overlap like two grains meeting head-on "
+    << "at about " << FASTEST_IMPACT_FACTOR << " u* = " << e.fastest_speed << " sqrt(g d), by " << 100.0 * e.fastest_overlap
+    << " % of d, and a run stops at " << 100.0 * e.stop << " % (of the smaller grain); use " << e.stiffness_field
+    << " >= " << e.stiffness_for_fastest(2.0 / 3.0 * e.stop) << " to keep them near 2/3 of that, with the time "
+    << "step following from it (a short run may well finish)";
+  return m.str();
 }
 
 }  // namespace
@@ -140,16 +171,17 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
   scene.validate();
   SceneRun run;
   run.bed = bed;
-  fluid::FluidOptions f = scene.fluid;
+  fluid::FluidOptions f = run_fluid(scene);
   if (scene.with_fluid && f.top == "free-surface" && f.water_depth > 0.0) {
-    // an open channel: the water surface water_depth above this bed, its bed Shields number
+    // an open channel: the water surface water_depth above this bed
     f.height = bed.surface_height + f.water_depth;
-    f.shields = f.slope * f.water_depth / (f.density_ratio - 1.0);
     f.validate();
   }
   const SimulationOptions o = run_options(scene, bed.domain, f);
   // after scene.validate(): a NaN or zero max_overlap_fraction is named as such, not as a soft contact
-  if (scene.with_fluid) check_impact_overlap(o, f);
+  const ImpactEstimate impacts = estimate_impacts(o, f, scene.with_fluid);
+  if (scene.with_fluid) check_typical_impacts(impacts, f);
+  run.soft_contact_warning = fastest_impacts_warning(impacts);
   Grains grains = bed.grains;
   if (scene.launch_speed > 0.0) {
     std::vector<std::size_t> top;
@@ -168,6 +200,17 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
     run.simulation->add_force_term(run.fluid);
   }
   return run;
+}
+
+double ImpactEstimate::stiffness_for_fastest(double target) const {
+  check_positive("target", target, "d");
+  return stiffness * std::pow(fastest_overlap / target, overlap_exponent);
+}
+
+ImpactEstimate estimate_impacts(const Scene& scene) {
+  scene.validate();
+  const fluid::FluidOptions f = run_fluid(scene);
+  return estimate_impacts(run_options(scene, scene.bed.domain, f), f, scene.with_fluid);
 }
 
 }  // namespace sed

@@ -101,3 +101,53 @@ TEST_CASE("launch_fraction launches every round(1/f)-th grain of the top layer, 
   scene.launch_fraction = 0.0;
   CHECK_THROWS_WITH(scene.validate(), Contains("launch_fraction = 0"));
 }
+
+TEST_CASE("impact estimate: the undamped head-on overlap at 3 and 10 u*; too soft for the fastest warns", "[scene][validation]") {
+  // Creyssels' air (s = 2041, R = 35.5) at Shields 0.07 with the preset's k_n = 6e4: the run that
+  // was stopped at t = 67 by a pile-up of 25.7 % of its smaller grain
+  auto scene = sed::scene_preset("paper-air", 0.07, "small");
+  scene.fluid.density_ratio = 2041.0;
+  scene.fluid.galileo_number = 35.5;
+  scene.bed.domain.length_x = 20.0;  // a short bed, quick to prepare: the estimate needs u* and the contacts
+  scene.bed.thickness = 2.0;
+  REQUIRE(scene.bed.contact.normal_stiffness == 6e4);
+  const sed::ImpactEstimate e = sed::estimate_impacts(scene);
+  const double ustar = std::sqrt(0.07 * 2040.0);
+  CHECK(e.ustar == Approx(ustar).epsilon(1e-12));
+  CHECK(e.typical_speed == Approx(3.0 * ustar).epsilon(1e-12));
+  CHECK(e.fastest_speed == Approx(10.0 * ustar).epsilon(1e-12));
+  // two mean grains (m* = m / 2) on a linear spring: v sqrt(m* / k_n)
+  CHECK(e.typical_overlap == Approx(3.0 * ustar * std::sqrt(0.5 / 6e4)).epsilon(1e-12));
+  CHECK(e.fastest_overlap == Approx(10.0 * ustar * std::sqrt(0.5 / 6e4)).epsilon(1e-12));
+  CHECK(e.stop == 0.25);
+  CHECK(e.typical_overlap < e.stop);  // built: the typical impacts fit
+  CHECK(e.fastest_overlap > e.stop);  // but not the fastest of a long run
+  CHECK(e.stiffness_field == "contact.normal_stiffness");
+  // the advised stiffness puts the fastest impacts where asked (overlap as k_n^-1/2)
+  const double advised = e.stiffness_for_fastest(2.0 / 3.0 * e.stop);
+  auto stiffer = scene;
+  stiffer.bed.contact.normal_stiffness = advised;
+  CHECK(sed::estimate_impacts(stiffer).fastest_overlap == Approx(2.0 / 3.0 * e.stop).epsilon(1e-12));
+
+  const sed::SceneRun soft = sed::build_run(scene);
+  CHECK_THAT(soft.soft_contact_warning, Contains("contact.normal_stiffness = 60000 may be too soft for a long run") &&
+                                            Contains("10 u*") && Contains("a run stops at 25 %"));
+  CHECK(soft.simulation != nullptr);
+  const sed::SceneRun stiff = sed::build_run(stiffer);
+  CHECK(stiff.soft_contact_warning.empty());
+  // without a fluid nothing drives impacts
+  auto dry = scene;
+  dry.with_fluid = false;
+  CHECK(sed::estimate_impacts(dry).fastest_overlap == 0.0);
+  CHECK_THROWS_WITH(e.stiffness_for_fastest(0.0), Contains("target"));
+}
+
+TEST_CASE("impact estimate: an open channel's u* follows from its slope and water depth", "[scene]") {
+  auto scene = sed::scene_preset("paper-water", 0.1, "small");
+  scene.fluid.top = "free-surface";
+  scene.fluid.slope = 0.004;
+  scene.fluid.water_depth = 40.0;
+  scene.fluid.density_ratio = 2.65;
+  const double shields = 0.004 * 40.0 / 1.65;
+  CHECK(sed::estimate_impacts(scene).ustar == Approx(std::sqrt(shields * 1.65)).epsilon(1e-12));
+}

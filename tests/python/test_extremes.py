@@ -4,6 +4,7 @@ before the first step with a message that says what to change (and what it says 
 import os
 import re
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -37,7 +38,9 @@ def test_contacts_too_soft_for_the_impacts_are_refused_with_what_works():
     text = str(err.value)
     assert "contact.normal_stiffness = 1000 is too soft" in text and "a run stops at 25 %" in text
     needed = float(re.search(r"use contact.normal_stiffness >= ([0-9.e+]+)", text).group(1))
-    sim = pysed.Simulation(scene_for(s, 10.0, shields, needed))  # the advice is accepted ...
+    with warnings.catch_warnings():  # the advice is accepted, without a SoftContactWarning ...
+        warnings.simplefilter("error", pysed.SoftContactWarning)
+        sim = pysed.Simulation(scene_for(s, 10.0, shields, needed))
     sim.run_until(1.0)
     assert sim.overlaps()["max_fraction"] < 0.25 and np.isfinite(np.asarray(sim.grains.vx)).all()  # ... and runs
     hertz = scene_for(s, 10.0, shields, 5000.0)
@@ -48,6 +51,49 @@ def test_contacts_too_soft_for_the_impacts_are_refused_with_what_works():
     hertz.bed = b
     with pytest.raises(pysed.ParameterError, match="contact.young_modulus = 1000 is too soft"):
         pysed.Simulation(hertz)
+
+
+def creyssels_air(shields, normal_stiffness=None):
+    """Creyssels' wind tunnel (s = 2041, R = 35.5) over a short paper-air bed (quick to prepare;
+    the estimate depends on u* and the contacts only)."""
+    fluid = {"density_ratio": 2041.0, "galileo_number": 35.5}
+    contact = {} if normal_stiffness is None else {"normal_stiffness": normal_stiffness}
+    return pysed.scenes.paper_air(shields, fluid=fluid, contact=contact, domain={"length_x": 20.0},
+                                  bed={"thickness": 2.0})
+
+
+def test_the_impact_estimate_is_the_head_on_overlap_of_a_simulated_collision():
+    """The estimate's overlaps are those of two mean grains meeting head-on without damping: a
+    simulated collision (restitution 1, so no dashpot) at the same speeds peaks at the same overlap
+    (on contacts stiff enough that the simulated one stays below the stop)."""
+    e = pysed.scenes.impact_estimate(creyssels_air(0.07, 2.6e5))
+    assert e.ustar == pytest.approx((0.07 * 2040.0) ** 0.5, rel=1e-12)
+    assert e.typical_speed == pytest.approx(pysed._core.TYPICAL_IMPACT_FACTOR * e.ustar)
+    assert e.fastest_speed == pytest.approx(pysed._core.FASTEST_IMPACT_FACTOR * e.ustar)
+    for speed, overlap in ((e.typical_speed, e.typical_overlap), (e.fastest_speed, e.fastest_overlap)):
+        hit = pysed.contact.simulated_collision(speed, normal_stiffness=e.stiffness, restitution=1.0)
+        assert hit.restitution == pytest.approx(1.0, abs=0.01)
+        assert overlap == pytest.approx(hit.max_overlap, rel=0.01)
+    with pytest.raises(pysed.ParameterError, match=r"scene = \{'shields': 0.07\} is invalid: expected a pysed Scene, got dict"):
+        pysed.scenes.impact_estimate({"shields": 0.07})
+
+
+def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_works():
+    """Creyssels' air at Shields 0.07 on the preset's k_n = 6e4 was stopped at t = 67 by a pile-up
+    (25.7 % of the smaller grain), though its typical impacts fit: it is built, with a
+    SoftContactWarning whose advice draws none; 0.035 on 6e4 (which finished, largest overlap 0.20 d)
+    draws none either."""
+    with pytest.warns(pysed.SoftContactWarning, match=r"contact.normal_stiffness = 60000 may be too soft for a "
+                      r"long run.*10 u\* = 119.499 sqrt\(g d\), by 34.4964 % of d, and a run stops at 25 %") as caught:
+        pysed.Simulation(creyssels_air(0.07))
+    text = str(caught[0].message)
+    advised = float(re.search(r"use contact.normal_stiffness >= ([0-9.e+]+)", text).group(1))
+    assert 2.4e5 < advised < 2.8e5  # 6e4 (0.345 / (2/3 0.25))^2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pysed.SoftContactWarning)
+        pysed.Simulation(creyssels_air(0.07, advised))
+        pysed.Simulation(creyssels_air(0.035))
+        assert pysed.scenes.impact_estimate(creyssels_air(0.035)).fastest_overlap < 0.25
 
 
 def test_the_stability_map_reports_each_outcome_and_why(tmp_path):

@@ -19,7 +19,8 @@ def test_type_stubs_cover_the_extension():
     stub = open(os.path.join(os.path.dirname(pysed.__file__), "_core.pyi")).read()
     for name in dir(_core):
         if not name.startswith("_"):
-            assert re.search(rf"\b(class|def) {name}\b", stub), f"_core.{name} missing from _core.pyi (make stubs)"
+            assert re.search(rf"\b(class|def) {name}\b|^{name}: ", stub, re.M), \
+                f"_core.{name} missing from _core.pyi (make stubs)"
 
 
 def test_si_conversion_matches_the_reduced_control_numbers():

@@ -163,7 +163,7 @@ def test_from_checkpoint_starts_another_flow_from_a_developed_state(tmp_path):
         pysed.from_checkpoint(str(part), fluid={"shields": -1.0})
     with pytest.raises(pysed.ParameterError, match=r"normal_stiffness = 5000 is too soft for this scene"):
         pysed.from_checkpoint(str(part), fluid={"shields": 200.0})
-    with pytest.raises(pysed.ParameterError, match="fluid: expected a dict of options"):
+    with pytest.raises(pysed.ParameterError, match=r"fluid = 0.8 is invalid: expected a dict of options, got float"):
         pysed.from_checkpoint(str(part), fluid=0.8)
 
 
@@ -193,7 +193,7 @@ def test_from_checkpoint_takes_a_whole_scene_on_the_same_bed_and_grid(tmp_path):
         pysed.from_checkpoint(str(part), scene=fine)
     with pytest.raises(pysed.ParameterError, match="give either scene or simulation/contact/fluid changes"):
         pysed.from_checkpoint(str(part), scene=target, fluid={"shields": 0.8})
-    with pytest.raises(pysed.ParameterError, match="scene: expected a pysed Scene"):
+    with pytest.raises(pysed.ParameterError, match=r"scene = \{'shields': 0.8\} is invalid: expected a pysed Scene, got dict"):
         pysed.from_checkpoint(str(part), scene={"shields": 0.8})
 
 

@@ -417,7 +417,7 @@ def test_a_point_carried_to_another_machine_goes_on_from_its_checkpoint(client, 
         assert ds[key].item() == whole[key].item(), key
 
 
-def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
+def test_a_point_starts_from_another_point_s_final_state(client, tmp_path, capsys):
     out = tmp_path / "warm"
     spec = {"scene": BASE, "grid": {"shields": [0.3, 0.5]}, "run": {"until": 2.0, "sample_interval": 0.5},
             "start_from": {"shields-0.5": "shields-0.3"}}
@@ -449,7 +449,10 @@ def test_a_point_starts_from_another_point_s_final_state(client, tmp_path):
     # for its run file once that is gone (a summary holds no state): the same start, the same run
     spec2 = {**spec, "grid": {"shields": [0.3, 0.4]}, "start_from": {"shields-0.4": "shields-0.3"}}
     sweeps._SweepJob(spec2, output=str(out), progress=False)  # (its manifest: 0.4 not run)
-    sweeps.keep(str(out))
+    from pysed.cli import main
+    assert main(["sweep", "unused.toml", "-o", str(out), "--keep"]) == 0  # what `pysed sweep --keep` says
+    assert f"0 unfinished point(s) carried into {out}/in-progress/; 1 start state(s) in {out}/start-states/" in \
+        capsys.readouterr().out
     carried = out / "start-states" / "shields-0.3.h5"
     assert carried.exists() and carried.stat().st_size < (points / "shields-0.3.h5").stat().st_size
     scene_04 = sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.4}), 1)

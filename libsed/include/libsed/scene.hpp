@@ -68,12 +68,51 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
 std::vector<std::string> scene_preset_names();
 std::vector<std::string> scene_size_names();
 
+/// The impacts a scene's contacts must absorb, estimated from u* before the first step (build_run),
+/// each as the largest overlap [d] of two mean grains meeting head-on (undamped; the law's own
+/// max_overlap, linear: v sqrt(m*/k_n), Hertz: as E^(-2/5)):
+///  - typical: saltating grains hit the bed at about TYPICAL_IMPACT_FACTOR u* (measured: 26 sqrt(g d)
+///    at Shields 0.06 and 44 at 0.1 in air, 2.4 and 3.1 u*). build_run refuses a scene whose typical
+///    impact reaches the run's stop (SimulationOptions::max_overlap_fraction).
+///  - fastest: over hundreds of sqrt(d/g) of developed transport, the fastest impacts and pile-ups
+///    overlap like such an impact at FASTEST_IMPACT_FACTOR u*. A scene past the stop there is built,
+///    with SceneRun::soft_contact_warning saying what a long run risks and what to change: the tail
+///    is statistical, and one measured run past it (Shields 0.15) finished.
+struct ImpactEstimate {
+  double ustar = 0.0;             ///< the fluid's u* [sqrt(g d)] (an open channel's from its slope and depth)
+  double typical_speed = 0.0;     ///< TYPICAL_IMPACT_FACTOR u* [sqrt(g d)]
+  double typical_overlap = 0.0;   ///< [d]
+  double fastest_speed = 0.0;     ///< FASTEST_IMPACT_FACTOR u* [sqrt(g d)]
+  double fastest_overlap = 0.0;   ///< [d]
+  double stop = 0.0;              ///< the run's stop, simulation.max_overlap_fraction [d of the smaller grain]
+  std::string stiffness_field;    ///< the option that stiffens the law ("contact.normal_stiffness", ...)
+  double stiffness = 0.0;         ///< its value
+  double overlap_exponent = 2.0;  ///< the stiffness goes as overlap^-overlap_exponent (linear 2, Hertz 5/2)
+  /// The stiffness option's value for which the fastest impacts overlap `target` [d].
+  double stiffness_for_fastest(double target) const;
+};
+/// Typical saltation impact speed over u* (see ImpactEstimate).
+inline constexpr double TYPICAL_IMPACT_FACTOR = 3.0;
+/// Fastest impact speed of a long developed run over u*: the largest overlap of whole runs, as the
+/// head-on speed of two mean grains that overlaps as much (Simulation::peak_overlap, undamped
+/// linear law), was 5.3 to 9.3 u*: paper-air (s = 2000, R = 10) Shields 0.01 at k_n = 6e4, 9.3 (and
+/// 7.6 per 50 sqrt(d/g) at 2e4, where a 300 sqrt(d/g) run stopped near 9); Shields 0.15 at 1e5, 5.3;
+/// Creyssels' air (s = 2041, R = 35.5) at 6e4, Shields 0.015 / 0.022 / 0.035 / 0.05: 8.1 / 6.4 / 8.1
+/// / 7.5, and 0.07 stopped at t = 67 (6.5); paper-water (s = 2, R = 10) Shields 0.3 at 5000, 7.1.
+inline constexpr double FASTEST_IMPACT_FACTOR = 10.0;
+/// The impact estimate of `scene` as it will run (validates the scene).
+ImpactEstimate estimate_impacts(const Scene& scene);
+
 /// A scene built: the prepared bed, the simulation on it and, with a fluid, the coupled fluid
 /// (already added to the simulation as a force term).
 struct SceneRun {
   Bed bed;
   std::unique_ptr<Simulation> simulation;
   std::shared_ptr<fluid::CoupledFluid> fluid;
+  /// Not empty when the fastest impacts of a long run would reach the stop (ImpactEstimate): what a
+  /// long run risks and the stiffness that keeps them near 2/3 of it. pysed raises it as a
+  /// SoftContactWarning.
+  std::string soft_contact_warning;
 };
 /// Prepares the bed (prepare_bed) and builds the simulation and the fluid of `scene`.
 SceneRun build_run(const Scene& scene);
