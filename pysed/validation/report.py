@@ -42,6 +42,18 @@ def _scene_rows(case, mode: str) -> list[tuple[str, str]]:
     return rows
 
 
+def _peak_overlaps(ds) -> list[tuple[str, float]]:
+    """Each point's largest contact overlap of any step [d], where its run recorded one."""
+    if ds is None or "peak_overlap" not in ds:
+        return []
+    out = []
+    for name, status, peak in zip(ds["file"].values.ravel(), ds["status"].values.ravel(),
+                                  ds["peak_overlap"].values.ravel()):
+        if str(status) == "finished" and math.isfinite(float(peak)):
+            out.append((os.path.splitext(os.path.basename(str(name)))[0], float(peak)))
+    return out
+
+
 def _git_commit() -> str:
     from ..runfile import git_commit
     return git_commit()
@@ -138,6 +150,12 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
           + (f"; {cost['copied_points']} of the points are the same runs as another case's, run once and copied: "
              "their cost is counted in both cases" if cost.get("copied_points") else "")
           + f"); done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
+        peaks = _peak_overlaps(sec["ds"])
+        if peaks:
+            stop = case.base_scene(mode).simulation.max_overlap_fraction
+            w("<tr><th>largest overlap</th><td class='peak-overlap'>of any step, per point (Simulation.peak_overlap): "
+              + html.escape(", ".join(f"{p:.3g} d ({n})" for n, p in peaks))
+              + f"; a run stops at {100 * stop:g} % of the smaller grain's diameter</td></tr>")
         if sec.get("from_record"):
             w(f"<tr><th>record</th><td class='record'>{sec['from_record']} of {cost['points']} point(s) from the "
               "case's record (digests of runs made earlier, perhaps on another machine: their time series and "

@@ -62,6 +62,20 @@ def test_the_report_renders_in_a_real_browser(quick_report):
     assert 'id="checks"' in dom and "<th>measured</th>" in dom
     assert pysed.__version__ in dom and "git commit" in dom and "cost" in dom
     assert "Creyssels" in dom and "Meyer-Peter" in dom and "second-hand" in dom
+    # each case's scene table says how close its points came to the overlap stop
+    assert html.count("class='peak-overlap'") >= 5
+    assert re.search(r"class='peak-overlap'>of any step, per point \(Simulation.peak_overlap\): 0\.\d+ d \(", html)
+
+
+def test_the_report_gives_each_finished_point_s_largest_overlap():
+    import xarray as xr
+
+    from pysed.validation.report import _peak_overlaps
+    ds = xr.Dataset({"peak_overlap": ("point", [0.12, float("nan"), 0.2]),
+                     "status": ("point", ["finished", "finished", "interrupted"]),
+                     "file": ("point", ["points/shields-0.1.h5", "points/old.h5", "points/shields-0.3.h5"])})
+    assert _peak_overlaps(ds) == [("shields-0.1", 0.12)]  # no record, or not finished: left out
+    assert _peak_overlaps(ds.drop_vars("peak_overlap")) == []
 
 
 def test_re_rendering_reuses_the_cached_runs_and_picks_up_a_new_data_set(quick_report, tmp_path, repo_root):
