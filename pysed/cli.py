@@ -125,6 +125,9 @@ def cmd_info(args) -> int:
         print(f"{args.file}: {s['preset']} ({s['size']}), Shields {s['shields']:g}, s = {s['density_ratio']:g}, "
               f"R = {s['grain_reynolds']:g}, status {s['status']}")
         _print_summary(s)
+        soft = Result(args.file).attrs.get("soft_contact_warning")
+        if soft:
+            print(f"warning when built: {soft}")
     return 0
 
 

@@ -11,7 +11,8 @@ Layout (format "pysed-run", version 1; every group readable by h5py while the ru
     (only when the run ended with the bed at rest: the time from which no grain moved, see
     :func:`pysed.measure.ceased_since`), ``started_from`` (only for a run started from another run's
     checkpoint by :func:`pysed.from_checkpoint`: JSON with that run file's ``file``, the checkpoint's
-    ``time`` and ``steps`` and that run's ``scene``).
+    ``time`` and ``steps`` and that run's ``scene``), ``soft_contact_warning`` (only when the run's
+    scene drew a :class:`pysed.SoftContactWarning`: its message).
 ``/bed``
     the initial bed: ``grains/<array>`` and attributes ``volume_fraction``, ``surface_height``,
     ``bottom_height``, ``seed``.
@@ -124,6 +125,8 @@ class RunFile:
         started_from = getattr(sim, "_started_from", None)
         if started_from:  # (pysed.from_checkpoint: the state this run started from)
             a["started_from"] = json.dumps(started_from, sort_keys=True)
+        if getattr(sim, "soft_contact_warning", ""):  # (pysed.SoftContactWarning when it was built)
+            a["soft_contact_warning"] = sim.soft_contact_warning
         a["status"], a["wall_seconds"] = "running", 0.0
         a["sample_interval"], a["checkpoint_interval"] = float(sample_interval), float(checkpoint_interval)
         a["snapshot_interval"] = float(snapshot_interval) if snapshot_interval else 0.0

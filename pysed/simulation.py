@@ -118,6 +118,9 @@ class Simulation:
         self.bed: Optional[_core.Bed] = None
         self.fluid: Optional[_core.CoupledFluid] = None
         self.scene: Optional[_core.Scene] = None
+        #: The SoftContactWarning's message when the scene's contacts may be too soft for the fastest
+        #: impacts of a long run ("" when not, or without a scene); a run file keeps it as an attribute.
+        self.soft_contact_warning: str = ""
         if isinstance(grains, _core.Scene):
             scene = grains
             given = dict(domain=domain, contact=contact, time_step=time_step, time_step_fraction=time_step_fraction,
@@ -144,6 +147,7 @@ class Simulation:
                 raise _core.ParameterError(f"bed: expected a pysed.Bed, got {type(bed).__name__}")
             self.scene = scene
             self.bed, self._sim, self.fluid, soft = _core.build_run(scene, bed)
+            self.soft_contact_warning = soft
             if soft:
                 import warnings
                 warnings.warn(soft, SoftContactWarning, stacklevel=2)

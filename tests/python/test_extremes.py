@@ -78,20 +78,28 @@ def test_the_impact_estimate_is_the_head_on_overlap_of_a_simulated_collision():
         pysed.scenes.impact_estimate({"shields": 0.07})
 
 
-def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_works():
+def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_works(tmp_path, capsys):
     """Creyssels' air at Shields 0.07 on the preset's k_n = 6e4 was stopped at t = 67 by a pile-up
     (25.7 % of the smaller grain), though its typical impacts fit: it is built, with a
     SoftContactWarning whose advice draws none; 0.035 on 6e4 (which finished, largest overlap 0.20 d)
     draws none either."""
     with pytest.warns(pysed.SoftContactWarning, match=r"contact.normal_stiffness = 60000 may be too soft for a "
                       r"long run.*10 u\* = 119.499 sqrt\(g d\), by 34.4964 % of d, and a run stops at 25 %") as caught:
-        pysed.Simulation(creyssels_air(0.07))
+        soft = pysed.Simulation(creyssels_air(0.07))
     text = str(caught[0].message)
+    assert soft.soft_contact_warning == text
+    # a run file keeps it, and pysed info shows it
+    soft.run(0.2, output=str(tmp_path / "soft.h5"), sample_interval=0.1)
+    assert pysed.open(str(tmp_path / "soft.h5")).attrs["soft_contact_warning"] == text
+    from pysed.cli import main
+    assert main(["info", str(tmp_path / "soft.h5")]) == 0
+    assert f"warning when built: {text}" in capsys.readouterr().out
     advised = float(re.search(r"use contact.normal_stiffness >= ([0-9.e+]+)", text).group(1))
     assert 2.4e5 < advised < 2.8e5  # 6e4 (0.345 / (2/3 0.25))^2
     with warnings.catch_warnings():
         warnings.simplefilter("error", pysed.SoftContactWarning)
-        pysed.Simulation(creyssels_air(0.07, advised))
+        stiff = pysed.Simulation(creyssels_air(0.07, advised))
+        assert stiff.soft_contact_warning == ""
         pysed.Simulation(creyssels_air(0.035))
         assert pysed.scenes.impact_estimate(creyssels_air(0.035)).fastest_overlap < 0.25
 
