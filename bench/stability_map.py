@@ -68,6 +68,9 @@ def probe(s: float, r: float, multiple: float, kn: float, duration: float, threa
     soft = [str(w.message) for w in caught if issubclass(w.category, pysed.SoftContactWarning)]
     if soft:
         rec["long_run_warning"] = soft[0]
+    for w in caught:  # any other warning is shown as usual
+        if not issubclass(w.category, pysed.SoftContactWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     worst, mean, ke_max = 0.0, 0.0, 0.0
     ustar2 = shields * (s - 1.0)
     try:

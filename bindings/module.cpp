@@ -643,7 +643,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("typical_overlap", &ImpactEstimate::typical_overlap, "[d]")
       .def_readonly("fastest_speed", &ImpactEstimate::fastest_speed, "10 u* [sqrt(g d)]")
       .def_readonly("fastest_overlap", &ImpactEstimate::fastest_overlap, "[d]")
-      .def_readonly("stop", &ImpactEstimate::stop, "simulation.max_overlap_fraction [d of the smaller grain]")
+      .def_readonly("stop", &ImpactEstimate::stop, "simulation.max_overlap_fraction [fraction of the smaller diameter]")
       .def_readonly("stiffness_field", &ImpactEstimate::stiffness_field, "the option that stiffens the contact law")
       .def_readonly("stiffness", &ImpactEstimate::stiffness, "its value")
       .def_readonly("overlap_exponent", &ImpactEstimate::overlap_exponent,

@@ -835,7 +835,7 @@ class ImpactEstimate:
     @property
     def stop(self) -> float:
         """
-        simulation.max_overlap_fraction [d of the smaller grain]
+        simulation.max_overlap_fraction [fraction of the smaller diameter]
         """
     @property
     def typical_overlap(self) -> float:

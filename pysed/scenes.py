@@ -201,23 +201,37 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
 
 
-def impact_estimate(scene: _core.Scene) -> _core.ImpactEstimate:
+#: The impact estimate's result (see :func:`estimate_impacts`).
+ImpactEstimate = _core.ImpactEstimate
+#: Typical saltation impact speed over u* (refused when two mean grains meeting head-on at it overlap
+#: past the run's stop).
+TYPICAL_IMPACT_FACTOR: float = _core.TYPICAL_IMPACT_FACTOR
+#: Fastest impact speed of a long developed run over u* (a SoftContactWarning at the stop).
+FASTEST_IMPACT_FACTOR: float = _core.FASTEST_IMPACT_FACTOR
+
+
+def estimate_impacts(scene: _core.Scene) -> _core.ImpactEstimate:
     """The impacts ``scene``'s contacts must absorb, before anything is built: the largest overlap
     [d] of two mean grains meeting head-on (undamped) at the typical impact speed of saltation,
-    3 u*, and at the fastest of a long developed run, 10 u* (the largest overlaps of whole measured
-    runs, from s = 2 to 2041, matched 5.3 to 9.3 u*). :class:`pysed.Simulation` refuses a scene
-    whose typical impacts reach the run's stop (``simulation.max_overlap_fraction``) and warns
+    :data:`TYPICAL_IMPACT_FACTOR` u* = 3 u*, and at the fastest of a long developed run,
+    :data:`FASTEST_IMPACT_FACTOR` u* = 10 u* (the largest overlaps of whole measured runs, from
+    s = 2 to 2041, matched 5.3 to 9.3 u*). :class:`pysed.Simulation` refuses a scene whose typical
+    impacts reach the run's stop (``stop``, ``simulation.max_overlap_fraction``, a fraction of the
+    smaller diameter: for the mean pair, compared as if in d) and warns
     (:class:`pysed.SoftContactWarning`) when the fastest would; ``stiffness_for_fastest(target)``
-    gives the stiffness that puts the fastest at ``target`` [d].
+    gives the stiffness that puts the fastest at ``target`` [d]. Without a fluid nothing is
+    estimated (all zero, and ``stiffness_for_fastest`` refuses). The paper-air preset draws the
+    warning from Shields ~0.04 on (its measured largest overlaps there came near the stop).
     """
     if not isinstance(scene, _core.Scene):
-        raise _core.ParameterError(f"scene = {repr(scene)[:60]} is invalid: expected a pysed Scene, got "
+        from .simulation import _short
+        raise _core.ParameterError(f"scene = {_short(scene)} is invalid: expected a pysed Scene, got "
                                    f"{type(scene).__name__}")
     return _core.estimate_impacts(scene)
 
 
 __all__ = ["names", "sizes", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
-           "impact_estimate"]
+           "estimate_impacts", "ImpactEstimate", "TYPICAL_IMPACT_FACTOR", "FASTEST_IMPACT_FACTOR"]
 
 
 class Scene(_core.Scene):

@@ -17,7 +17,7 @@ class BedErodedWarning(UserWarning):
 
 class SoftContactWarning(UserWarning):
     """The scene's contacts may be too soft for a long run: the fastest impacts and pile-ups of
-    developed transport (about 10 u*, see :func:`pysed.scenes.impact_estimate`) would overlap past
+    developed transport (about 10 u*, see :func:`pysed.scenes.estimate_impacts`) would overlap past
     the run's stop, ``simulation.max_overlap_fraction``. The run is built (short runs may well
     finish); the message names the stiffness that keeps those impacts near 2/3 of the stop."""
 

@@ -87,7 +87,9 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
   if (air) {
     // The fastest impacts set the stiffness (see scene.hpp): 6e4 keeps those of developed saltation
     // near threshold (up to ~50 sqrt(g d)) below 2/3 of the stop; above Shields 0.09 the stiffness
-    // grows with the Shields number as before (the early impacts speed up with u*).
+    // grows with the Shields number as before (the early impacts speed up with u*). From Shields
+    // ~0.04 on this draws a SoftContactWarning (ImpactEstimate: 10 u*): there the measured largest
+    // overlaps, 0.16 to 0.20 d, came near the stop of the smallest grains (0.2 d).
     s.bed.contact.normal_stiffness = std::max(6e4, 2e4 * shields / 0.03);
     s.bed.contact.restitution = 0.86;
     s.launch_speed = 10.0;
@@ -135,15 +137,21 @@ fluid::FluidOptions run_fluid(const Scene& scene) {
 // of the two; the second with the default stop), so that it draws no SoftContactWarning.
 void check_typical_impacts(const ImpactEstimate& e, const fluid::FluidOptions& f) {
   if (e.typical_overlap < e.stop) return;
-  const double needed = std::max(e.stiffness * std::pow(e.typical_overlap / 0.1, e.overlap_exponent),
-                                 e.stiffness_for_fastest(2.0 / 3.0 * e.stop));
+  const double for_typical = e.stiffness * std::pow(e.typical_overlap / 0.1, e.overlap_exponent);
+  const double for_fastest = e.stiffness_for_fastest(2.0 / 3.0 * e.stop);
+  const double needed = std::max(for_typical, for_fastest);
   std::ostringstream m;
   m << e.stiffness_field << " = " << e.stiffness << " is too soft for this scene: with u* = " << e.ustar
     << " sqrt(g d) (Shields " << f.shields << ", s = " << f.density_ratio << ") saltating grains hit the bed at about "
     << TYPICAL_IMPACT_FACTOR << " u* = " << e.typical_speed << " sqrt(g d) and would overlap by "
     << 100.0 * e.typical_overlap << " % of d (a run stops at " << 100.0 * e.stop << " %); use " << e.stiffness_field
-    << " >= " << needed << " (the fastest impacts of a long run, at about " << FASTEST_IMPACT_FACTOR
-    << " u*, then overlap near 2/3 of the stop, typical ones less), with the time step following from it";
+    << " >= " << needed;
+  if (for_fastest >= for_typical)
+    m << " (the fastest impacts of a long run, at about " << FASTEST_IMPACT_FACTOR
+      << " u*, then overlap near 2/3 of the stop, typical ones less)";
+  else
+    m << " (typical impacts then overlap near 10 % of d, the fastest of a long run less than 2/3 of the stop)";
+  m << ", with the time step following from it";
   throw ParameterError(m.str());
 }
 
@@ -204,6 +212,9 @@ SceneRun build_run(const Scene& scene, const Bed& bed) {
 
 double ImpactEstimate::stiffness_for_fastest(double target) const {
   check_positive("target", target, "d");
+  if (!(fastest_overlap > 0.0))
+    throw ParameterError("stiffness_for_fastest: this scene has no fluid, so no impacts are estimated (u* = 0); "
+                         "any stiffness meets them");
   return stiffness * std::pow(fastest_overlap / target, overlap_exponent);
 }
 

@@ -152,10 +152,12 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
           + f"); done {cost['elapsed_this_call']:.0f} s into this call</td></tr>")
         peaks = _peak_overlaps(sec["ds"])
         if peaks:
-            stop = case.base_scene(mode).simulation.max_overlap_fraction
+            base = case.base_scene(mode)
+            stop, smallest = base.simulation.max_overlap_fraction, base.bed.grain_size.min_diameter()
             w("<tr><th>largest overlap</th><td class='peak-overlap'>of any step, per point (Simulation.peak_overlap): "
               + html.escape(", ".join(f"{p:.3g} d ({n})" for n, p in peaks))
-              + f"; a run stops at {100 * stop:g} % of the smaller grain's diameter</td></tr>")
+              + f"; a run stops at {100 * stop:g} % of the smaller grain's diameter: {stop:g} d for two mean grains, "
+              f"{stop * smallest:.3g} d for the smallest ({smallest:g} d)</td></tr>")
         if sec.get("from_record"):
             w(f"<tr><th>record</th><td class='record'>{sec['from_record']} of {cost['points']} point(s) from the "
               "case's record (digests of runs made earlier, perhaps on another machine: their time series and "

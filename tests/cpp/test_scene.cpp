@@ -135,10 +135,26 @@ TEST_CASE("impact estimate: the undamped head-on overlap at 3 and 10 u*; too sof
   CHECK(soft.simulation != nullptr);
   const sed::SceneRun stiff = sed::build_run(stiffer);
   CHECK(stiff.soft_contact_warning.empty());
-  // without a fluid nothing drives impacts
+  // Hertz: the overlap goes as E^(-2/5); the advised Young's modulus puts the fastest where asked
+  auto hertz = scene;
+  hertz.bed.contact.law = "hertz-mindlin";
+  hertz.bed.contact.young_modulus = 1e6;
+  const sed::ImpactEstimate h = sed::estimate_impacts(hertz);
+  CHECK(h.stiffness_field == "contact.young_modulus");
+  CHECK(h.overlap_exponent == 2.5);
+  auto hertz_stiffer = hertz;
+  hertz_stiffer.bed.contact.young_modulus = h.stiffness_for_fastest(0.1);
+  CHECK(sed::estimate_impacts(hertz_stiffer).fastest_overlap == Approx(0.1).epsilon(1e-9));
+  // and a Hertz overlap grows as v^(4/5): typical (3 u*) against fastest (10 u*)
+  CHECK(sed::estimate_impacts(hertz_stiffer).typical_overlap == Approx(0.1 * std::pow(0.3, 0.8)).epsilon(1e-9));
+  // without a fluid nothing is estimated: no warning, and no stiffness to advise
   auto dry = scene;
   dry.with_fluid = false;
-  CHECK(sed::estimate_impacts(dry).fastest_overlap == 0.0);
+  const sed::ImpactEstimate none = sed::estimate_impacts(dry);
+  CHECK(none.fastest_overlap == 0.0);
+  CHECK(none.ustar == 0.0);
+  CHECK(sed::build_run(dry).soft_contact_warning.empty());
+  CHECK_THROWS_WITH(none.stiffness_for_fastest(0.1), Contains("no fluid"));
   CHECK_THROWS_WITH(e.stiffness_for_fastest(0.0), Contains("target"));
 }
 
@@ -148,6 +164,8 @@ TEST_CASE("impact estimate: an open channel's u* follows from its slope and wate
   scene.fluid.slope = 0.004;
   scene.fluid.water_depth = 40.0;
   scene.fluid.density_ratio = 2.65;
-  const double shields = 0.004 * 40.0 / 1.65;
-  CHECK(sed::estimate_impacts(scene).ustar == Approx(std::sqrt(shields * 1.65)).epsilon(1e-12));
+  // u* = sqrt(g h S) = sqrt(40 x 0.004) = 0.4 sqrt(g d), whatever the scene's own Shields number says
+  CHECK(sed::estimate_impacts(scene).ustar == Approx(0.4).epsilon(1e-12));
+  scene.fluid.shields = 0.9;
+  CHECK(sed::estimate_impacts(scene).ustar == Approx(0.4).epsilon(1e-12));
 }

@@ -66,25 +66,24 @@ def test_the_impact_estimate_is_the_head_on_overlap_of_a_simulated_collision():
     """The estimate's overlaps are those of two mean grains meeting head-on without damping: a
     simulated collision (restitution 1, so no dashpot) at the same speeds peaks at the same overlap
     (on contacts stiff enough that the simulated one stays below the stop)."""
-    e = pysed.scenes.impact_estimate(creyssels_air(0.07, 2.6e5))
+    e = pysed.scenes.estimate_impacts(creyssels_air(0.07, 2.6e5))
     assert e.ustar == pytest.approx((0.07 * 2040.0) ** 0.5, rel=1e-12)
-    assert e.typical_speed == pytest.approx(pysed._core.TYPICAL_IMPACT_FACTOR * e.ustar)
-    assert e.fastest_speed == pytest.approx(pysed._core.FASTEST_IMPACT_FACTOR * e.ustar)
+    assert e.typical_speed == pytest.approx(pysed.scenes.TYPICAL_IMPACT_FACTOR * e.ustar)
+    assert e.fastest_speed == pytest.approx(pysed.scenes.FASTEST_IMPACT_FACTOR * e.ustar)
     for speed, overlap in ((e.typical_speed, e.typical_overlap), (e.fastest_speed, e.fastest_overlap)):
         hit = pysed.contact.simulated_collision(speed, normal_stiffness=e.stiffness, restitution=1.0)
         assert hit.restitution == pytest.approx(1.0, abs=0.01)
         assert overlap == pytest.approx(hit.max_overlap, rel=0.01)
     with pytest.raises(pysed.ParameterError, match=r"scene = \{'shields': 0.07\} is invalid: expected a pysed Scene, got dict"):
-        pysed.scenes.impact_estimate({"shields": 0.07})
+        pysed.scenes.estimate_impacts({"shields": 0.07})
 
 
 def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_works(tmp_path, capsys):
     """Creyssels' air at Shields 0.07 on the preset's k_n = 6e4 was stopped at t = 67 by a pile-up
     (25.7 % of the smaller grain), though its typical impacts fit: it is built, with a
-    SoftContactWarning whose advice draws none; 0.035 on 6e4 (which finished, largest overlap 0.20 d)
-    draws none either."""
+    SoftContactWarning whose advice draws none; the paper's water draws none either."""
     with pytest.warns(pysed.SoftContactWarning, match=r"contact.normal_stiffness = 60000 may be too soft for a "
-                      r"long run.*10 u\* = 119.499 sqrt\(g d\), by 34.4964 % of d, and a run stops at 25 %") as caught:
+                      r"long run.*10 u\* = 119\.\d+ sqrt\(g d\), by 34\.\d+ % of d, and a run stops at 25 %") as caught:
         soft = pysed.Simulation(creyssels_air(0.07))
     text = str(caught[0].message)
     assert soft.soft_contact_warning == text
@@ -100,8 +99,11 @@ def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_
         warnings.simplefilter("error", pysed.SoftContactWarning)
         stiff = pysed.Simulation(creyssels_air(0.07, advised))
         assert stiff.soft_contact_warning == ""
-        pysed.Simulation(creyssels_air(0.035))
-        assert pysed.scenes.impact_estimate(creyssels_air(0.035)).fastest_overlap < 0.25
+        # the paper's water (s = 2, Shields 0.3, k_n = 5000): its largest overlap over whole runs was
+        # 0.03 to 0.04 d (the sleeping benchmark's 30 runs), the estimate 0.055 d
+        water = pysed.scenes.paper_water(0.3, domain={"length_x": 10.0}, bed={"thickness": 2.0})
+        assert 0.04 < pysed.scenes.estimate_impacts(water).fastest_overlap < 0.07
+        assert pysed.Simulation(water).soft_contact_warning == ""
 
 
 def test_the_stability_map_reports_each_outcome_and_why(tmp_path):

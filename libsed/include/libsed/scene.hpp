@@ -59,7 +59,9 @@ struct Scene {
 /// (an impact at 50 sqrt(g d)); the tail extrapolates to ~0.25 d at 2e4 over 1000 sqrt(d/g), so
 /// 6e4 keeps such runs near 0.14 d, below the 0.2 d stop of the smallest (0.8 d) grains. Above
 /// Shields 0.09 the older rule, 2e4 Theta / 0.03, is the larger (impacts at 26 and 44 sqrt(g d)
-/// overlapped by 25 % at 2e4 for Shields 0.06 and 0.1).
+/// overlapped by 25 % at 2e4 for Shields 0.06 and 0.1). From Shields ~0.04 on, paper-air draws a
+/// SoftContactWarning (ImpactEstimate): its measured largest overlaps there (0.16 to 0.20 d at
+/// Shields 0.04 to 0.15) came near the 0.2 d stop of the smallest grains, though those runs finished.
 /// Fluid: the paper's steady column (a transient column, with the fluid's inertia, takes
 /// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
 /// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds
@@ -78,17 +80,23 @@ std::vector<std::string> scene_size_names();
 ///    overlap like such an impact at FASTEST_IMPACT_FACTOR u*. A scene past the stop there is built,
 ///    with SceneRun::soft_contact_warning saying what a long run risks and what to change: the tail
 ///    is statistical, and one measured run past it (Shields 0.15) finished.
+/// The stop is a fraction of the smaller grain's diameter; the mean pair's overlap is compared with
+/// it as if in d: a smallest grain (0.8 d) hitting a mean one overlaps 0.82 times as much (m* 0.34
+/// against 0.5) against a stop 0.8 times as large, the same margin within 3 %. The factor 10 is
+/// fitted to whole runs' largest overlaps in d. Without a fluid nothing is estimated (all zero).
+/// The paper-air preset draws the warning from Shields ~0.04 on (see scene_preset).
 struct ImpactEstimate {
   double ustar = 0.0;             ///< the fluid's u* [sqrt(g d)] (an open channel's from its slope and depth)
   double typical_speed = 0.0;     ///< TYPICAL_IMPACT_FACTOR u* [sqrt(g d)]
   double typical_overlap = 0.0;   ///< [d]
   double fastest_speed = 0.0;     ///< FASTEST_IMPACT_FACTOR u* [sqrt(g d)]
   double fastest_overlap = 0.0;   ///< [d]
-  double stop = 0.0;              ///< the run's stop, simulation.max_overlap_fraction [d of the smaller grain]
+  double stop = 0.0;              ///< the run's stop, simulation.max_overlap_fraction [fraction of the smaller diameter]
   std::string stiffness_field;    ///< the option that stiffens the law ("contact.normal_stiffness", ...)
   double stiffness = 0.0;         ///< its value
   double overlap_exponent = 2.0;  ///< the stiffness goes as overlap^-overlap_exponent (linear 2, Hertz 5/2)
-  /// The stiffness option's value for which the fastest impacts overlap `target` [d].
+  /// The stiffness option's value for which the fastest impacts overlap `target` [d] (> 0);
+  /// ParameterError for a scene without a fluid (nothing estimated).
   double stiffness_for_fastest(double target) const;
 };
 /// Typical saltation impact speed over u* (see ImpactEstimate).
