@@ -239,6 +239,13 @@ def _drifting(ds):
             if np.isfinite(d) and abs(d) > DRIFT_LIMIT]
 
 
+def _soft_contact_points(results: dict) -> list[tuple[str, str]]:
+    """The finished points whose scene drew a SoftContactWarning when built (the run file's or its
+    digest's attribute ``soft_contact_warning``), as (file, message) pairs for the report."""
+    return [(name, str(r.attrs["soft_contact_warning"])) for name, r in results.items()
+            if r.attrs.get("soft_contact_warning")]
+
+
 def _cost(results: dict) -> dict:
     import h5py
     wall = cpu = 0.0
@@ -423,6 +430,7 @@ def run_suite(suite: str, mode: str = "quick", output: str = "report", *, cases:
                              "error": error, "failed_points": failed_points, "eroded_points": eroded,
                              "rest_points": _at_rest(ds), "drifting_points": _drifting(ds), "results": all_results,
                              "from_record": sum(1 for r in all_results.values() if r.attrs.get("digest")),
+                             "soft_contact_points": _soft_contact_points(all_results),
                              "partial": partial,
                              "unfinished_points": [n for n, e in not_finished if e == NOT_FINISHED_YET]})
             if records and (error is None or partial is not None):

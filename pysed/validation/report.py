@@ -168,6 +168,11 @@ def write_report(output: str, mode: str, sections: list, checks: list, datasets:
         if sec["failed_points"]:
             w("<p class='note'>points not finished:<br>" + "<br>".join(
                 f"{html.escape(n)}: {html.escape(e)}" for n, e in sec["failed_points"]) + "</p>")
+        if sec.get("soft_contact_points"):
+            w("<p class='note soft-contact'>built with a SoftContactWarning (the fastest impacts of a long run, "
+              "about 10 u*, would overlap past the stop; their largest overlaps are in the table above):<br>"
+              + "<br>".join(f"{html.escape(os.path.splitext(os.path.basename(n))[0])}: {html.escape(m)}"
+                            for n, m in sec["soft_contact_points"]) + "</p>")
         if sec.get("eroded_points"):
             w("<p class='note'>left out of the fits, the bed eroded down to its fixed bottom (a supply-limited flux, "
               "not the saturated one):<br>" + "<br>".join(

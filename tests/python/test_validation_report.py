@@ -64,6 +64,9 @@ def test_the_report_renders_in_a_real_browser(quick_report):
     assert "Creyssels" in dom and "Meyer-Peter" in dom and "second-hand" in dom
     # each case's scene table says how close its points came to the overlap stop
     assert html.count("class='peak-overlap'") >= 5
+    # air-flux's quick points (paper-air at Shields 0.06 and 0.1 on the preset's contacts) are built
+    # with a SoftContactWarning (10 u*: 0.32 and 0.39 d against the 0.25 stop), and the report says so
+    assert "class='note soft-contact'" in html and "may be too soft for a long run" in html
     assert re.search(r"class='peak-overlap'>of any step, per point \(Simulation.peak_overlap\): 0\.\d+ d \(", html)
 
 
@@ -667,3 +670,26 @@ def test_a_flux_curve_takes_explicit_points_one_per_shields_number():
     with pytest.raises(pysed.ParameterError, match="one point per Shields number"):
         per_shields(ds.assign_coords(shields=("point", [0.1, 0.1, 0.2])), "q_sat")
     assert np.array_equal(per_shields(ds.swap_dims({"point": "shields"}), "q_sat")[1], [0.3, 0.1, 0.2])  # a grid: as is
+
+
+def test_the_report_lists_the_points_built_with_a_soft_contact_warning(tmp_path):
+    """A point whose scene drew a SoftContactWarning keeps it in its run file and in its digest (the
+    record another machine renders from), and the report lists it with the message."""
+    import warnings
+
+    from pysed.runfile import Result
+    from pysed.validation import _soft_contact_points
+    from pysed.validation.record import digest
+    soft = pysed.scenes.paper_air(0.07, fluid={"density_ratio": 2041.0, "galileo_number": 35.5},
+                                  domain={"length_x": 20.0}, bed={"thickness": 2.0})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pysed.SoftContactWarning)
+        sim = pysed.Simulation(soft)
+    sim.run(0.2, output=str(tmp_path / "soft.h5"), sample_interval=0.1)
+    digest(str(tmp_path / "soft.h5"), str(tmp_path / "soft-digest.h5"))
+    water = pysed.Simulation(pysed.scenes.paper_water(0.3, domain={"length_x": 10.0}, bed={"thickness": 2.0}))
+    water.run(0.2, output=str(tmp_path / "water.h5"), sample_interval=0.1)
+    results = {name: Result(str(tmp_path / name)) for name in ("soft.h5", "soft-digest.h5", "water.h5")}
+    assert _soft_contact_points(results) == [("soft.h5", sim.soft_contact_warning),
+                                             ("soft-digest.h5", sim.soft_contact_warning)]
+    assert "contact.normal_stiffness = 60000 may be too soft for a long run" in sim.soft_contact_warning
