@@ -26,7 +26,11 @@ def _read(path: str) -> Optional[dict]:
         with h5py.File(path, "r", locking=False) as h5:
             a = h5.attrs
             times = h5["timeseries/time"][()] if "timeseries/time" in h5 else []
+            peaks = h5["timeseries/peak_overlap"][()] if "timeseries/peak_overlap" in h5 else []
+            peaks = [float(p) for p in peaks if math.isfinite(float(p))]
             return {"status": str(a.get("status")), "scene": a.get("scene"),
+                    "peak_overlap": max(peaks) if peaks else math.nan,
+                    "soft_contact_warning": bool(a.get("soft_contact_warning")),
                     "copied_from": str(a["copied_from"]) if "copied_from" in a else None,
                     "wall_seconds": float(a.get("wall_seconds", math.nan)),
                     "cpu_seconds": float(a.get("cpu_seconds", math.nan)),
@@ -66,13 +70,17 @@ def _point_state(name: str, identity: Optional[str], run: dict, runs: str, recor
             pace = source["wall_seconds"] / source["checkpoint_time"] if source["checkpoint_time"] > 0 else math.nan
             state.update(state="in progress", time=source["checkpoint_time"],
                          detail="t: its last checkpoint" + (f"; runs to t = {float(limit):g} at most" if limit is not None else "")
-                         + (f"; {pace:.3g} s wall per sqrt(d/g) so far" if math.isfinite(pace) else ""))
+                         + (f"; {pace:.3g} s wall per sqrt(d/g) so far" if math.isfinite(pace) else "")
+                         + (f"; largest overlap so far {source['peak_overlap']:.3g} d"
+                            if math.isfinite(source["peak_overlap"]) else ""))
         else:
             state["detail"] = "started, no checkpoint yet"
     if state.get("carried") and state["state"] == "in progress":
         state["detail"] += "; carried in the record (in-progress/): the next run resumes from it"
     if source is not None and source.get("copied_from"):
         state["detail"] = f"a copy of {source['copied_from']}"
+    if source is not None and source.get("soft_contact_warning"):
+        state["detail"] += ("; " if state["detail"] else "") + "built with a SoftContactWarning (see pysed info)"
     if state["state"] != "finished":
         error = os.path.join(runs, name + ".error.json")
         if os.path.exists(error):

@@ -370,6 +370,7 @@ def test_the_status_of_a_suite_says_where_each_point_stands(tmp_path, capsys):
     another case's run), in progress (its last checkpoint against the time it may run to), failed
     (why), not started; and per case the counts and the time spent."""
     import h5py
+    import numpy as np
 
     from pysed.cli import main
     from pysed.validation.status import suite_status
@@ -385,7 +386,9 @@ def test_the_status_of_a_suite_says_where_each_point_stands(tmp_path, capsys):
     with h5py.File(points / "shields-0.8.h5", "r+") as h5:  # beta's 0.8 stopped mid-run: alpha's bed, its scene
         h5.attrs["status"] = "interrupted"
         h5.attrs["scene"] = h5.attrs["scene"].replace('"shields": 0.4', '"shields": 0.8')
+        h5.attrs["soft_contact_warning"] = "contact.normal_stiffness = 5000 may be too soft for a long run"
         checkpoint = float(h5["checkpoint"].attrs["time"])
+        peak = float(np.nanmax(h5["timeseries/peak_overlap"][()]))
     (points / "shields-1.0.error.json").write_text(json.dumps({"error": "UnstableError: grain 7 overlaps 0.3 d"}))
     table = {c["case"]: c for c in suite_status(str(suite), "quick", str(out), str(records))}
     alpha, beta = table["alpha"], {p["name"]: p for p in table["beta"]["points"]}
@@ -394,7 +397,10 @@ def test_the_status_of_a_suite_says_where_each_point_stands(tmp_path, capsys):
     assert beta["shields-0.6"]["state"] == "not started" and "alpha/shields-0.6: finished there" in beta["shields-0.6"]["detail"]
     assert beta["shields-0.8"]["state"] == "in progress" and beta["shields-0.8"]["time"] == checkpoint
     pace = beta["shields-0.8"]["wall_seconds"] / checkpoint  # how fast it went: the wall time over t
-    assert beta["shields-0.8"]["detail"] == f"t: its last checkpoint; runs to t = 1 at most; {pace:.3g} s wall per sqrt(d/g) so far"
+    assert 0 < peak < 0.25
+    assert beta["shields-0.8"]["detail"] == (f"t: its last checkpoint; runs to t = 1 at most; {pace:.3g} s wall per "
+                                             f"sqrt(d/g) so far; largest overlap so far {peak:.3g} d; built with a "
+                                             "SoftContactWarning (see pysed info)")
     assert beta["shields-1.0"]["state"] == "failed" and beta["shields-1.0"]["detail"] == "UnstableError: grain 7 overlaps 0.3 d"
     assert main(["validate", "--quick", "--status", "--suite", str(suite), "-o", str(out), "--records", str(records),
                  "--case", "beta"]) == 0
