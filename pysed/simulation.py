@@ -28,6 +28,18 @@ class TransportCeasedWarning(UserWarning):
     :meth:`Simulation.run`)."""
 
 
+def _outside_pysed() -> int:
+    """The warnings.warn stacklevel, for a warning raised in the caller of this function, that names
+    the first frame outside the pysed package (the user's line, also through from_checkpoint,
+    resume or a sweep)."""
+    import sys
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep
+    frame, level = sys._getframe(1), 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
 def _short(value: Any, limit: int = 60) -> str:
     """repr(value), cut to ``limit`` characters, for a message naming a bad value."""
     text = repr(value)
@@ -150,7 +162,7 @@ class Simulation:
             self.soft_contact_warning = soft
             if soft:
                 import warnings
-                warnings.warn(soft, SoftContactWarning, stacklevel=2)
+                warnings.warn(soft, SoftContactWarning, stacklevel=_outside_pysed())
             return
         if bed is not None:
             raise _core.ParameterError("bed: only used with a Scene (pass the Bed as the first argument)")

@@ -87,12 +87,17 @@ def test_contacts_too_soft_for_the_fastest_impacts_of_a_long_run_warn_with_what_
         soft = pysed.Simulation(creyssels_air(0.07))
     text = str(caught[0].message)
     assert soft.soft_contact_warning == text
+    assert caught[0].filename == __file__  # it points at the user's line
     # a run file keeps it, and pysed info shows it
     soft.run(0.2, output=str(tmp_path / "soft.h5"), sample_interval=0.1)
     assert pysed.open(str(tmp_path / "soft.h5")).attrs["soft_contact_warning"] == text
     from pysed.cli import main
     assert main(["info", str(tmp_path / "soft.h5")]) == 0
     assert f"warning when built: {text}" in capsys.readouterr().out
+    # resumed, it warns again, at the user's line rather than inside pysed
+    with pytest.warns(pysed.SoftContactWarning) as again:
+        pysed.resume(str(tmp_path / "soft.h5"))
+    assert again[0].filename == __file__
     advised = float(re.search(r"use contact.normal_stiffness >= ([0-9.e+]+)", text).group(1))
     assert 2.4e5 < advised < 2.8e5  # 6e4 (0.345 / (2/3 0.25))^2
     with warnings.catch_warnings():
