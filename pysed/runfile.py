@@ -310,7 +310,8 @@ class Result:
                    "q_sat_drift": q.drift,
                    "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
                    "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
-                   "peak_overlap": _nanmax(self.timeseries.get("peak_overlap"))}
+                   "peak_overlap": _nanmax(self.timeseries.get("peak_overlap")),
+                   "soft_contact_warning": str(self.attrs.get("soft_contact_warning", ""))}
         return measure.at_rest(summary, self.transport_ceased_at())
 
     def transport_ceased_at(self) -> float:

@@ -972,6 +972,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     values = {f: np.full(len(points), np.nan) for f in fields}
     status = np.array(["missing"] * len(points), dtype=object)
     error = np.array([""] * len(points), dtype=object)
+    soft = np.array([""] * len(points), dtype=object)
     for k, name in enumerate(names):
         rec = records.get(name)
         if rec is None:
@@ -979,6 +980,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
         status[k] = rec["status"]
         error[k] = rec.get("error") or ""
         summary = rec.get("summary") or {}
+        soft[k] = summary.get("soft_contact_warning") or ""
         for f in fields:
             if f in summary and summary[f] is not None:
                 values[f][k] = float(summary[f])
@@ -990,6 +992,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
         data = {f: (dims, v.reshape(shape)) for f, v in values.items()}
         data["status"] = (dims, status.astype(str).reshape(shape))
         data["error"] = (dims, error.astype(str).reshape(shape))
+        data["soft_contact_warning"] = (dims, soft.astype(str).reshape(shape))
         data["file"] = (dims, np.array([os.path.join("points", n + ".h5") for n in names]).reshape(shape))
         coords = {k: list(v) for k, v in grid.items()}
         ds = xr.Dataset(data, coords=coords, attrs=attrs)
@@ -997,6 +1000,7 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
         data = {f: ("point", v) for f, v in values.items()}
         data["status"] = ("point", status.astype(str))
         data["error"] = ("point", error.astype(str))
+        data["soft_contact_warning"] = ("point", soft.astype(str))
         data["file"] = ("point", np.array([os.path.join("points", n + ".h5") for n in names]))
         keys = sorted({k for p in points for k in p})
         coords: dict[str, Any] = {"point": names}
@@ -1017,6 +1021,9 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
                                      "the flux of such a point is supply-limited", units="sqrt(d/g)")
     ds["q_sat_drift"].attrs.update(long_name="the two halves of q_sat's steady part apart, in standard errors: beyond "
                                    "2 the flux was still drifting when the run ended (pysed.statistics.drift_score)")
+    ds["soft_contact_warning"].attrs.update(long_name="the pysed.SoftContactWarning the point's scene drew when "
+                                            "built ('': none): its contacts may be too soft for a long run's "
+                                            "fastest impacts")
     ds["transport_ceased_at"].attrs.update(long_name="time from which no grain moved: the bed came to rest and the "
                                            "saturated flux is 0 (nan: transport went on)", units="sqrt(d/g)")
     return ds

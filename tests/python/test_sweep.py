@@ -512,3 +512,20 @@ def test_a_start_point_on_another_bed_is_refused_with_the_specification(tmp_path
     with pytest.raises(pysed.ParameterError, match=r"start_from: point bed.thickness-4.0__shields-0.3: scene: "
                                                    r"bed.thickness = 4.0 differs from the checkpoint's 3.0"):
         pysed.sweep(spec, output=str(tmp_path / "s"), progress=False)
+
+
+def test_a_sweep_says_which_points_drew_a_soft_contact_warning(client, tmp_path):
+    """Creyssels' air on the preset's k_n = 6e4: Shields 0.07's fastest impacts (10 u*) would overlap
+    past the stop, 0.01's would not; sweep.nc and the point summaries say so, also when the points
+    are skipped on a second call."""
+    air = {"preset": "paper-air", "size": "small", "domain": {"length_x": 20.0}, "bed": {"thickness": 2.0},
+           "fluid": {"density_ratio": 2041.0, "galileo_number": 35.5}}
+    spec = {"scene": air, "grid": {"shields": [0.01, 0.07]}, "run": {"until": 0.2, "sample_interval": 0.1}}
+    out = tmp_path / "soft"
+    for _ in range(2):  # run, then skipped (from the summaries)
+        ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+        assert list(ds["status"].values) == ["finished", "finished"]
+        assert ds["soft_contact_warning"].sel(shields=0.01).item() == ""
+        assert "contact.normal_stiffness = 60000 may be too soft for a long run" in \
+            ds["soft_contact_warning"].sel(shields=0.07).item()
+    assert pysed.open_sweep(out)["soft_contact_warning"].sel(shields=0.07).item().startswith("contact.normal_stiffness")
