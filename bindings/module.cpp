@@ -685,11 +685,16 @@ PYBIND11_MODULE(_core, m) {
   }, py::arg("law"), py::arg("diameter"), py::arg("density_ratio"), py::arg("galileo_number"),
      "Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the law's force balance");
   m.def("terminal_velocity", [](const drag::DragOptions& options, double d, double s, double R) {
-    drag::FluidDrag term(options, s, R);
+    options.validate();
+    // A lone grain in fluid at rest: phi = 0, where the hindrance factor (1 - phi)^-n is 1 (the
+    // force term FluidDrag refuses an exponent, having no phi(z) to apply it with).
+    drag::DragOptions lone = options;
+    lone.hindrance_exponent = 0.0;
+    drag::FluidDrag term(lone, s, R);
     return drag::terminal_velocity(term.drag(), d, s);
   }, py::arg("options"), py::arg("diameter"), py::arg("density_ratio"), py::arg("galileo_number"),
-     "Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the force balance of the law and "
-     "constants of these drag options");
+     "Settling velocity [sqrt(g d)] of a lone grain in fluid at rest, from the force balance of the law "
+     "and constants of these drag options (a hindrance exponent has no effect there: phi = 0)");
   m.def("grain_size_distribution_names", &grain_size_distribution_names);
   m.def("top_boundary_names", &top_boundary_names);
   m.def("bottom_boundary_names", &bottom_boundary_names);

@@ -24,7 +24,8 @@ def terminal_velocity(law: Union[str, Mapping[str, Any], "_core.DragOptions"] = 
     """Settling velocity [sqrt(g d)] of a grain of ``diameter`` [d] in fluid at rest (s = rho_p/rho_f,
     R = (d/nu) sqrt((s-1) g d)), the root of the law's own force balance. ``law``: a law's name (its
     default constants), or drag options (a ``DragOptions``, e.g. ``scene.fluid.drag``, or their dict:
-    ``{"law": "ferguson-church", "c_inf": 1.0}``)."""
+    ``{"law": "ferguson-church", "c_inf": 1.0}``). The grain is alone (phi = 0), so a hindrance
+    exponent in the options has no effect."""
     args = (as_float("diameter", diameter), as_float("density_ratio", density_ratio),
             as_float("galileo_number", galileo_number))
     if isinstance(law, str):

@@ -92,6 +92,29 @@ def test_settling_with_the_drag_options_constants():
         pysed.drag.terminal_velocity(3, density_ratio=s, galileo_number=R)
 
 
+def test_a_lone_grain_settles_as_if_unhindered():
+    """Hindered drag multiplies the conductance by (1 - phi)^-n; a lone grain in fluid at rest has
+    phi = 0, so its settling velocity is the unhindered law's (the run loop asks for it to tell
+    moving grains from resting ones, and used to be refused for any exponent)."""
+    s, R = 2.0, 10.0
+    plain = pysed.drag.terminal_velocity("ferguson-church", density_ratio=s, galileo_number=R)
+    hindered = pysed.drag.terminal_velocity({"law": "ferguson-church", "hindrance_exponent": 3.0}, density_ratio=s,
+                                            galileo_number=R)
+    assert hindered == plain
+    with pytest.raises(pysed.ParameterError, match="drag.hindrance_exponent = -1"):
+        pysed.drag.terminal_velocity({"hindrance_exponent": -1.0}, density_ratio=s, galileo_number=R)
+
+
+def test_a_run_with_hindered_drag_writes_its_file(tmp_path):
+    scene = pysed.scenes.paper_water(0.5, bed={"thickness": 2.0}, domain={"length_x": 8.0},
+                                     fluid={"drag": {"hindrance_exponent": 3.0}})
+    sim = pysed.Simulation(scene)
+    sim.run(1.0, output=str(tmp_path / "run.h5"), sample_interval=0.25)
+    res = pysed.open(tmp_path / "run.h5")
+    assert res.scene.fluid.drag.hindrance_exponent == 3.0
+    assert len(res.timeseries["q_sat"]) >= 4 and np.all(np.isfinite(res.timeseries["q_sat"]))
+
+
 def test_prototype_collision_hertz_against_theory_and_the_cpp_law():
     # Undamped Hertz (Johnson 1985): delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), t_c = 2.9432 delta_max / v.
     e_eff, v, m_eff, r_eff = 1e5 / (2 * (1 - 0.25 ** 2)), 2.0, 0.5, 0.25
