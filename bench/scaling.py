@@ -8,6 +8,7 @@ bed's: flat (within 20 %) means the cost is linear in the number of grains. Beds
 and cached in bench/.cache/.
     python bench/scaling.py --json --threads 2
     python bench/scaling.py --lengths 100 1000 --time 2
+    python bench/scaling.py --threads 1 --repeat 3    # a shared machine: the median of 3, interleaved
 """
 from __future__ import annotations
 
@@ -20,7 +21,13 @@ import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import measure_simulation, print_json, scene_and_bed, shares_text  # noqa: E402
+from scenes import measure_simulation, print_json, repeated, scene_and_bed, shares_text  # noqa: E402
+
+
+def spread(r: dict) -> str:
+    """The repeats' range, when there were several."""
+    rates = r["repeats_particle_steps_per_second"]
+    return f" (median of {len(rates)}: {min(rates):.3g} to {max(rates):.3g})" if len(rates) > 1 else ""
 
 
 def main(argv=None) -> int:
@@ -31,15 +38,25 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, nargs="+", default=[2])
     ap.add_argument("--warmup", type=float, default=1.0, help="simulated time before measuring [sqrt(d/g)]")
     ap.add_argument("--time", type=float, default=2.0, help="simulated time measured [sqrt(d/g)]")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="measure each length this many times, the lengths interleaved, and report the median")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    if args.repeat < 1:
+        ap.error(f"--repeat {args.repeat} is invalid: at least 1")
     results = []
     for threads in args.threads:
+        beds = {length: scene_and_bed(args.preset, args.shields, length, threads) for length in args.lengths}
+        records = {length: [] for length in args.lengths}
+        for _ in range(args.repeat):  # interleaved: a slow minute of the machine falls on every length alike
+            for length, (scene, bed) in beds.items():
+                sim = pysed.Simulation(scene, bed=bed, threads=threads)
+                records[length].append(measure_simulation(sim, args.warmup, args.time))
+                print(f"# L = {length:g} d, {threads} thread(s): "
+                      f"{records[length][-1]['particle_steps_per_second']:.3g} particle-steps/s", file=sys.stderr, flush=True)
         rows = []
         for length in args.lengths:
-            scene, bed = scene_and_bed(args.preset, args.shields, length, threads)
-            sim = pysed.Simulation(scene, bed=bed, threads=threads)
-            r = measure_simulation(sim, args.warmup, args.time)
+            r = repeated(records[length])
             r.update(preset=args.preset, shields=args.shields, length=length, threads=threads,
                      seconds_per_particle_step=1.0 / r["particle_steps_per_second"])
             rows.append(r)
@@ -49,7 +66,8 @@ def main(argv=None) -> int:
             if not args.json:
                 print(f"{args.preset} L = {r['length']:g} d ({r['grains']} grains), {threads} thread(s): "
                       f"{r['particle_steps_per_second']:.3g} particle-steps/s, {1e9 * r['seconds_per_particle_step']:.1f} "
-                      f"ns per particle-step, x{r['cost_ratio_to_paper_size']:.2f} of the paper size's  |  {shares_text(r)}",
+                      f"ns per particle-step, x{r['cost_ratio_to_paper_size']:.2f} of the paper size's{spread(r)}  |  "
+                      f"{shares_text(r)}",
                       flush=True)
         results += rows
     if args.json:

@@ -41,10 +41,10 @@ def measure_simulation(sim: pysed.Simulation, warmup: float, duration: float) ->
     sim.reset_phase_times()
     steps0, t0 = sim.steps, sim.time
     with tempfile.TemporaryDirectory() as tmp:
-        wall0 = time.perf_counter()
+        wall0, cpu0 = time.perf_counter(), time.process_time()
         sim.run(warmup + duration, output=os.path.join(tmp, "run.h5"), sample_interval=0.5,
                 checkpoint_interval=max(duration / 2, 0.5))
-        wall = time.perf_counter() - wall0
+        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     p = sim.phase_times()
     core = p["neighbours"] + p["contacts"] + p["integration"] + p["external"]
     times = {"neighbours": p["neighbours"], "contacts": p["contacts"],
@@ -53,10 +53,23 @@ def measure_simulation(sim: pysed.Simulation, warmup: float, duration: float) ->
     steps = sim.steps - steps0
     grains = len(sim.grains)
     return {"grains": grains, "simulated_time": sim.time - t0, "steps": steps, "wall_seconds": wall,
-            "particle_steps_per_second": grains * steps / wall,
+            "cpu_seconds": cpu, "particle_steps_per_second": grains * steps / wall,
             "fluid_updates": sim.fluid.updates if sim.fluid is not None else 0,
             "phase_seconds": times, "phase_share": {k: v / wall for k, v in times.items()},
             "time_step": sim.time_step}
+
+
+def repeated(records: list) -> dict:
+    """One record for ``records``, repeats of one measurement (the same bed, scene and thread count:
+    the same work, so they differ only by the machine): the median repeat's record, with every
+    repeat's rate in ``repeats_particle_steps_per_second``. On a shared machine one lone run can
+    be off by a factor of 2 (the memory the neighbours use varies; docs/speed-accuracy.md), so
+    compare medians of repeats interleaved in time (--repeat), never one run with another."""
+    rates = [r["particle_steps_per_second"] for r in records]
+    median = sorted(records, key=lambda r: r["particle_steps_per_second"])[(len(records) - 1) // 2]
+    out = dict(median)
+    out["repeats_particle_steps_per_second"] = rates
+    return out
 
 
 def shares_text(r: dict) -> str:

@@ -6,6 +6,7 @@ one piece switched off (rotation, the Archimedes shear force, the turbulent clos
 fluid altogether), or one optional piece switched on (hindered drag n = 3, grain sleeping), and
 prints particle-steps per second and the cost relative to the preset. Off must never cost more.
     python bench/switches.py --json --size paper --threads 2
+    python bench/switches.py --threads 1 --repeat 3    # a shared machine: the median of 3, interleaved
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ import pysed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from scenes import measure_simulation, print_json, scene_and_bed, shares_text  # noqa: E402
+from scenes import measure_simulation, print_json, repeated, scene_and_bed, shares_text  # noqa: E402
 
 VARIANTS = {
     "preset": {},
@@ -49,8 +50,12 @@ def main(argv=None) -> int:
     ap.add_argument("--warmup", type=float, default=2.0)
     ap.add_argument("--time", type=float, default=3.0)
     ap.add_argument("--only", nargs="+", choices=list(VARIANTS), help="a subset of the variants")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="measure each variant this many times, the variants interleaved, and report the median")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    if args.repeat < 1:
+        ap.error(f"--repeat {args.repeat} is invalid: at least 1")
     names = args.only or list(VARIANTS)
     if "preset" not in names:
         names = ["preset"] + names
@@ -59,17 +64,25 @@ def main(argv=None) -> int:
     # Every variant starts from the same prepared bed (settled once, cached in bench/.cache/): the
     # variants change the physics of the run, not the bed.
     _, bed = scene_and_bed("paper-water", args.shields, None, args.threads, args.size)
+    records = {name: [] for name in names}
+    for _ in range(args.repeat):  # interleaved: a slow minute of the machine falls on every variant alike
+        for name in names:
+            sim = pysed.Simulation(scene_for(VARIANTS[name], args.shields, args.size), bed=bed, threads=args.threads)
+            records[name].append(measure_simulation(sim, args.warmup, args.time))
+            records[name][-1]["sleeping_at_end"] = sim.sleeping
+            print(f"# {name}: {records[name][-1]['particle_steps_per_second']:.3g} particle-steps/s", file=sys.stderr,
+                  flush=True)
     for name in names:
-        sim = pysed.Simulation(scene_for(VARIANTS[name], args.shields, args.size), bed=bed, threads=args.threads)
-        r = measure_simulation(sim, args.warmup, args.time)
-        r.update(variant=name, threads=args.threads, size=args.size, shields=args.shields,
-                 sleeping_at_end=sim.sleeping)
+        r = repeated(records[name])
+        r.update(variant=name, threads=args.threads, size=args.size, shields=args.shields)
         base = base or r
         r["cost_relative_to_preset"] = base["particle_steps_per_second"] / r["particle_steps_per_second"]
         results.append(r)
         if not args.json:
+            rates = r["repeats_particle_steps_per_second"]
+            spread = f" (median of {len(rates)}: {min(rates):.3g} to {max(rates):.3g})" if len(rates) > 1 else ""
             print(f"{name:34s} {r['particle_steps_per_second']:.3g} particle-steps/s, cost x{r['cost_relative_to_preset']:.2f}"
-                  f"  |  {shares_text(r)}", flush=True)
+                  f"{spread}  |  {shares_text(r)}", flush=True)
     if args.json:
         print_json(results)
     return 0

@@ -58,9 +58,14 @@ def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
     assert [r["length"] for r in rows] == [20.0, 40.0] and rows[1]["grains"] > 1.5 * rows[0]["grains"]
     assert rows[1]["cost_ratio_to_paper_size"] == 1.0  # the row nearest the paper's length is the unit
     w = _bench(repo_root, "switches.py", "--size", "small", "--only", "rotation off", "--time", "0.5", "--warmup",
-               "0.2", "--threads", "1", "--json")
+               "0.2", "--threads", "1", "--repeat", "2", "--json")
     assert [r["variant"] for r in w["results"]] == ["preset", "rotation off"]
-    assert all(r["particle_steps_per_second"] > 0 for r in w["results"])
+    for r in w["results"]:
+        # two repeats of the same work: the same steps, and the record is one of them (the median's)
+        rates = r["repeats_particle_steps_per_second"]
+        assert len(rates) == 2 and r["particle_steps_per_second"] == min(rates) and r["steps"] > 0
+        assert r["particle_steps_per_second"] == r["grains"] * r["steps"] / r["wall_seconds"]
+        assert 0 < r["cpu_seconds"]
 
 
 def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
