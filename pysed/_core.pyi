@@ -916,7 +916,7 @@ def terminal_velocity(law: str, diameter: typing.SupportsFloat | typing.Supports
 @typing.overload
 def terminal_velocity(options: DragOptions, diameter: typing.SupportsFloat | typing.SupportsIndex, density_ratio: typing.SupportsFloat | typing.SupportsIndex, galileo_number: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
-    Settling velocity [sqrt(g d)] of a grain in fluid at rest, from the force balance of the law and constants of these drag options
+    Settling velocity [sqrt(g d)] of a lone grain in fluid at rest, from the force balance of the law and constants of these drag options (a hindrance exponent has no effect there: phi = 0)
     """
 def top_boundary_names() -> list[str]:
     ...
