@@ -213,6 +213,8 @@ void Simulation::restore(const Grains& grains, double time, std::size_t steps, c
   check_finite("checkpoint time", time, "sqrt(d/g)");
   grains_ = grains;
   init_sleep();  // a checkpoint without sleep state (sleeping was off) starts with every grain awake
+  if (!options_.rotation)  // as at construction: rotation off keeps every w at 0 (the loops no longer read it)
+    for (auto* w : {&grains_.wx, &grains_.wy, &grains_.wz}) std::fill(w->begin(), w->end(), 0.0);
   time_ = time;
   steps_ = steps;
   peak_overlap_ = 0.0;
@@ -290,10 +292,11 @@ struct SleepConstants {
 // state: a grain woken in the last step (state 2) or pushed by the fluid's drag wakes (it moves from
 // the next pass on, after its contacts have all been evaluated once), one slow for long enough
 // falls asleep and stops.
-template <bool Drift, bool Owed, bool Drag, bool Sleep>
+// Without Spin (rotation off) the angular velocities stay 0 and the torques are neither read nor
+// integrated (they are still cleared: a force term may write them).
+template <bool Drift, bool Owed, bool Drag, bool Sleep, bool Spin>
 void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, double az, bool have_reference,
-                const SleepConstants& sc, double spin, std::size_t begin, std::size_t end, double& moved2_out,
-                int& bad_out) {
+                const SleepConstants& sc, std::size_t begin, std::size_t end, double& moved2_out, int& bad_out) {
   double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
   double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
@@ -310,8 +313,12 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   for (std::size_t i = begin; i < end; ++i) {
     const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
     const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
-    const double ex = tx[i] * ii[i] * spin, ey = ty[i] * ii[i] * spin, ez = tz[i] * ii[i] * spin;
-    double ux = vx[i], uy = vy[i], uz = vz[i], qx = wx[i], qy = wy[i], qz = wz[i];
+    double ex = 0.0, ey = 0.0, ez = 0.0, qx = 0.0, qy = 0.0, qz = 0.0;
+    if constexpr (Spin) {
+      ex = tx[i] * ii[i], ey = ty[i] * ii[i], ez = tz[i] * ii[i];
+      qx = wx[i], qy = wy[i], qz = wz[i];
+    }
+    double ux = vx[i], uy = vy[i], uz = vz[i];
     // Semi-implicit drag: v <- (v + h (a + c u_f)) / (1 + h c), c = k / m (0 for fixed grains).
     const double c = Drag ? h * dk[i] * im[i] : 0.0, inv = Drag ? 1.0 / (1.0 + c) : 1.0;
     for (int kick = 0; kick < (Owed ? 2 : 1); ++kick) {  // Owed: the previous step's closing half kick first
@@ -324,9 +331,11 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
         uy += h * gy;
         uz += h * gz;
       }
-      qx += h * ex;
-      qy += h * ey;
-      qz += h * ez;
+      if constexpr (Spin) {
+        qx += h * ex;
+        qy += h * ey;
+        qz += h * ez;
+      }
     }
     if constexpr (Sleep) {
       const double state = sleep[i];
@@ -350,7 +359,8 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
         ux *= keep, uy *= keep, uz *= keep, qx *= keep, qy *= keep, qz *= keep;
       }
     }
-    vx[i] = ux, vy[i] = uy, vz[i] = uz, wx[i] = qx, wy[i] = qy, wz[i] = qz;
+    vx[i] = ux, vy[i] = uy, vz[i] = uz;
+    if constexpr (Spin) wx[i] = qx, wy[i] = qy, wz[i] = qz;
     if constexpr (Drift) {
       const double px = x[i] + dt * ux, py = y[i] + dt * uy, pz = z[i] + dt * uz;
       x[i] = px, y[i] = py, z[i] = pz;
@@ -373,10 +383,12 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
 
 template <bool Drift, bool Owed>
 double Simulation::kick() {
-  return options_.sleep.enabled ? kick_all<Drift, Owed, true>() : kick_all<Drift, Owed, false>();
+  if (options_.rotation)
+    return options_.sleep.enabled ? kick_all<Drift, Owed, true, true>() : kick_all<Drift, Owed, false, true>();
+  return options_.sleep.enabled ? kick_all<Drift, Owed, true, false>() : kick_all<Drift, Owed, false, false>();
 }
 
-template <bool Drift, bool Owed, bool Sleep>
+template <bool Drift, bool Owed, bool Sleep, bool Spin>
 double Simulation::kick_all() {
   Grains& g = grains_;
   const std::size_t n = g.size();
@@ -388,7 +400,6 @@ double Simulation::kick_all() {
                      g.drag_uy.data(), g.drag_uz.data(), g.sleep_state.data(), g.sleep_clock.data(),
                      g.diameter.data()};
   const bool drag = g.drag_k.size() == n;
-  const double spin = options_.rotation ? 1.0 : 0.0;  // rotation off: torques unused, w stays 0
   SleepConstants sc;
   if constexpr (Sleep) {
     const SleepOptions& so = options_.sleep;
@@ -408,9 +419,9 @@ double Simulation::kick_all() {
     int b = 0;
     const std::size_t b0 = n * t / nt, b1 = n * (t + 1) / nt;
     if (drag)
-      kick_range<Drift, Owed, true, Sleep>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, spin, b0, b1, m, b);
+      kick_range<Drift, Owed, true, Sleep, Spin>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, b0, b1, m, b);
     else
-      kick_range<Drift, Owed, false, Sleep>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, spin, b0, b1, m, b);
+      kick_range<Drift, Owed, false, Sleep, Spin>(a, 0.5 * dt_, dt_, ax_, ay_, az_, have_reference, sc, b0, b1, m, b);
     moved2 = std::max(moved2, m);
     bad += b;
   }
@@ -565,7 +576,9 @@ void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev
   }
 }
 
-template <class Law>
+// Without Spin (rotation off: every w is 0) the contact point moves with the grains' centres, the
+// rolling springs stay at rest, and no torque is stored.
+template <class Law, bool Spin>
 double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction,
                    const std::int32_t* __restrict list, std::size_t begin, std::size_t end, double& peak_overlap) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
@@ -595,18 +608,23 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
     const double delta = rs - dist;
     // contact-point velocity of i relative to j: v_i - v_j + (r_i w_i + r_j w_j) x n
-    const double sx = ri * wx[i] + rj * wx[j], sy = ri * wy[i] + rj * wy[j], sz = ri * wz[i] + rj * wz[j];
-    const double vcx = vx[i] - vx[j] + (sy * nz - sz * ny);
-    const double vcy = vy[i] - vy[j] + (sz * nx - sx * nz);
-    const double vcz = vz[i] - vz[j] + (sx * ny - sy * nx);
+    double vcx = vx[i] - vx[j], vcy = vy[i] - vy[j], vcz = vz[i] - vz[j];
+    double dwx = 0.0, dwy = 0.0, dwz = 0.0;
+    if constexpr (Spin) {
+      const double sx = ri * wx[i] + rj * wx[j], sy = ri * wy[i] + rj * wy[j], sz = ri * wz[i] + rj * wz[j];
+      vcx += sy * nz - sz * ny;
+      vcy += sz * nx - sx * nz;
+      vcz += sx * ny - sy * nx;
+      dwx = wx[i] - wx[j], dwy = wy[i] - wy[j], dwz = wz[i] - wz[j];
+    }
     const double r_eff = ri * rj / rs;
     const double m_eff = 1.0 / (im[i] + im[j]);
     double xtx = htx[p], xty = hty[p], xtz = htz[p];
     double xrx = 0.0, xry = 0.0, xrz = 0.0, rtx = 0.0, rty = 0.0, rtz = 0.0;
     if constexpr (Law::has_rolling) xrx = hrx[p], xry = hry[p], xrz = hrz[p];
     double ffx, ffy, ffz, nfx, nfy, nfz;
-    lw.evaluate(1.0, delta, nx, ny, nz, vcx, vcy, vcz, wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j],
-                 r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz, ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
+    lw.evaluate(1.0, delta, nx, ny, nz, vcx, vcy, vcz, dwx, dwy, dwz, r_eff, m_eff, dt, xtx, xty, xtz, xrx, xry, xrz,
+                ffx, ffy, ffz, nfx, nfy, nfz, rtx, rty, rtz);
     // Results go to the compacted slot k (contiguous stores vectorise; scattered ones would not);
     // the new history is copied back to its pair afterwards. The pair's grains go there too: the
     // scatter then reads them in sequence instead of through list[k] and the pair arrays.
@@ -618,9 +636,11 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
     fx[k] = ffx;
     fy[k] = ffy;
     fz[k] = ffz;
-    tx[k] = nfx;
-    ty[k] = nfy;
-    tz[k] = nfz;
+    if constexpr (Spin) {
+      tx[k] = nfx;
+      ty[k] = nfy;
+      tz[k] = nfz;
+    }
     if constexpr (Law::has_rolling) {
       nrx[k] = xrx;
       nry[k] = xry;
@@ -662,7 +682,7 @@ struct ScatterArrays {
   double wake2;              // the squared sleep speed (with Sleep)
 };
 
-template <class Law, bool Sleep>
+template <class Law, bool Sleep, bool Spin>
 void scatter_strip(const PairArrays& a, const ScatterArrays& o, std::size_t begin, std::size_t end) {
   const std::int32_t *__restrict ci = a.ci, *__restrict cj = a.cj;
   const double *__restrict dia = a.dia, *__restrict im = a.im;
@@ -693,12 +713,13 @@ void scatter_strip(const PairArrays& a, const ScatterArrays& o, std::size_t begi
       sfx += fx[k];
       sfy += fy[k];
       sfz += fz[k];
-      stx += tx[k];
-      sty += ty[k];
-      stz += tz[k];
       gfx[j] -= fx[k];
       gfy[j] -= fy[k];
       gfz[j] -= fz[k];
+      if constexpr (!Spin) continue;  // rotation off: no torques
+      stx += tx[k];
+      sty += ty[k];
+      stz += tz[k];
       if constexpr (Law::has_rolling) {
         srx += rx[k];
         sry += ry[k];
@@ -712,13 +733,15 @@ void scatter_strip(const PairArrays& a, const ScatterArrays& o, std::size_t begi
         gtz[j] += rj * tz[k];
       }
     }
-    const double ri = 0.5 * dia[i];
     gfx[i] += sfx;
     gfy[i] += sfy;
     gfz[i] += sfz;
-    gtx[i] += ri * stx + srx;
-    gty[i] += ri * sty + sry;
-    gtz[i] += ri * stz + srz;
+    if constexpr (Spin) {
+      const double ri = 0.5 * dia[i];
+      gtx[i] += ri * stx + srx;
+      gty[i] += ri * sty + sry;
+      gtz[i] += ri * stz + srz;
+    }
   }
 }
 
@@ -726,13 +749,16 @@ void scatter_strip(const PairArrays& a, const ScatterArrays& o, std::size_t begi
 
 template <class Law>
 void Simulation::pair_forces(const Law& law, double dt_history) {
-  if (options_.sleep.enabled)
-    pair_forces_impl<Law, true>(law, dt_history);
-  else
-    pair_forces_impl<Law, false>(law, dt_history);
+  if (options_.rotation) {
+    if (options_.sleep.enabled) pair_forces_impl<Law, true, true>(law, dt_history);
+    else pair_forces_impl<Law, false, true>(law, dt_history);
+  } else {
+    if (options_.sleep.enabled) pair_forces_impl<Law, true, false>(law, dt_history);
+    else pair_forces_impl<Law, false, false>(law, dt_history);
+  }
 }
 
-template <class Law, bool Sleep>
+template <class Law, bool Sleep, bool Spin>
 void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   Grains& g = grains_;
   NeighbourList& L = list_;
@@ -785,7 +811,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s) {
       double strip_peak = 0.0;
-      worst = std::max(worst, pair_kernel(lw, arrays, dt, options_.max_overlap_fraction, list, sb[s],
+      worst = std::max(worst, pair_kernel<Law, Spin>(lw, arrays, dt, options_.max_overlap_fraction, list, sb[s],
                                           touching_end_[s], strip_peak));
       peak = std::max(peak, strip_peak);
     }
@@ -796,7 +822,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   // touch a grain at once and the summation order is the same for any thread count.
   const ScatterArrays out{g.fx.data(), g.fy.data(), g.fz.data(), g.tx.data(), g.ty.data(), g.tz.data(),
                           g.sleep_state.data(), options_.sleep.speed * options_.sleep.speed};
-  auto scatter = [&](int s) { scatter_strip<Law, Sleep>(arrays, out, sb[s], touching_end_[s]); };
+  auto scatter = [&](int s) { scatter_strip<Law, Sleep, Spin>(arrays, out, sb[s], touching_end_[s]); };
   if (ns == 1) {
     scatter(0);
   } else {

@@ -192,7 +192,9 @@ class Simulation {
   void compute_loads(const Law& law, double dt_history);
   template <class Law>
   void pair_forces(const Law& law, double dt_history);
-  template <class Law, bool Sleep>
+  /// Sleep: sleeping on; Spin: rotation on (off: no torques, w stays 0). Both chosen once per call,
+  /// as template arguments, so the loops pay for neither when it is off.
+  template <class Law, bool Sleep, bool Spin>
   void pair_forces_impl(const Law& law, double dt_history);
   template <class Law>
   void wall_forces(const Law& law, double dt_history);
@@ -202,7 +204,7 @@ class Simulation {
   /// value is not finite or there is no list yet).
   template <bool Drift, bool Owed>
   double kick();
-  template <bool Drift, bool Owed, bool Sleep>
+  template <bool Drift, bool Owed, bool Sleep, bool Spin>
   double kick_all();
   void rebuild();
   // The grains that moved more than skin/2 searched again (neighbour_rebuild), then the walls.
