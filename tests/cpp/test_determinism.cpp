@@ -30,6 +30,16 @@ sed::Grains sheared(int threads, std::uint64_t seed) {
   return sim.grains();
 }
 
+// A bed 20 d long and 4 d thick, settled for at most 3 sqrt(d/g).
+sed::Bed short_bed() {
+  sed::BedOptions b;
+  b.domain.length_x = 20;
+  b.domain.height_z = 50;
+  b.thickness = 4;
+  b.max_time = 3;
+  return sed::prepare_bed(b);
+}
+
 bool identical(const sed::Array<double>& a, const sed::Array<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
@@ -53,12 +63,7 @@ TEST_CASE("one and two threads give identical bytes", "[determinism][threads]") 
 }
 
 TEST_CASE("stepping in chunks gives the same bytes as stepping at once", "[determinism]") {
-  sed::BedOptions b;
-  b.domain.length_x = 20;
-  b.domain.height_z = 50;
-  b.thickness = 4;
-  b.max_time = 3;
-  const auto bed = sed::prepare_bed(b);
+  const auto bed = short_bed();
   sed::SimulationOptions o;
   o.domain = bed.domain;
   auto run = [&](std::initializer_list<std::size_t> chunks) {
@@ -130,12 +135,7 @@ TEST_CASE("rotation switched off runs exactly as rotation locked by infinite ine
 }
 
 TEST_CASE("restoring a spinning state with rotation switched off stops every spin", "[determinism][rotation]") {
-  sed::BedOptions b;
-  b.domain.length_x = 20;
-  b.domain.height_z = 50;
-  b.thickness = 4;
-  b.max_time = 3;
-  const auto bed = sed::prepare_bed(b);
+  const auto bed = short_bed();
   sed::SimulationOptions o;
   o.domain = bed.domain;
   sed::Simulation spinning(o, bed.grains);
