@@ -227,6 +227,13 @@ void NeighbourList::build(Grains& g, const DomainOptions& dom, int max_strips, i
                          " d) is too narrow for grains of diameter " + detail::format_value(dmax) +
                          ": each periodic side must be at least (largest diameter + skin) / 100");
   length_x_ = Lx, width_y_ = Wy, cutoff_ = cutoff, cell_x_ = cell_x, cell_y_ = cell_y;
+  for (int s = -128; s < 128; ++s) {  // the same products as offset_x = shift_x * Lx below
+    const std::int8_t shift = static_cast<std::int8_t>(s);
+    offset_table_x_[s + 128] = shift * Lx;
+    offset_table_y_[s + 128] = shift * Wy;
+  }
+  offset_table_x_[free_slot_shift + 128] = free_slot_offset;  // |shift| <= kx + 1 <= 101 for a pair
+  offset_table_y_[free_slot_shift + 128] = 0.0;
   ncx_ = ncx, ncy_ = ncy, kx_ = kx, ky_ = ky;
   // The columns within reach along y of each column row cy, with their images, grouped by
   // column: in a box narrower than 2 ky + 1 columns (the paper's 1 d wide box has a single column)
@@ -378,7 +385,7 @@ std::vector<std::size_t> NeighbourList::relayout(const std::vector<std::uint8_t>
       const std::size_t extra = std::max<std::size_t>(8, static_cast<std::size_t>(std::ceil(spare_ * count)));
       for (std::size_t k = 0; k < extra; ++k) {
         free[s].push_back(ni.size());
-        push(0, 0, 0, 0);
+        push(0, 0, free_slot_shift, 0);
         for (auto& h : nh) h.push_back(0.0);
       }
     }
@@ -480,7 +487,8 @@ void NeighbourList::refresh(Grains& g, const std::vector<std::int32_t>& moved) {
     for (int s = 0; s < ns; ++s) {
       for (auto it = leaving[s].rbegin(); it != leaving[s].rend(); ++it) {
         const std::size_t p = *it;
-        shift_x[p] = shift_y[p] = 0;
+        shift_x[p] = free_slot_shift;
+        shift_y[p] = 0;
         offset_x[p] = free_slot_offset;
         offset_y[p] = 0.0;
         for (auto* h : hist) (*h)[p] = 0.0;

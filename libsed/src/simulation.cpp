@@ -484,7 +484,10 @@ namespace {
 
 struct PairArrays {
   const std::int32_t *__restrict pi, *__restrict pj;
-  const double *__restrict ox, *__restrict oy;
+  // Each pair's periodic image shifts and the offsets [d] they index (NeighbourList::offset_table_x):
+  // two bytes a pair read instead of two doubles, the tables staying in L1.
+  const std::int8_t *__restrict shx, *__restrict shy;
+  const double *__restrict xo, *__restrict yo;
   double *__restrict htx, *__restrict hty, *__restrict htz, *__restrict hrx, *__restrict hry, *__restrict hrz;
   const double *__restrict x, *__restrict y, *__restrict z, *__restrict vx, *__restrict vy, *__restrict vz;
   const double *__restrict wx, *__restrict wy, *__restrict wz, *__restrict dia, *__restrict im;
@@ -513,7 +516,8 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
                              std::size_t begin, std::size_t end, bool reset_all) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict dia = a.dia;
-  const double *__restrict ox = a.ox, *__restrict oy = a.oy;
+  const std::int8_t *__restrict shx = a.shx, *__restrict shy = a.shy;
+  const double *__restrict xo = a.xo, *__restrict yo = a.yo;
   double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
   double *__restrict hrx = a.hrx, *__restrict hry = a.hry, *__restrict hrz = a.hrz;
   const double* __restrict sl = a.sleep;
@@ -521,7 +525,7 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
 #pragma omp simd
     for (std::size_t p = begin; p < end; ++p) {
       const std::int32_t i = pi[p], j = pj[p];
-      const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+      const double dx = x[j] + xo[shx[p]] - x[i], dy = y[j] + yo[shy[p]] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
       const bool touching = dx * dx + dy * dy + dz * dz < rs * rs;
       std::uint8_t evaluate = touching ? 1 : 0;
@@ -539,7 +543,7 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
 #pragma omp simd
     for (std::size_t p = begin; p < end; ++p) {
       const std::int32_t i = pi[p], j = pj[p];
-      const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+      const double dx = x[j] + xo[shx[p]] - x[i], dy = y[j] + yo[shy[p]] - y[i], dz = z[j] - z[i];
       const double rs = 0.5 * (dia[i] + dia[j]);
       std::uint8_t evaluate = dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
       if constexpr (Sleep) evaluate &= awake_pair(sl[i], sl[j]);
@@ -567,7 +571,7 @@ void reset_ended(const PairArrays& a, const std::int32_t* prev, std::size_t prev
     if (k < now_end && now[k] == p) continue;
     if constexpr (Sleep) {
       const std::int32_t i = a.pi[p], j = a.pj[p];
-      const double dx = a.x[j] + a.ox[p] - a.x[i], dy = a.y[j] + a.oy[p] - a.y[i], dz = a.z[j] - a.z[i];
+      const double dx = a.x[j] + a.xo[a.shx[p]] - a.x[i], dy = a.y[j] + a.yo[a.shy[p]] - a.y[i], dz = a.z[j] - a.z[i];
       const double rs = 0.5 * (a.dia[i] + a.dia[j]);
       if (dx * dx + dy * dy + dz * dz < rs * rs) continue;  // asleep together, still touching
     }
@@ -582,7 +586,8 @@ template <class Law, bool Spin>
 double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_overlap_fraction,
                    const std::int32_t* __restrict list, std::size_t begin, std::size_t end, double& peak_overlap) {
   const std::int32_t *__restrict pi = a.pi, *__restrict pj = a.pj;
-  const double *__restrict ox = a.ox, *__restrict oy = a.oy;
+  const std::int8_t *__restrict shx = a.shx, *__restrict shy = a.shy;
+  const double *__restrict xo = a.xo, *__restrict yo = a.yo;
   double *__restrict htx = a.htx, *__restrict hty = a.hty, *__restrict htz = a.htz;
   double *__restrict hrx = a.hrx, *__restrict hry = a.hry, *__restrict hrz = a.hrz;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
@@ -600,7 +605,7 @@ double pair_kernel(const Law lw, const PairArrays& a, double dt, double max_over
   for (std::size_t k = begin; k < end; ++k) {
     const std::size_t p = static_cast<std::size_t>(list[k]);
     const std::int32_t i = pi[p], j = pj[p];
-    const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+    const double dx = x[j] + xo[shx[p]] - x[i], dy = y[j] + yo[shy[p]] - y[i], dz = z[j] - z[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     const double ri = 0.5 * dia[i], rj = 0.5 * dia[j], rs = ri + rj;
     const double dist = std::sqrt(d2);  // every pair here touches (compact_touching)
@@ -770,7 +775,8 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
     if (b->size() < np) b->resize(np);
   const double dt = dt_history;
   const std::int32_t *pi = L.pair_i.data(), *pj = L.pair_j.data();
-  const double *ox = L.offset_x.data(), *oy = L.offset_y.data();
+  const std::int8_t *shx = L.shift_x.data(), *shy = L.shift_y.data();
+  const double *xo = L.offset_table_x(), *yo = L.offset_table_y();
   double *htx = L.hist_tx.data(), *hty = L.hist_ty.data(), *htz = L.hist_tz.data();
   double *hrx = L.hist_rx.data(), *hry = L.hist_ry.data(), *hrz = L.hist_rz.data();
   const double *x = g.x.data(), *y = g.y.data(), *z = g.z.data();
@@ -782,7 +788,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   double *rx = pr_x_.data(), *ry = pr_y_.data(), *rz = pr_z_.data();
   double worst = -1.0, peak = 0.0;
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
-  const PairArrays arrays{pi, pj, ox, oy, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
+  const PairArrays arrays{pi, pj, shx, shy, xo, yo, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
                           fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
                           nr_x_.data(), nr_y_.data(), nr_z_.data(), g.sleep_state.data(), pc_i_.data(),
                           pc_j_.data()};
@@ -838,7 +844,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
     double wr = -1;
     for (std::size_t p = 0; p < np; ++p) {
       const std::int32_t i = pi[p], j = pj[p];
-      const double dx = x[j] + ox[p] - x[i], dy = y[j] + oy[p] - y[i], dz = z[j] - z[i];
+      const double dx = x[j] + xo[shx[p]] - x[i], dy = y[j] + yo[shy[p]] - y[i], dz = z[j] - z[i];
       const double ri = 0.5 * dia[i], rj = 0.5 * dia[j];
       const double r = (ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz)) / (2.0 * std::min(ri, rj));
       if (r > wr) wr = r, wp = p;
@@ -848,7 +854,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
     const double delta = wr * 2.0 * std::min(ri, rj);
     const double m_eff = 1.0 / (im[i] + im[j]);
     const double k = law.normal.stiffness(delta, ri * rj / (ri + rj));
-    const double dx = x[j] + ox[wp] - x[i], dy = y[j] + oy[wp] - y[i], dz = z[j] - z[i];
+    const double dx = x[j] + xo[shx[wp]] - x[i], dy = y[j] + yo[shy[wp]] - y[i], dz = z[j] - z[i];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double vn = ((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy + (vz[i] - vz[j]) * dz) / dist;
     std::ostringstream m;

@@ -311,6 +311,13 @@ TEST_CASE("a refresh lists exactly the pairs whose references are within reach, 
           reference.z = L.reference_z();
           REQUIRE(listed(L) == brute_force(reference, dom, skin));
           CHECK(L.pairs() == listed(L).size());
+          // The pair loops read each slot's offset through its shift: the same value, free slots
+          // (offset 1e100: never touching) included.
+          std::size_t mismatched = 0;
+          for (std::size_t p = 0; p < L.size(); ++p)
+            mismatched += L.offset_table_x()[L.shift_x[p]] != L.offset_x[p] ||
+                          L.offset_table_y()[L.shift_y[p]] != L.offset_y[p];
+          CHECK(mismatched == 0);
           std::size_t carried = 0;
           for (std::size_t p = 0; p < L.size(); ++p) {
             if (!live(p)) continue;

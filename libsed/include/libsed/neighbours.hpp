@@ -55,9 +55,16 @@ class NeighbourList {
   /// strip without room makes the list be copied with new spare slots. The same box as the last
   /// build(); the list is the same for any thread count.
   void refresh(Grains& grains, const std::vector<std::int32_t>& moved);
-  /// A free slot holds no pair: its offset_x is this (no grain touches across 1e100 d) and it
-  /// has no history.
+  /// A free slot holds no pair: its offset_x is this (no grain touches across 1e100 d), its
+  /// shift_x is free_slot_shift (which the offset tables map to the same offset), and it has no
+  /// history.
   static constexpr double free_slot_offset = 1e100;
+  static constexpr std::int8_t free_slot_shift = 127;
+  /// The offsets [d] of the image shifts, indexed by the shift itself (-128 to 127):
+  /// offset_table_x()[shift_x[p]] == offset_x[p] for every slot, free ones included. The pair
+  /// loops read these instead of offset_x/offset_y: two bytes a pair instead of two doubles.
+  const double* offset_table_x() const { return offset_table_x_.data() + 128; }
+  const double* offset_table_y() const { return offset_table_y_.data() + 128; }
 
   double skin() const { return skin_; }
   /// Slots of the pair arrays (pairs and free slots).
@@ -98,6 +105,7 @@ class NeighbourList {
   double skin_;
   std::size_t builds_ = 0, refreshes_ = 0, refreshed_grains_ = 0;
   Array<double> x0_, y0_, z0_;  // references
+  std::array<double, 256> offset_table_x_{}, offset_table_y_{};  // see offset_table_x(); set by build()
   // The geometry of the last build: box, column grid, ownership strips.
   double length_x_ = 0, width_y_ = 0, cutoff_ = 0, cell_x_ = 0, cell_y_ = 0, strip_width_ = 0;
   int ncx_ = 1, ncy_ = 1, kx_ = 1, ky_ = 1, strip_count_ = 1;
