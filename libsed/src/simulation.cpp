@@ -788,8 +788,8 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   double *rx = pr_x_.data(), *ry = pr_y_.data(), *rz = pr_z_.data();
   double worst = -1.0, peak = 0.0;
   const Law lw = law;  // a local copy: the compiler then knows no store in the loop changes it
-  const PairArrays arrays{pi, pj, shx, shy, xo, yo, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz, dia, im,
-                          fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
+  const PairArrays arrays{pi, pj, shx, shy, xo, yo, htx, hty, htz, hrx, hry, hrz, x, y, z, vx, vy, vz, wx, wy, wz,
+                          dia, im, fx, fy, fz, tx, ty, tz, rx, ry, rz, nh_x_.data(), nh_y_.data(), nh_z_.data(),
                           nr_x_.data(), nr_y_.data(), nr_z_.data(), g.sleep_state.data(), pc_i_.data(),
                           pc_j_.data()};
 
