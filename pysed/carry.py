@@ -168,12 +168,18 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
 def keep_unfinished(points: str, into: str) -> int:
     """Carries every unfinished run file of ``points`` (a sweep's ``points/`` folder) that has a
     checkpoint into ``into``, where that has none of it or an earlier one; returns how many it
-    wrote. A file that cannot be read consistently now (the run writes it) is left for the next call."""
+    wrote. A finished run's carried copy in ``into`` is removed (a sweep interrupted after the point
+    finished has not dropped it yet). A file that cannot be read consistently now (the run writes it)
+    is left for the next call."""
     if not os.path.isdir(points):
         return 0
     written = 0
     for name in sorted(os.listdir(points)):
         if not name.endswith(".h5") or name.endswith(".stale.h5"):
+            continue
+        if _finished(os.path.join(points, name)):
+            if os.path.exists(os.path.join(into, name)):
+                os.remove(os.path.join(into, name))
             continue
         t = _checkpoint_time(os.path.join(points, name))
         if not math.isfinite(t):

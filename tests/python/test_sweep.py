@@ -417,6 +417,22 @@ def test_a_point_carried_to_another_machine_goes_on_from_its_checkpoint(client, 
         assert ds[key].item() == whole[key].item(), key
 
 
+def test_keep_drops_the_carried_copy_of_a_point_finished_since(tmp_path):
+    """A sweep interrupted right after a point finished has not dropped that point's carried copy
+    from in-progress/ yet: the next keep drops it, and carries nothing for it."""
+    import shutil
+    out, name = tmp_path / "sweep", "shields-0.4"
+    (out / "points").mkdir(parents=True)
+    run_file = out / "points" / f"{name}.h5"
+    sim = pysed.Simulation(sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.4}), 1))
+    sim.run(2.0, output=str(run_file), sample_interval=0.5, checkpoint_interval=1.0, stop=lambda: sim.time >= 1.0 - 1e-9)
+    assert sweeps.keep(out) == 1 and (out / "in-progress" / f"{name}.h5").exists()
+    pysed.resume(str(run_file)).run(2.0, output=str(run_file), sample_interval=0.5, checkpoint_interval=1.0)
+    assert pysed.open(run_file).summary()["status"] == "finished"
+    assert sweeps.keep(out) == 0
+    assert not (out / "in-progress" / f"{name}.h5").exists()
+
+
 def test_a_point_starts_from_another_point_s_final_state(client, tmp_path, capsys):
     out = tmp_path / "warm"
     spec = {"scene": BASE, "grid": {"shields": [0.3, 0.5]}, "run": {"until": 2.0, "sample_interval": 0.5},
