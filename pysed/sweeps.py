@@ -69,7 +69,10 @@ across its cases. The specification and every point's scene are checked before a
 runs (a bad value is refused at once, naming the point); a point that fails when it runs (a run
 refused when it is built, an instability) is recorded with its error and the others go on; a
 worker that dies mid-point is replaced and its point continues from its last checkpoint on
-another worker.
+another worker. A point whose workers all die (Dask's ``allowed-failures`` times over:
+``KilledWorker``, typically memory) is recorded as failed, its ``action`` saying it was lost and
+its checkpoint kept; the points that waited on it (its start point's dependants, its twins'
+copies) are failed by Dask without running and say so; the next run of the sweep runs them all.
 """
 from __future__ import annotations
 
@@ -660,6 +663,7 @@ class _SweepJob:
             else:
                 self.todo.append((name, params))
         self.futures: dict = {}
+        self.task_names: dict = {}  # Dask key -> point name (the points sent by this job)
         self.conn = None
         self.stop_name = f"pysed-sweep-stop-{os.getpid()}-{_time.time_ns()}"
         self.save_manifest()
@@ -740,6 +744,7 @@ class _SweepJob:
                     twins.setdefault(key, fut)
             sent[name] = fut
             self.futures[fut] = name
+            self.task_names[fut.key] = name
 
     def _collect(self, fut) -> None:
         name = self.futures[fut]
@@ -747,7 +752,7 @@ class _SweepJob:
             rec = fut.result()
         except Exception as err:  # noqa: BLE001 - e.g. KilledWorker after repeated worker deaths
             rec = {"name": name, "file": os.path.join(self.folder, name + ".h5"), "status": "failed",
-                   "error": f"{type(err).__name__}: {err}", "action": "lost"}
+                   "error": f"{type(err).__name__}: {err}", "action": lost_action(err, name, self.task_names)}
         self.records[name] = rec
         self.save_manifest()
         if self.bar is not None:
@@ -789,6 +794,24 @@ class _SweepJob:
             self.conn = None
         if self.bar is not None:
             self.bar.close()
+
+
+def lost_action(err: BaseException, name: str, task_names: Mapping[Any, str]) -> str:
+    """What a point whose future raised ``err`` instead of returning its record went through, for
+    its ``action``: Dask's KilledWorker names the task whose workers died, this point's own or
+    that of the point it waited on (its start point, or the same run it copies), which Dask
+    then fails too without running this one. ``task_names`` maps Dask keys to point names."""
+    task = getattr(err, "task", None) if type(err).__name__ == "KilledWorker" else None
+    if task is None:
+        return "lost"
+    dead = getattr(err, "allowed_failures", None)
+    times = f"{dead + 1} workers" if isinstance(dead, int) else "the workers"
+    other = task_names.get(task)
+    if other is not None and other != name:
+        return (f"not started: it waited on point {other}, which was lost ({times} died running it); "
+                "run the sweep again to run both")
+    return (f"lost: {times} died running it (out of memory, or a crash: see the worker logs); its last "
+            "checkpoint is kept, so running the sweep again resumes it")
 
 
 def interrupt_all(jobs: list, timeout: float = 120.0) -> list:

@@ -228,6 +228,56 @@ def test_summaries_stand_for_deleted_run_files_and_a_longer_run_extends_a_point(
     assert ext["q_sat"].item() == whole["q_sat"].item() and ext["time"].item() == pytest.approx(3.0, abs=0.01)
 
 
+def test_a_point_lost_with_its_workers_says_so_and_so_does_a_point_that_waited_on_it(tmp_path, monkeypatch):
+    """Dask's KilledWorker (every worker that ran a task died) reaches the point whose run it was and
+    each point that waited on it (a start point's dependants, a same-run twin's copies), which Dask
+    fails without running: the first is recorded as lost with its checkpoint kept, the others as not
+    started because of it, and the next run of the sweep runs all of them again."""
+    from distributed.scheduler import KilledWorker
+    spec = {"scene": BASE, "grid": {"shields": [0.3, 0.4]}, "run": {"until": 2.0, "sample_interval": 0.5}}
+    out = tmp_path / "sweep"
+    futures = []
+
+    class Worker:
+        address = "tcp://127.0.0.1:40000"
+
+    class Future:
+        def __init__(self, key):
+            self.key = key
+
+        def result(self):  # the first point's workers died: Dask fails both with its KilledWorker
+            raise KilledWorker(futures[0].key, Worker(), 3)
+
+    class Client:
+        def submit(self, fn, name, *args, key, pure, priority):
+            futures.append(Future(key))
+            return futures[-1]
+
+    class Connection:
+        def __init__(self, scheduler, workers):
+            self.client = Client()
+
+        def close(self):
+            pass
+    monkeypatch.setattr(sweeps, "_Connection", Connection)
+    job = sweeps._SweepJob(spec, output=str(out), progress=False)
+    job.submit(None)
+    assert [job.futures[f] for f in futures] == ["shields-0.3", "shields-0.4"]
+    for fut in futures:
+        job._collect(fut)
+    manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
+    lost, waited = manifest["shields-0.3"], manifest["shields-0.4"]
+    assert lost["status"] == waited["status"] == "failed"
+    assert lost["error"].startswith("KilledWorker: ") and "4 different workers" in lost["error"]
+    assert lost["action"].startswith("lost: 4 workers died running it") and "resumes it" in lost["action"]
+    assert waited["action"].startswith("not started: it waited on point shields-0.3, which was lost")
+    # any other failure of the future itself stays a plain "lost"
+    assert sweeps.lost_action(OSError("connection reset"), "shields-0.3", job.task_names) == "lost"
+    # neither counts as done: the next run sends both again
+    assert [name for name, _ in sweeps._SweepJob(spec, output=str(out), progress=False).todo] == [
+        "shields-0.3", "shields-0.4"]
+
+
 def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
     out = tmp_path / "sweep"
     # two long points (checkpointed every 2 sqrt(d/g)) and two short ones
