@@ -26,6 +26,7 @@ command to go on), so the points run in parallel on the Dask workers. Writes int
     python bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
     python bench/accuracy.py --size small --until 30 --only fluid.update_interval -o /tmp/acc  # a quick look
     python bench/accuracy.py --keep -o bench/results/accuracy   # before a session ends: carry the points in flight
+    python bench/accuracy.py --until 1500 -o bench/results/accuracy --report   # the table so far (the sweep's options)
 """
 from __future__ import annotations
 
@@ -199,7 +200,7 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
             name, value, group = "fast", None, "combined"  # every cost setting at its cheapest (see main)
         rows.append({"group": group, "setting": name, "value": value,
                      "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
-                     "wall_seconds": float(ds["wall_seconds"].values[k]),
+                     "wall_seconds": float(ds["wall_seconds"].values[k]), "time": float(ds["time"].values[k]),
                      "cpu_seconds": (cpu_seconds(folder, ds["file"].values[k]) if folder and "file" in ds
                                      else math.nan),
                      "status": str(ds["status"].values[k])})
@@ -283,11 +284,21 @@ def write_outputs(rows, cheapest, folder, target, args):
              "reference contains the preset's own; the last column is the setting's own effect).", "",
              "| group | setting | value | q_sat | error vs reference | change from preset | wall [s] | CPU [s] |",
              "|---|---|---|---|---|---|---|---|"]
+    unfinished = [r for r in rows if r["status"] != "finished"]
+    if unfinished:
+        lines[1:1] = ["", f"**Interim** (`--report`): {len(rows) - len(unfinished)} of {len(rows)} points finished; the "
+                      "others are still running or not started, and what follows from them is not known yet."]
     for r in rows:
+        if r["status"] != "finished":
+            where = f"at t = {r['time']:.0f}" if math.isfinite(r["time"]) else ""
+            lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['status']} {where} | | | | |")
+            continue
         change = (f"{100 * r['change_from_preset']:+.1f} % +- {100 * r['change_uncertainty']:.1f}"
                   if math.isfinite(r["change_from_preset"]) else "")
+        error = (f"{100 * r['error']:+.1f} % +- {100 * r['error_uncertainty']:.1f}" if math.isfinite(r["error"])
+                 else "(no reference yet)")
         lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "
-                     f"{100 * r['error']:+.1f} % +- {100 * r['error_uncertainty']:.1f} | {change} | "
+                     f"{error} | {change} | "
                      f"{r['wall_seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |")
     lines += ["", f"Cheapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
@@ -310,6 +321,7 @@ def write_outputs(rows, cheapest, folder, target, args):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     # the cost: CPU seconds where every point has them (one thread a point: its time alone on a
     # core, whatever else ran beside it), else the wall time
+    rows = [r for r in rows if r["status"] == "finished"]  # (an interim report's others have no cost yet)
     cpu = all(math.isfinite(r.get("cpu_seconds", math.nan)) for r in rows)
     cost_key, cost_label = ("cpu_seconds", "CPU time per point [s]") if cpu else ("wall_seconds", "wall time per point [s]")
     for axis in sorted({r["setting"] for r in rows}):
@@ -325,7 +337,12 @@ def write_outputs(rows, cheapest, folder, target, args):
             fy.append(100 * best)
     ax.step(fx, fy, where="post", color="k", lw=1, label="Pareto front")
     ax.axhline(100 * target, color="0.5", ls=":", label=f"{100 * target:g} % target")
-    ax.set(xscale="log", xlabel=cost_label, ylabel="|q_sat error| [%]",
+    if front:
+        ax.set(xscale="log")
+    else:  # an interim report before the reference has finished: no error is known yet
+        ax.text(0.5, 0.5, "no error against the reference yet (it has not finished)", transform=ax.transAxes,
+                ha="center", va="center")
+    ax.set(xlabel=cost_label, ylabel="|q_sat error| [%]",
            title=f"accuracy against cost, {args.preset} at Shields {args.shields:g}")
     ax.legend(fontsize=6)
     fig.tight_layout()
@@ -351,6 +368,8 @@ def main(argv=None) -> int:
     ap.add_argument("--keep", action="store_true", help="carry the unfinished points into OUTPUT/runs/in-progress/ "
                     "(a few MB each, meant to be committed: the next run, on any machine, resumes them) and stop; "
                     "safe while the sweep runs")
+    ap.add_argument("--report", action="store_true", help="write the table and the plot from the points finished so "
+                    "far (pysed.sweeps.results), marked interim, and stop: runs nothing, safe while the sweep runs")
     args = ap.parse_args(argv)
     if args.keep:
         print(f"{pysed.sweeps.keep(os.path.join(args.output, 'runs'))} unfinished point(s) carried into "
@@ -364,6 +383,15 @@ def main(argv=None) -> int:
         ds = pysed.sweep(spec_for(args, axes, extra), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
                          workers=args.workers, progress=not args.json)
         return ds, *analyse(ds, axes, args.target, os.path.join(args.output, "runs"))
+    if args.report:
+        rows, cheapest = analyse(pysed.sweeps.results(spec_for(args, axes), output=os.path.join(args.output, "runs")),
+                                 axes, args.target, os.path.join(args.output, "runs"))
+        write_outputs(rows, cheapest, args.output, args.target, args)
+        if args.json:
+            print(json.dumps({"points": rows, "cheapest_under_target": cheapest}, default=str))
+        else:
+            print(open(os.path.join(args.output, "accuracy.md")).read())
+        return 0
     ds, rows, cheapest = run()
     # every axis chosen (the averaging window has no cheaper side): the combination is run too, to
     # see that the settings' errors do not add up past the target

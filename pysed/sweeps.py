@@ -58,6 +58,9 @@ On disk, under ``output``::
     in-progress/<name>.h5  an unfinished point carried for another machine (:func:`keep`,
                         :mod:`pysed.carry`): copied into points/ and resumed by the next run there
 
+An interim look: :func:`results` gathers what a sweep has so far (finished points, the others
+marked unfinished or missing) without running or writing anything, safe beside a running sweep.
+
 Resuming: running the same sweep again skips every point whose file (or, without one, whose
 summary) is finished with the same scene, resumes interrupted points from their checkpoints
 (bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
@@ -1052,6 +1055,48 @@ def gather(spec: Mapping[str, Any], names: list[str], points: list[dict], record
     return ds
 
 
+def results(spec: Union[Mapping[str, Any], str, os.PathLike], *,
+            output: Optional[Union[str, os.PathLike]] = None):
+    """A sweep's results so far, as the ``xarray.Dataset`` :func:`sweep` returns, without running
+    or writing anything: safe beside the sweep while it runs, and on another machine from its
+    committed summaries and carried runs. For an interim look at a sweep that takes days.
+
+    ``spec`` and ``output`` as for :func:`sweep`. A finished point (its run file or summary, the
+    same scene run to its ``until``) has status ``"finished"`` and its results; a point with a
+    checkpoint of its scene to go on from (in ``points/`` or carried in ``in-progress/``) has
+    ``"unfinished"`` and ``time`` the checkpoint's; every other point ``"missing"`` (not started,
+    its scene changed since, or started from another point's state and not finished)."""
+    from .carry import FOLDER
+    from .runfile import Result
+    if isinstance(spec, (str, os.PathLike)):
+        if output is None:
+            output = os.path.splitext(os.fspath(spec))[0]
+        spec = load_spec(spec)
+    spec = _check_spec(spec)
+    output = os.fspath(output or "sweep")
+    folder = os.path.join(output, "points")
+    points = expand(spec)
+    names = [point_name(p) for p in points]
+    starts = start_scenes(spec)
+    records = {}
+    for name, params in zip(names, points):
+        scene = point_spec(spec["scene"], params)
+        rec = _skip_if_finished(name, scene, spec["run"], folder, starts.get(name))
+        if rec is None and name not in (spec.get("start_from") or {}):
+            key = point_identity(scene, spec["run"])
+            for path in (os.path.join(folder, name + ".h5"), os.path.join(output, FOLDER, name + ".h5")):
+                if _resumable(path, key):
+                    try:
+                        time = Result(path).checkpoint_time
+                    except Exception:  # noqa: BLE001 - being written: the other copy, or nothing
+                        continue
+                    rec = {"name": name, "file": path, "status": "unfinished", "summary": {"time": time}}
+                    break
+        if rec is not None:
+            records[name] = rec
+    return gather(spec, names, points, records)
+
+
 def open_sweep(path: Union[str, os.PathLike]):
     """The gathered results of a sweep folder (or its ``sweep.nc``) as an ``xarray.Dataset``."""
     import xarray as xr
@@ -1061,4 +1106,5 @@ def open_sweep(path: Union[str, os.PathLike]):
     return xr.load_dataset(path, engine="h5netcdf")
 
 
-__all__ = ["expand", "gather", "keep", "load_spec", "open_sweep", "point_name", "point_spec", "run_point", "sweep"]
+__all__ = ["expand", "gather", "keep", "load_spec", "open_sweep", "point_name", "point_spec", "results", "run_point",
+           "sweep"]

@@ -88,6 +88,18 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert all(0 < p["cpu_seconds"] for p in r["points"])
     assert "| CPU [s] |" in (out / "accuracy.md").read_text()
     assert (out / "pareto.png").exists() and "| setting |" in (out / "accuracy.md").read_text()
+    assert "Interim" not in (out / "accuracy.md").read_text()
+    # read back without running anything (--report, pysed.sweeps.results): the same records; asked
+    # for longer runs, every point is unfinished at the time its run reached, and the table says so
+    again = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "1.5", "--only", "fluid.update_interval",
+                   "-o", str(out), "--report", "--json")
+    assert [(p["setting"], p["value"], p["q_sat"], p["error"]) for p in again["points"]] == [
+        (p["setting"], p["value"], p["q_sat"], p["error"]) for p in r["points"]]
+    longer = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "3", "--only", "fluid.update_interval",
+                    "-o", str(out), "--report", "--json")
+    assert all(p["status"] == "unfinished" and p["time"] == pytest.approx(1.5, abs=0.01) for p in longer["points"])
+    assert "**Interim** (`--report`): 0 of 5 points finished" in (out / "accuracy.md").read_text()
+    assert (out / "pareto.png").exists()
     # the dashpot follows the stiffness so that every pair keeps the preset's restitution (a fixed
     # dashpot would make stiffer contacts more elastic): the collisions the C++ contact loop gives
     sys.path.insert(0, os.path.join(repo_root, "bench"))

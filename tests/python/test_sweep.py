@@ -278,6 +278,29 @@ def test_a_point_lost_with_its_workers_says_so_and_so_does_a_point_that_waited_o
         "shields-0.3", "shields-0.4"]
 
 
+def test_a_sweep_s_results_so_far_are_read_without_running_or_writing_anything(client, tmp_path):
+    """pysed.sweeps.results, for an interim look at a long sweep: each finished point with the
+    results the sweep itself gave, a point with a checkpoint to go on from as unfinished at its
+    checkpoint's time, the others missing; nothing in the folder written (safe beside the sweep)."""
+    spec = {"scene": BASE, "grid": {"shields": [0.3, 0.4, 0.5]}, "run": {"until": 2.0, "sample_interval": 0.5}}
+    out = tmp_path / "sweep"
+    done = pysed.sweep(dict(spec, grid={"shields": [0.3]}), output=str(out), scheduler=client, progress=False)
+    scene = sweeps.point_spec(BASE, {"shields": 0.5})
+    scene.setdefault("simulation", {})["threads"] = 1
+    scene.setdefault("bed", {})["threads"] = 1
+    pysed.Simulation(scenes.from_spec(scene)).run(0.5, output=str(out / "points" / "shields-0.5.h5"),
+                                                  sample_interval=0.25, checkpoint_interval=0.25)
+    before = {p: os.stat(p).st_mtime_ns for p in out.rglob("*")}
+    ds = sweeps.results(spec, output=str(out))
+    assert {p: os.stat(p).st_mtime_ns for p in out.rglob("*")} == before
+    assert list(ds["status"].values) == ["finished", "missing", "unfinished"]
+    first = ds.sel(shields=0.3)
+    assert first["q_sat"].item() == done.sel(shields=0.3)["q_sat"].item()
+    assert first["time"].item() >= 2.0
+    assert abs(ds.sel(shields=0.5)["time"].item() - 0.5) < 0.01
+    assert np.isnan(ds.sel(shields=0.5)["q_sat"].item()) and np.isnan(ds.sel(shields=0.4)["q_sat"].item())
+
+
 def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
     out = tmp_path / "sweep"
     # two long points (checkpointed every 2 sqrt(d/g)) and two short ones
