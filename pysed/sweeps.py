@@ -733,21 +733,22 @@ class _SweepJob:
             order = priority * POINT_PRIORITIES - rank
             warm = name in self.start_from
             if key in twins and not resumable and not warm:
-                fut = self.conn.client.submit(copy_point, twins[key], name, folder, key=f"pysed-copy-{name}-{token}",
-                                              pure=False, priority=order)
+                task = f"pysed-copy-{name}-{token}"
+                fut = self.conn.client.submit(copy_point, twins[key], name, folder, key=task, pure=False,
+                                              priority=order)
             else:
                 start = None
                 if warm:
                     source = self.start_from[name]
                     start = sent.get(source) or self.records.get(source) or {"name": source, "status": "missing"}
+                task = f"pysed-point-{name}-{token}"
                 fut = self.conn.client.submit(run_point, name, scene, self.spec["run"], folder, self.stop_name, start,
-                                              self.start_scenes.get(name), key=f"pysed-point-{name}-{token}",
-                                              pure=False, priority=order)
+                                              self.start_scenes.get(name), key=task, pure=False, priority=order)
                 if key is not None and not warm:
                     twins.setdefault(key, fut)
             sent[name] = fut
             self.futures[fut] = name
-            self.task_names[fut.key] = name
+            self.task_names[task] = name
 
     def _collect(self, fut) -> None:
         name = self.futures[fut]

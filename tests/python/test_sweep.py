@@ -263,6 +263,7 @@ def test_a_point_lost_with_its_workers_says_so_and_so_does_a_point_that_waited_o
     job = sweeps._SweepJob(spec, output=str(out), progress=False)
     job.submit(None)
     assert [job.futures[f] for f in futures] == ["shields-0.3", "shields-0.4"]
+    assert [job.task_names[f.key] for f in futures] == ["shields-0.3", "shields-0.4"]
     for fut in futures:
         job._collect(fut)
     manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
