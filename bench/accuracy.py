@@ -383,23 +383,18 @@ def main(argv=None) -> int:
         ds = pysed.sweep(spec_for(args, axes, extra), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
                          workers=args.workers, progress=not args.json)
         return ds, *analyse(ds, axes, args.target, os.path.join(args.output, "runs"))
-    if args.report:
+    if args.report:  # the points finished so far, nothing run
         rows, cheapest = analyse(pysed.sweeps.results(spec_for(args, axes), output=os.path.join(args.output, "runs")),
                                  axes, args.target, os.path.join(args.output, "runs"))
-        write_outputs(rows, cheapest, args.output, args.target, args)
-        if args.json:
-            print(json.dumps({"points": rows, "cheapest_under_target": cheapest}, default=str))
-        else:
-            print(open(os.path.join(args.output, "accuracy.md")).read())
-        return 0
-    ds, rows, cheapest = run()
-    # every axis chosen (the averaging window has no cheaper side): the combination is run too, to
-    # see that the settings' errors do not add up past the target
-    # (not when it is a point already run: the preset, the reference, or one of an axis's points)
-    every = [a for a in AXES if CHEAPER[a]]
-    fast = fast_point(cheapest) if all(a in cheapest for a in every) else None
-    if set(axes) >= set(every) and fast is not None and all(_differs(fast, p) for p in points(axes)):
-        ds, rows, cheapest = run([fast])
+    else:
+        ds, rows, cheapest = run()
+        # every axis chosen (the averaging window has no cheaper side): the combination is run too, to
+        # see that the settings' errors do not add up past the target
+        # (not when it is a point already run: the preset, the reference, or one of an axis's points)
+        every = [a for a in AXES if CHEAPER[a]]
+        fast = fast_point(cheapest) if all(a in cheapest for a in every) else None
+        if set(axes) >= set(every) and fast is not None and all(_differs(fast, p) for p in points(axes)):
+            ds, rows, cheapest = run([fast])
     write_outputs(rows, cheapest, args.output, args.target, args)
     if args.json:
         print(json.dumps({"points": rows, "cheapest_under_target": cheapest}, default=str))

@@ -164,6 +164,22 @@ def test_a_point_that_is_the_same_run_as_another_runs_once(client, tmp_path):
     assert {p: os.stat(p).st_mtime_ns for p in (out / "points").glob("*.h5")} == mtimes
 
 
+def stand_in_cluster(monkeypatch, submit):
+    """The sweep's cluster replaced by a client whose submit is ``submit`` (nothing runs)."""
+    class Client:
+        pass
+    client = Client()
+    client.submit = submit
+
+    class Connection:
+        def __init__(self, scheduler, workers):
+            self.client = client
+
+        def close(self):
+            pass
+    monkeypatch.setattr(sweeps, "_Connection", Connection)
+
+
 def test_points_go_to_dask_resumable_ones_first_then_in_the_sweep_s_order(tmp_path, monkeypatch):
     """Each point gets its own Dask priority (Dask does not keep the order of equal ones): a point
     with a run to resume first, then the sweep's order; all below the sweep's own priority and above
@@ -178,18 +194,10 @@ def test_points_go_to_dask_resumable_ones_first_then_in_the_sweep_s_order(tmp_pa
                                                   sample_interval=0.25, checkpoint_interval=0.25)
     sent = []
 
-    class Client:
-        def submit(self, fn, name, *args, key, pure, priority):
-            sent.append((fn.__name__, name, priority))
-            return object()
-
-    class Connection:
-        def __init__(self, scheduler, workers):
-            self.client = Client()
-
-        def close(self):
-            pass
-    monkeypatch.setattr(sweeps, "_Connection", Connection)
+    def submit(fn, name, *args, key, pure, priority):
+        sent.append((fn.__name__, name, priority))
+        return object()
+    stand_in_cluster(monkeypatch, submit)
     job = sweeps._SweepJob(spec, output=str(out), progress=False)
     job.submit(None, priority=-1)
     top = -sweeps.POINT_PRIORITIES
@@ -248,18 +256,10 @@ def test_a_point_lost_with_its_workers_says_so_and_so_does_a_point_that_waited_o
         def result(self):  # the first point's workers died: Dask fails both with its KilledWorker
             raise KilledWorker(futures[0].key, Worker(), 3)
 
-    class Client:
-        def submit(self, fn, name, *args, key, pure, priority):
-            futures.append(Future(key))
-            return futures[-1]
-
-    class Connection:
-        def __init__(self, scheduler, workers):
-            self.client = Client()
-
-        def close(self):
-            pass
-    monkeypatch.setattr(sweeps, "_Connection", Connection)
+    def submit(fn, name, *args, key, pure, priority):
+        futures.append(Future(key))
+        return futures[-1]
+    stand_in_cluster(monkeypatch, submit)
     job = sweeps._SweepJob(spec, output=str(out), progress=False)
     job.submit(None)
     assert [job.futures[f] for f in futures] == ["shields-0.3", "shields-0.4"]
