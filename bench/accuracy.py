@@ -300,7 +300,8 @@ def write_outputs(rows, cheapest, folder, target, args):
         lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "
                      f"{error} | {change} | "
                      f"{r['wall_seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |")
-    lines += ["", f"Cheapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
+    lines += ["", ("So far, of the finished points only: c" if unfinished else "C")
+              + f"heapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
     for axis, (value, err, unc, verdict) in conv.items():
         lines.append(f"Reference along {axis}: {verdict} (at {value}: {100 * err:+.2f} % +- {100 * unc:.2f})")

@@ -98,7 +98,8 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     longer = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "3", "--only", "fluid.update_interval",
                     "-o", str(out), "--report", "--json")
     assert all(p["status"] == "unfinished" and p["time"] == pytest.approx(1.5, abs=0.01) for p in longer["points"])
-    assert "**Interim** (`--report`): 0 of 5 points finished" in (out / "accuracy.md").read_text()
+    table = (out / "accuracy.md").read_text()
+    assert "**Interim** (`--report`): 0 of 5 points finished" in table and "So far, of the finished points" in table
     assert (out / "pareto.png").exists()
     # the dashpot follows the stiffness so that every pair keeps the preset's restitution (a fixed
     # dashpot would make stiffer contacts more elastic): the collisions the C++ contact loop gives
