@@ -82,9 +82,11 @@ docs: python
 
 # Accuracy against cost (hours on 2 cores; rerun to resume): bench/results/accuracy*/ (commit the
 # summaries: a later session goes on from them)
+ACCURACY_WATER = --until 1500 -o bench/results/accuracy
+ACCURACY_AIR = --preset paper-air --shields 0.05 -o bench/results/accuracy-air
 bench-accuracy: python
-	$(PY) bench/accuracy.py --until 1500 -o bench/results/accuracy
-	$(PY) bench/accuracy.py --preset paper-air --shields 0.05 -o bench/results/accuracy-air
+	$(PY) bench/accuracy.py $(ACCURACY_WATER)
+	$(PY) bench/accuracy.py $(ACCURACY_AIR)
 
 # The full validation suite (the quick one runs inside make test); rerun to resume.
 validate: python cpp
@@ -93,16 +95,18 @@ validate: python cpp
 
 # Before a session (and its machine) ends: the long runs' finished points digested and their
 # unfinished ones carried (checkpoints, a few MB each) into the folders meant to be committed
-# (validation/results/full, bench/results/accuracy*/runs/in-progress); runs nothing, safe while
-# they run. Then: git add validation/results bench/results && git commit
+# (validation/results/full, bench/results/accuracy*/runs/in-progress), and the accuracy sweeps'
+# interim tables (--report); runs nothing, safe while they run. Then: git add validation/results
+# bench/results && git commit
 $(VENV)/bin/pysed: | venv
 	$(PY) -m pip install -q --no-build-isolation .
 
 keep: $(VENV)/bin/pysed
 	$(VENV)/bin/pysed validate --full -o report --keep
-	for d in bench/results/accuracy bench/results/accuracy-air; do \
-	  if [ -d $$d/runs ]; then $(PY) bench/accuracy.py --keep -o $$d; fi; \
-	done
+	if [ -d bench/results/accuracy/runs ]; then $(PY) bench/accuracy.py $(ACCURACY_WATER) --keep && \
+	  $(PY) bench/accuracy.py $(ACCURACY_WATER) --report > /dev/null; fi
+	if [ -d bench/results/accuracy-air/runs ]; then $(PY) bench/accuracy.py $(ACCURACY_AIR) --keep && \
+	  $(PY) bench/accuracy.py $(ACCURACY_AIR) --report > /dev/null; fi
 
 # Regenerates the type stubs of the extension (pysed/_core.pyi) after a binding change.
 stubs: python
