@@ -284,7 +284,9 @@ def write_outputs(rows, cheapest, folder, target, args):
              "reference contains the preset's own; the last column is the setting's own effect).", "",
              "| group | setting | value | q_sat | error vs reference | change from preset | wall [s] | CPU [s] |",
              "|---|---|---|---|---|---|---|---|"]
-    unfinished = [r for r in rows if r["status"] != "finished"]
+    # an interim report (--report) has points still running or not started; a sweep's own run has
+    # none (a failed point is a result: its row says so)
+    unfinished = [r for r in rows if r["status"] in ("unfinished", "missing")]
     if unfinished:
         lines[1:1] = ["", f"**Interim** (`--report`): {len(rows) - len(unfinished)} of {len(rows)} points finished; the "
                       "others are still running or not started, and what follows from them is not known yet."]
