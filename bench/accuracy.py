@@ -53,9 +53,14 @@ COST_AXES = {
 }
 #: Both groups, as filled in by :func:`with_scene`: the values of every axis.
 AXES: dict = {}
-#: The converged reference and the preset (filled in by :func:`with_scene`).
+#: The converged reference (the preset's "accurate" settings, pysed.scenes.preset(settings=
+#: "accurate")), the preset (its "paper" settings) and its "fast" settings (filled in by
+#: :func:`with_scene`; empty for a preset without them).
 REFERENCE: dict = {}
 PRESET: dict = {}
+FAST: dict = {}
+#: The presets that have "fast" settings (the others refuse them).
+FAST_MEASURED = ("paper-water",)
 KEYS = ("contact.normal_stiffness", "simulation.time_step_fraction", "fluid.update_interval", "fluid.averaging_time",
         "domain.length_x", "bed.thickness", "simulation.sleep.enabled")
 
@@ -92,9 +97,20 @@ def with_scene(preset: str, shields: float, size: str) -> None:
     PRESET.update({"contact.normal_stiffness": k0, "simulation.time_step_fraction": scene.simulation.time_step_fraction,
                    "fluid.update_interval": scene.fluid.update_interval, "fluid.averaging_time": scene.fluid.averaging_time,
                    "domain.length_x": length, "bed.thickness": thickness, "simulation.sleep.enabled": False})
+    # the reference is the "accurate" settings (4 k_0, t_c/40, every 10 steps): one definition
+    accurate = pysed.scenes.preset(preset, shields=shields, size=size, settings="accurate")
     REFERENCE.clear()
-    REFERENCE.update(PRESET, **{"contact.normal_stiffness": 4.0 * k0, "simulation.time_step_fraction": 0.025,
-                                "fluid.update_interval": 10})
+    REFERENCE.update(PRESET, **{"contact.normal_stiffness": accurate.bed.contact.normal_stiffness,
+                                "simulation.time_step_fraction": accurate.simulation.time_step_fraction,
+                                "fluid.update_interval": accurate.fluid.update_interval})
+    FAST.clear()
+    if preset in FAST_MEASURED:
+        fast = pysed.scenes.preset(preset, shields=shields, size=size, settings="fast")
+        FAST.update({"contact.normal_stiffness": fast.bed.contact.normal_stiffness,
+                     "simulation.time_step_fraction": fast.simulation.time_step_fraction,
+                     "fluid.update_interval": fast.fluid.update_interval, "fluid.averaging_time": fast.fluid.averaging_time,
+                     "domain.length_x": fast.bed.domain.length_x, "bed.thickness": fast.bed.thickness,
+                     "simulation.sleep.enabled": fast.simulation.sleep.enabled})
     AXES.clear()
     AXES["contact.normal_stiffness"] = [round(f * k0, 6) for f in RESOLUTION_AXES["contact.normal_stiffness"]]
     AXES["simulation.time_step_fraction"] = list(RESOLUTION_AXES["simulation.time_step_fraction"])
@@ -222,8 +238,8 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
         base = REFERENCE if group_of(axis) == "resolution" else PRESET
         if group_of(axis) == "resolution" and ref and math.isfinite(ref["q_sat"]) and ref["q_sat"] > 0:
             cands.append({"value": base[axis]})  # the reference's own value: no error by definition
-        if pre and group_of(axis) == "cost" and abs(pre["error"]) + 2 * pre["error_uncertainty"] < target:
-            cands.append({"value": base[axis]})  # the preset's own value passes too
+        if pre and abs(pre["error"]) + 2 * pre["error_uncertainty"] < target:
+            cands.append({"value": PRESET[axis]})  # the preset's own value passes too (with its other settings)
         if CHEAPER[axis] and cands:
             pick = max(cands, key=lambda r: CHEAPER[axis] * float(r["value"]))
             cheapest[axis] = pick["value"]
@@ -270,7 +286,8 @@ def write_outputs(rows, cheapest, folder, target, args):
     fast = next((r for r in rows if r["setting"] == "fast"), None)
     with open(os.path.join(folder, "accuracy.json"), "w") as f:
         json.dump({"preset": args.preset, "shields": args.shields, "size": args.size, "until": args.until,
-                   "reference": REFERENCE, "preset_settings": PRESET, "damping": DAMPING, "target": target,
+                   "reference": REFERENCE, "preset_settings": PRESET, "fast_settings": FAST, "damping": DAMPING,
+                   "target": target,
                    "cheapest_under_target": cheapest, "reference_convergence": conv,
                    "fast": fast_point(cheapest) if fast else None, "points": rows}, f, indent=1, default=str)
     lines = [f"# Accuracy against cost: {args.preset}, Shields {args.shields:g}, size {args.size}, "
@@ -307,6 +324,11 @@ def write_outputs(rows, cheapest, folder, target, args):
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
     for axis, (value, err, unc, verdict) in conv.items():
         lines.append(f"Reference along {axis}: {verdict} (at {value}: {100 * err:+.2f} % +- {100 * unc:.2f})")
+    if FAST:
+        drift = [f"{k} = {FAST[k]} (the measurement: {cheapest[k]})" for k in cheapest if not _same(FAST[k], cheapest[k])]
+        lines.append("The \"fast\" settings (pysed.scenes.preset(settings=\"fast\")) "
+                     + ("are the cheapest values above." if not drift else "differ from them: " + ", ".join(drift)
+                        + "; update FAST_* in libsed/include/libsed/scene.hpp"))
     if fast is not None:
         lines.append(f"Fast combination (every setting at its cheapest): error {100 * fast['error']:+.1f} % +- "
                      f"{100 * fast['error_uncertainty']:.1f} against the reference, {fast['wall_seconds']:.0f} s wall")

@@ -615,6 +615,7 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init<>())
       .def_field("preset", &Scene::preset)
       .def_field("size", &Scene::size)
+      .def_field("settings", &Scene::settings)
       .def_field("bed", &Scene::bed)
       .def_field("simulation", &Scene::simulation)
       .def_field("with_fluid", &Scene::with_fluid)
@@ -622,9 +623,16 @@ PYBIND11_MODULE(_core, m) {
       .def_field("launch_speed", &Scene::launch_speed)
       .def_field("launch_fraction", &Scene::launch_fraction)
       .def("validate", &Scene::validate);
-  m.def("scene_preset", &scene_preset, py::arg("name"), py::arg("shields"), py::arg("size") = "small");
+  m.def("scene_preset", &scene_preset, py::arg("name"), py::arg("shields"), py::arg("size") = "small",
+        py::arg("settings") = "paper");
   m.def("scene_preset_names", &scene_preset_names);
   m.def("scene_size_names", &scene_size_names);
+  m.def("scene_settings_names", &scene_settings_names);
+  m.attr("ACCURATE_STIFFNESS_FACTOR") = ACCURATE_STIFFNESS_FACTOR;
+  m.attr("ACCURATE_TIME_STEP_FRACTION") = ACCURATE_TIME_STEP_FRACTION;
+  m.attr("ACCURATE_UPDATE_INTERVAL") = ACCURATE_UPDATE_INTERVAL;
+  m.attr("FAST_UPDATE_INTERVAL") = FAST_UPDATE_INTERVAL;
+  m.attr("FAST_PAPER_LENGTH_X") = FAST_PAPER_LENGTH_X;
   m.def("build_run", [](const Scene& scene, std::optional<Bed> bed) {
     SceneRun run;
     {

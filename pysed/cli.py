@@ -10,7 +10,8 @@
   pysed scenes
   pysed demo | version
 
-A scene file (TOML) holds ``preset``, ``shields``, ``size`` and tables of fields to change, e.g.
+A scene file (TOML) holds ``preset``, ``shields``, ``size``, ``settings`` (``--settings``: paper,
+accurate or fast, see :func:`pysed.scenes.preset`) and tables of fields to change, e.g.
 ``[bed] thickness = 4`` or ``[fluid] dz = 0.2``; on the command line ``--fluid.dz 0.2`` (or
 ``--set fluid.dz=0.2``) does the same, for any field of any section (bed, domain, fluid, contact,
 simulation; nested: ``--fluid.closure.gamma 0.5``). Ctrl-C writes a checkpoint and exits, printing how to resume.
@@ -70,6 +71,8 @@ def scene_from_arguments(args) -> _core.Scene:
             target = target.setdefault(sub, {})
         target[field] = _parse_value(value)
     spec["preset"], spec["shields"], spec["size"] = preset, shields, size
+    if args.settings is not None:
+        spec["settings"] = args.settings
     return scenes.from_spec(spec)
 
 
@@ -122,7 +125,8 @@ def cmd_info(args) -> int:
     if args.json:
         print(json.dumps(s, indent=2, default=lambda v: None if isinstance(v, float) and math.isnan(v) else str(v)))
     else:
-        print(f"{args.file}: {s['preset']} ({s['size']}), Shields {s['shields']:g}, s = {s['density_ratio']:g}, "
+        settings = f", {s['settings']} settings" if s.get("settings") else ""
+        print(f"{args.file}: {s['preset']} ({s['size']}{settings}), Shields {s['shields']:g}, s = {s['density_ratio']:g}, "
               f"R = {s['grain_reynolds']:g}, status {s['status']}")
         _print_summary(s)
         soft = Result(args.file).attrs.get("soft_contact_warning")
@@ -212,6 +216,7 @@ def cmd_scenes(args) -> int:
         s = scenes.preset(name, shields=0.1, size="paper")
         print(f"{name:14s} s = {s.fluid.density_ratio:g}, R = {s.fluid.galileo_number:g}; sizes: "
               + ", ".join(scenes.sizes()))
+    print("settings: " + ", ".join(scenes.settings_names()) + " (fast: paper-water only)")
     return 0
 
 
@@ -229,6 +234,7 @@ def main(argv=None) -> int:
             q.add_argument("--preset", help="paper-water | paper-air | paper-viscous")
             q.add_argument("--shields", type=float, help="Shields number")
             q.add_argument("--size", help="small | paper")
+            q.add_argument("--settings", help="paper | accurate | fast: the numerical settings (paper)")
             q.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE", help="change a scene field")
             q.add_argument("-o", "--output", required=True, help="the run file (HDF5)")
             q.add_argument("--sample-interval", type=float, default=0.5, help="[sqrt(d/g)] (0.5)")

@@ -354,6 +354,7 @@ class Result:
                    "steady_from_time": float(t[q.start]) if len(t) else 0.0, "samples": q.samples,
                    "q_sat_drift": q.drift,
                    "status": self.attrs.get("status"), "preset": self.scene.preset, "size": self.scene.size,
+                   "settings": self.scene.settings,
                    "bed_eroded_at": float(self.attrs.get("bed_eroded_at", math.nan)),
                    "peak_overlap": _nanmax(self.timeseries.get("peak_overlap")),
                    "soft_contact_warning": str(self.attrs.get("soft_contact_warning", ""))}

@@ -5,6 +5,10 @@
 :class:`pysed.Simulation`. Sizes: ``"paper"`` is the paper's box (1000 d x 1 d, a bed of about 15000
 grains, 11 d thick); ``"small"`` a short box for tests and demos (40 d with 6 d of bed; for air
 200 d with 4 d of bed, because the wind carries only a few grains per 50 d of bed near threshold).
+Three numerical settings trade speed for accuracy (``settings=``, see :func:`settings_names` and
+docs/speed-accuracy.md): ``"paper"`` (the paper's, the default), ``"accurate"`` (the converged
+reference of ``bench/accuracy.py``: 4 times the stiffness, dt = t_c/40, the column solved every 10
+steps) and ``"fast"`` (the cheapest settings measured within 5 % of it; paper-water only).
 Any field can be changed through the nested keyword dictionaries: ``bed={"thickness": 4,
 "seed": 2}``, ``domain={"length_x": 100}``, ``fluid={"dz": 0.2}``, ``contact={...}``,
 ``simulation={"threads": 2}``, or on the returned scene (``scene.fluid.height = 100``).
@@ -24,7 +28,24 @@ def names() -> list[str]:
 
 
 def sizes() -> list[str]:
+    """The size names ("paper", "small")."""
     return list(_core.scene_size_names())
+
+
+def settings_names() -> list[str]:
+    """The numerical settings a preset comes in: "paper", "accurate", "fast" (see :func:`preset`)."""
+    return list(_core.scene_settings_names())
+
+
+#: The "accurate" settings: stiffness over the preset's k_0 [-] (the dashpot scaled by its square
+#: root where the preset fixes it, so restitution is kept), dt / t_c [-], DEM steps per column solve.
+ACCURATE_STIFFNESS_FACTOR: float = _core.ACCURATE_STIFFNESS_FACTOR
+ACCURATE_TIME_STEP_FRACTION: float = _core.ACCURATE_TIME_STEP_FRACTION
+ACCURATE_UPDATE_INTERVAL: int = _core.ACCURATE_UPDATE_INTERVAL
+#: The "fast" settings (paper-water only): DEM steps per column solve, and the box length [d] at the
+#: paper's size (the small size keeps its own).
+FAST_UPDATE_INTERVAL: int = _core.FAST_UPDATE_INTERVAL
+FAST_PAPER_LENGTH_X: float = _core.FAST_PAPER_LENGTH_X
 
 
 def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launch_speed,
@@ -70,26 +91,45 @@ def _refuse_replaced(scene: _core.Scene, simulation: Optional[Mapping[str, Any]]
             f"{scene.fluid.slope:g}")
 
 
-def _preset(name, shields, size, **fields) -> _core.Scene:
+def _preset(name, shields, size, settings="paper", **fields) -> _core.Scene:
     if not isinstance(name, str):
         raise _core.ParameterError(f"preset = {name!r} is invalid: a preset name, one of {', '.join(names())}")
     if not isinstance(size, str):
         raise _core.ParameterError(f"size = {size!r} is invalid: one of {', '.join(sizes())}")
-    scene = _core.scene_preset(name, as_float("shields", shields), size)
+    if not isinstance(settings, str):
+        raise _core.ParameterError(f"settings = {settings!r} is invalid: one of {', '.join(settings_names())}")
+    scene = _core.scene_preset(name, as_float("shields", shields), size, settings)
     _apply(scene, **fields)
     return scene
 
 
-def preset(name: str, *, shields: float, size: str = "small",
+def preset(name: str, *, shields: float, size: str = "small", settings: str = "paper",
            bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
            fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
            simulation: Optional[Mapping[str, Any]] = None,
            launch_speed: Optional[float] = None, launch_fraction: Optional[float] = None) -> _core.Scene:
     """The scene ``name`` (see :func:`names`) at the Shields number ``shields`` (> 0) in ``size``
-    ("small" | "paper"), with the given fields changed, validated. ``launch_speed`` [sqrt(g d)] and
-    ``launch_fraction`` (0, 1] seed saltation: that share of the top layer's grains starts at
-    (launch_speed, 0, launch_speed / 2)."""
-    scene = _preset(name, shields, size, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
+    ("small" | "paper"), in the numerical ``settings`` (:func:`settings_names`), with the given
+    fields changed, validated. ``launch_speed`` [sqrt(g d)] and ``launch_fraction`` (0, 1] seed
+    saltation: that share of the top layer's grains starts at (launch_speed, 0, launch_speed / 2).
+
+    ``settings``:
+
+    - ``"paper"`` (default): the paper's: the preset's stiffness k_0, dt = t_c / 20, the column
+      solved every 50 steps.
+    - ``"accurate"``: the converged reference of ``bench/accuracy.py``: k_n =
+      :data:`ACCURATE_STIFFNESS_FACTOR` k_0 (a fixed dashpot scaled by its square root, so every
+      pair keeps the paper's restitution), dt = :data:`ACCURATE_TIME_STEP_FRACTION` t_c, the column
+      solved every :data:`ACCURATE_UPDATE_INTERVAL` steps; 3.7 times the paper's CPU time.
+    - ``"fast"``: the paper's with each cost setting at the cheapest value measured within 5 % of
+      the reference (two standard errors, each setting alone); so far the column solved every
+      :data:`FAST_UPDATE_INTERVAL` steps (16 % less CPU time) and, at the paper's size where it was
+      measured, a box of :data:`FAST_PAPER_LENGTH_X` d (half the grains). Measured on paper-water
+      only; other presets refuse it.
+
+    The fields given are changed after the settings, so ``settings="accurate", fluid={"update_interval":
+    50}`` keeps the accurate contacts and step with the paper's update interval."""
+    scene = _preset(name, shields, size, settings, bed=bed, domain=domain, fluid=fluid, contact=contact, simulation=simulation,
                     launch_speed=launch_speed, launch_fraction=launch_fraction)
     _refuse_replaced(scene, simulation)
     scene.validate()
@@ -157,14 +197,14 @@ def paper_viscous(shields: float = 0.5, size: str = "small", **fields: Any) -> _
 
 
 SECTIONS = ("bed", "domain", "fluid", "contact", "simulation")
-TOP_LEVEL = ("preset", "shields", "size", "launch_speed", "launch_fraction")
+TOP_LEVEL = ("preset", "shields", "size", "settings", "launch_speed", "launch_fraction")
 #: The scene builders that ``from_spec`` knows besides the C++ presets, with their own top-level keys.
 BUILDERS = {"open-channel": ("slope", "water_depth")}
 
 
 def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     """A scene from a specification as written in a scene file (TOML) or a sweep point:
-    ``{"preset": ..., "shields": ..., "size": ..., "launch_speed": ..., "launch_fraction": ...,
+    ``{"preset": ..., "shields": ..., "size": ..., "settings": ..., "launch_speed": ..., "launch_fraction": ...,
     "bed": {...}, "domain": {...}, "fluid": {...}, "contact": {...}, "simulation": {...}}``.
     ``preset = "open-channel"`` builds :func:`open_channel` instead: ``slope`` and ``water_depth``
     replace ``shields`` (which follows from them), ``fluid.density_ratio`` and
@@ -184,6 +224,10 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
         if section in spec and not isinstance(spec[section], Mapping):
             raise _core.ParameterError(f"scene: {section} must be a table of fields, got {spec[section]!r}")
     if name == "open-channel":
+        if "settings" in spec:
+            raise _core.ParameterError("settings: not a field of the open-channel scene (the numerical settings are "
+                                       "measured for the paper's presets; change contact.normal_stiffness, "
+                                       "simulation.time_step_fraction or fluid.update_interval instead)")
         if "shields" in spec:
             raise _core.ParameterError("shields: not a field of the open-channel scene (it follows from slope and "
                                        "water_depth: shields = slope * water_depth / (s - 1)); give slope and water_depth")
@@ -198,7 +242,8 @@ def from_spec(spec: Mapping[str, Any]) -> _core.Scene:
     shields = spec.pop("shields", None)
     if shields is None:
         raise _core.ParameterError("shields: missing (a Shields number > 0)")
-    return preset(str(name), shields=shields, size=str(spec.pop("size", "small")), **spec)
+    return preset(str(name), shields=shields, size=str(spec.pop("size", "small")),
+                  settings=spec.pop("settings", "paper"), **spec)
 
 
 #: The impact estimate's result (see :func:`estimate_impacts`).
@@ -230,7 +275,8 @@ def estimate_impacts(scene: _core.Scene) -> _core.ImpactEstimate:
     return _core.estimate_impacts(scene)
 
 
-__all__ = ["names", "sizes", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
+__all__ = ["names", "sizes", "settings_names", "ACCURATE_STIFFNESS_FACTOR", "ACCURATE_TIME_STEP_FRACTION",
+           "ACCURATE_UPDATE_INTERVAL", "FAST_UPDATE_INTERVAL", "FAST_PAPER_LENGTH_X", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
            "estimate_impacts", "ImpactEstimate", "TYPICAL_IMPACT_FACTOR", "FASTEST_IMPACT_FACTOR"]
 
 
@@ -246,7 +292,7 @@ class Scene(_core.Scene):
     """
 
     def __init__(self, *, preset: Optional[str] = None, shields: Optional[float] = None, size: str = "small",
-                 bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
+                 settings: str = "paper", bed: Optional[Mapping[str, Any]] = None, domain: Optional[Mapping[str, Any]] = None,
                  fluid: Optional[Mapping[str, Any]] = None, contact: Optional[Mapping[str, Any]] = None,
                  simulation: Optional[Mapping[str, Any]] = None, launch_speed: Optional[float] = None,
                  launch_fraction: Optional[float] = None, with_fluid: bool = True) -> None:
@@ -254,9 +300,9 @@ class Scene(_core.Scene):
         if preset is not None:
             if shields is None:
                 raise _core.ParameterError("shields: required with a preset")
-            base = _preset(preset, shields, size, bed=bed, domain=domain, fluid=fluid, contact=contact,
+            base = _preset(preset, shields, size, settings, bed=bed, domain=domain, fluid=fluid, contact=contact,
                            simulation=simulation, launch_speed=launch_speed, launch_fraction=launch_fraction)
-            for name in ("preset", "size", "bed", "simulation", "with_fluid", "fluid", "launch_speed",
+            for name in ("preset", "size", "settings", "bed", "simulation", "with_fluid", "fluid", "launch_speed",
                          "launch_fraction"):
                 setattr(self, name, getattr(base, name))
         else:

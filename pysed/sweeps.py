@@ -263,8 +263,10 @@ def summary_path(folder: str, name: str) -> str:
 
 def _without_threads(scene: dict) -> str:
     """A scene's JSON without its thread counts (``simulation.threads``, ``bed.threads``): results
-    do not depend on them (bit for bit, ``test_same_seed_same_bytes_any_thread_count``)."""
-    scene = {k: (dict(v) if isinstance(v, dict) else v) for k, v in scene.items()}
+    do not depend on them (bit for bit, ``test_same_seed_same_bytes_any_thread_count``). Nor its
+    ``settings`` label, provenance only: the numbers it sets are compared field by field (a result
+    written before the label existed is not stale for it)."""
+    scene = {k: (dict(v) if isinstance(v, dict) else v) for k, v in scene.items() if k != "settings"}
     for section in ("simulation", "bed"):
         if isinstance(scene.get(section), dict):
             scene[section].pop("threads", None)

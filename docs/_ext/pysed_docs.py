@@ -6,7 +6,8 @@ user gets), and its description, unit, allowed range and reason, taken from the 
 its declaration in ``libsed/include/libsed/**/*.hpp``. A field without a comment, or a Python
 object field the header does not declare, is a build error (the docs build with -W).
 
-``.. pysed-preset-table::`` renders the presets' differences from the defaults.
+``.. pysed-preset-table::`` renders the presets' differences from the defaults, ``.. pysed-settings-table::``
+the fields each numerical setting ("paper", "accurate", "fast") changes.
 """
 from __future__ import annotations
 
@@ -176,7 +177,7 @@ class PresetTable(Directive):
         default = flat(to_dict(_core.Scene()))
         keys = sorted({k for n in names for s in rows[n] for k, v in rows[n][s].items()
                        if k in default and _fmt(v) != _fmt(default[k]) and not k.endswith("shields")
-                       and k not in ("preset", "size")})
+                       and k not in ("preset", "size", "settings")})
         table = nodes.table()
         group = nodes.tgroup(cols=1 + 2 * len(names))
         table += group
@@ -192,7 +193,50 @@ class PresetTable(Directive):
         return [table]
 
 
+class SettingsTable(Directive):
+    """The fields each numerical setting of the presets ("paper", "accurate", "fast") changes, from
+    the presets themselves: paper-water and paper-air at the paper's size, at their reference Shields
+    numbers (a setting a preset refuses shows as a dash)."""
+    has_content = False
+
+    def run(self):
+        from pysed import _core, scenes
+        from pysed._options import to_dict
+
+        def flat(d, prefix=""):
+            out = {}
+            for k, v in d.items():
+                out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+            return out
+        cases = [("paper-water", 0.3), ("paper-air", 0.01)]
+        levels = scenes.settings_names()
+        rows = {}
+        for name, shields in cases:
+            for level in levels:
+                try:
+                    rows[name, level] = flat(to_dict(scenes.preset(name, shields=shields, size="paper", settings=level)))
+                except _core.ParameterError:
+                    rows[name, level] = None
+        keys = sorted({k for (name, level), r in rows.items() if r is not None for k in r
+                       if k != "settings" and _fmt(r[k]) != _fmt(rows[name, "paper"][k])})
+        columns = [(name, level) for name, _ in cases for level in levels]
+        table = nodes.table()
+        group = nodes.tgroup(cols=1 + len(columns))
+        table += group
+        for _ in range(1 + len(columns)):
+            group += nodes.colspec(colwidth=10)
+        head = nodes.thead()
+        group += head
+        head += OptionsTable._row(["field", *[f"{n} {level}" for n, level in columns]])
+        body = nodes.tbody()
+        group += body
+        for k in keys:
+            body += OptionsTable._row([k, *[_fmt(rows[c][k]) if rows[c] is not None else "-" for c in columns]])
+        return [table]
+
+
 def setup(app):
     app.add_directive("pysed-options", OptionsTable)
     app.add_directive("pysed-preset-table", PresetTable)
+    app.add_directive("pysed-settings-table", SettingsTable)
     return {"version": "1", "parallel_read_safe": True}

@@ -32,6 +32,11 @@ SimulationOptions run_options(const Scene& scene, const DomainOptions& domain, c
 }  // namespace
 
 void Scene::validate() const {
+  if (!settings.empty()) {
+    const std::vector<std::string> levels = scene_settings_names();
+    if (std::find(levels.begin(), levels.end(), settings) == levels.end())
+      throw unknown_name_error("settings", settings, levels);
+  }
   bed.validate();
   check_range("launch_speed", launch_speed, 0.0, 100.0, true, true, "sqrt(g d)");
   check_range("launch_fraction", launch_fraction, 0.0, 1.0, false, true);
@@ -63,13 +68,39 @@ void Scene::validate() const {
 
 std::vector<std::string> scene_preset_names() { return fluid::preset_names(); }
 std::vector<std::string> scene_size_names() { return {"paper", "small"}; }
+std::vector<std::string> scene_settings_names() { return {"paper", "accurate", "fast"}; }
 
-Scene scene_preset(const std::string& name, double shields, const std::string& size) {
+namespace {
+
+// The numerical settings of scene_preset (see scene.hpp) on a preset's scene.
+void apply_settings(Scene& s, const std::string& settings) {
+  if (settings == "accurate") {
+    contact::ContactOptions& c = s.bed.contact;
+    c.normal_stiffness *= ACCURATE_STIFFNESS_FACTOR;
+    if (!c.uses_restitution()) c.normal_damping *= std::sqrt(ACCURATE_STIFFNESS_FACTOR);
+    s.simulation.time_step_fraction = ACCURATE_TIME_STEP_FRACTION;
+    s.fluid.update_interval = ACCURATE_UPDATE_INTERVAL;
+  } else if (settings == "fast") {
+    if (s.preset != "paper-water")
+      throw ParameterError("settings = 'fast' is not measured for " + s.preset +
+                           " (bench/accuracy.py has measured it for paper-water only): use 'paper' or 'accurate'");
+    s.fluid.update_interval = FAST_UPDATE_INTERVAL;
+    if (s.size == "paper") s.bed.domain.length_x = FAST_PAPER_LENGTH_X;
+  }
+}
+
+}  // namespace
+
+Scene scene_preset(const std::string& name, double shields, const std::string& size, const std::string& settings) {
   check_positive("shields", shields);
   if (size != "small" && size != "paper") throw unknown_name_error("size", size, scene_size_names());
+  const std::vector<std::string> levels = scene_settings_names();
+  if (std::find(levels.begin(), levels.end(), settings) == levels.end())
+    throw unknown_name_error("settings", settings, levels);
   Scene s;
   s.preset = name;
   s.size = size;
+  s.settings = settings;
   s.fluid = fluid::preset(name, shields);
   const bool paper = size == "paper", air = name == "paper-air";
   s.bed.domain.width_y = 1.0;
@@ -102,6 +133,7 @@ Scene scene_preset(const std::string& name, double shields, const std::string& s
     // bench/scenes.py --from ... --skin)
     s.simulation.skin = 0.3;
   }
+  apply_settings(s, settings);
   s.validate();
   return s;
 }

@@ -54,6 +54,43 @@ TEST_CASE("scene presets: bad names, sizes and Shields numbers are refused", "[s
   CHECK_THROWS_WITH(s.validate(), Contains("launch_speed = -1"));
 }
 
+TEST_CASE("scene presets: numerical settings paper, accurate and fast", "[scene]") {
+  CHECK(sed::scene_settings_names() == std::vector<std::string>{"paper", "accurate", "fast"});
+  const auto paper = sed::scene_preset("paper-water", 0.3, "paper");
+  CHECK(paper.settings == "paper");
+  CHECK(paper.simulation.time_step_fraction == 0.05);
+  CHECK(paper.fluid.update_interval == 50);
+  const auto accurate = sed::scene_preset("paper-water", 0.3, "paper", "accurate");
+  CHECK(accurate.settings == "accurate");
+  CHECK(accurate.bed.contact.normal_stiffness == 4.0 * paper.bed.contact.normal_stiffness);
+  CHECK(accurate.bed.contact.normal_damping == 2.0 * paper.bed.contact.normal_damping);
+  CHECK(accurate.simulation.time_step_fraction == 0.025);
+  CHECK(accurate.fluid.update_interval == 10);
+  CHECK(accurate.bed.domain.length_x == paper.bed.domain.length_x);
+  CHECK(accurate.bed.thickness == paper.bed.thickness);
+  const auto air = sed::scene_preset("paper-air", 0.01, "small", "accurate");
+  CHECK(air.bed.contact.normal_stiffness == 4.0 * 6e4);
+  CHECK(air.bed.contact.restitution == 0.86);  // the law keeps it at any stiffness
+  const auto fast = sed::scene_preset("paper-water", 0.3, "paper", "fast");
+  CHECK(fast.settings == "fast");
+  CHECK(fast.fluid.update_interval == sed::FAST_UPDATE_INTERVAL);
+  CHECK(fast.bed.contact.normal_stiffness == paper.bed.contact.normal_stiffness);
+  CHECK(fast.simulation.time_step_fraction == paper.simulation.time_step_fraction);
+  CHECK(fast.bed.domain.length_x == sed::FAST_PAPER_LENGTH_X);  // measured at the paper's size
+  CHECK(fast.bed.thickness == paper.bed.thickness);
+  const auto small = sed::scene_preset("paper-water", 0.3, "small");
+  CHECK(sed::scene_preset("paper-water", 0.3, "small", "fast").bed.domain.length_x == small.bed.domain.length_x);
+  CHECK_THROWS_WITH(sed::scene_preset("paper-air", 0.01, "small", "fast"),
+                    Contains("settings = 'fast' is not measured for paper-air") && Contains("'accurate'"));
+  CHECK_THROWS_WITH(sed::scene_preset("paper-water", 0.3, "small", "quick"),
+                    Contains("settings = 'quick'") && Contains("'paper'") && Contains("'fast'"));
+  auto s = sed::scene_preset("paper-water", 0.3);
+  s.settings = "rough";
+  CHECK_THROWS_WITH(s.validate(), Contains("settings = 'rough'"));
+  s.settings = "";  // a scene built by hand
+  CHECK_NOTHROW(s.validate());
+}
+
 TEST_CASE("a built scene seeds saltation and couples the fluid", "[scene]") {
   auto scene = sed::scene_preset("paper-air", 0.05, "small");
   scene.bed.domain.length_x = 20.0;  // only the build is tested here

@@ -44,11 +44,33 @@ def _bench(repo_root, script, *args, timeout=600):
 
 def test_time_to_solution_prints_the_documented_json(repo_root):
     r = _bench(repo_root, "time_to_solution.py", "--preset", "paper-water", "--shields", "0.4", "--size", "small",
-               "--rtol", "0.5", "--min-time", "2", "--max-time", "300", "--threads", "2", "--json")
+               "--rtol", "0.5", "--min-time", "2", "--max-time", "300", "--threads", "2", "--settings", "paper",
+               "--json")
+    assert r["settings"] == "paper"
     for key in ("wall_seconds", "simulated_time", "q_sat", "q_sat_stderr", "particle_steps", "threads"):
         assert key in r
     assert r["converged"] and r["q_sat_stderr"] < 0.5 * r["q_sat"] and r["threads"] == 2
     assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] < 300.0
+
+
+def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_measured(repo_root):
+    # the accurate settings are the sweep's reference by construction; the fast ones must be the
+    # cheapest values its committed report found under the target, or the preset has drifted from
+    # its measurement (update FAST_* in libsed/include/libsed/scene.hpp with the report)
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        import accuracy
+    finally:
+        sys.path.pop(0)
+    with open(os.path.join(repo_root, "bench", "results", "accuracy", "accuracy.json")) as f:
+        report = json.load(f)
+    accuracy.with_scene(report["preset"], report["shields"], report["size"])
+    assert report["reference"] == accuracy.REFERENCE
+    reference = [p for p in report["points"] if p["setting"] == "reference"]
+    assert reference and reference[0]["status"] == "finished"
+    assert report["cheapest_under_target"], "the report names no setting"
+    for key, value in report["cheapest_under_target"].items():
+        assert accuracy._same(accuracy.FAST[key], value), (key, accuracy.FAST[key], value)
 
 
 def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):

@@ -136,6 +136,68 @@ def test_scene_from_keywords():
         pysed.Scene(shields=0.2, fluid={"density_ratio": 0.5})
 
 
+def test_numerical_settings_paper_accurate_and_fast(tmp_path):
+    assert scenes.settings_names() == ["paper", "accurate", "fast"]
+    paper = scenes.paper_water(0.3, size="paper")
+    accurate = scenes.paper_water(0.3, size="paper", settings="accurate")
+    assert paper.settings == "paper" and accurate.settings == "accurate"
+    k0 = paper.bed.contact.normal_stiffness
+    assert accurate.bed.contact.normal_stiffness == scenes.ACCURATE_STIFFNESS_FACTOR * k0 == 4 * k0
+    assert accurate.simulation.time_step_fraction == scenes.ACCURATE_TIME_STEP_FRACTION == 0.025
+    assert accurate.fluid.update_interval == scenes.ACCURATE_UPDATE_INTERVAL == 10
+    # every pair keeps the paper's restitution; the contact time halves with 4 times the stiffness
+    c, a = paper.bed.contact, accurate.bed.contact
+    for d_j in (0.8, 1.0):
+        e_paper = pysed.contact.simulated_collision(1.0, d_j=d_j, normal_stiffness=c.normal_stiffness,
+                                                     normal_damping=c.normal_damping)
+        e_accurate = pysed.contact.simulated_collision(1.0, d_j=d_j, normal_stiffness=a.normal_stiffness,
+                                                        normal_damping=a.normal_damping)
+        assert e_accurate.restitution == pytest.approx(e_paper.restitution, rel=3e-3)
+        assert e_accurate.contact_time == pytest.approx(0.5 * e_paper.contact_time, rel=3e-3)
+    fast = scenes.paper_water(0.3, size="paper", settings="fast")
+    assert fast.fluid.update_interval == scenes.FAST_UPDATE_INTERVAL
+    assert fast.bed.contact.normal_stiffness == k0 and fast.simulation.time_step_fraction == 0.05
+    assert fast.bed.domain.length_x == scenes.FAST_PAPER_LENGTH_X == 500.0  # at the paper's size only
+    assert scenes.paper_water(0.3, settings="fast").bed.domain.length_x == scenes.paper_water(0.3).bed.domain.length_x
+    # fields given are changed after the settings; scene files, keywords and the command line take them
+    mixed = scenes.paper_water(0.3, settings="accurate", fluid={"update_interval": 50})
+    assert mixed.fluid.update_interval == 50 and mixed.bed.contact.normal_stiffness == 4 * k0
+    spec = scenes.from_spec({"preset": "paper-water", "shields": 0.3, "settings": "accurate"})
+    assert spec.settings == "accurate" and spec.simulation.time_step_fraction == 0.025
+    assert pysed.Scene(preset="paper-water", shields=0.3, settings="fast").fluid.update_interval == 1000
+    from pysed.cli import main, scene_from_arguments
+    import argparse
+    args = argparse.Namespace(scene=None, preset="paper-water", shields=0.3, size="small", settings="accurate", set=None)
+    assert scene_from_arguments(args).fluid.update_interval == 10
+    # the run file records them, and a result written before the label existed is the same scene
+    scene = scenes.paper_water(0.4, settings="fast", domain={"length_x": 10.0}, bed={"thickness": 2.0})
+    out = str(tmp_path / "fast.h5")
+    pysed.Simulation(scene).run(0.2, output=out, sample_interval=0.1)
+    assert pysed.open(out).summary()["settings"] == "fast"
+    assert pysed.open(out).scene.settings == "fast"
+    from pysed.runfile import scene_to_json
+    from pysed.sweeps import same_scene
+    import json
+    written = json.loads(scene_to_json(paper))
+    del written["settings"]
+    assert same_scene(json.dumps(written), scene_to_json(paper))
+    assert not same_scene(scene_to_json(paper), scene_to_json(scenes.paper_water(0.3, size="paper", settings="fast")))
+    assert main(["scenes"]) == 0
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda: scenes.paper_water(0.3, settings="quick"), r"settings = 'quick'.*'paper', 'accurate', 'fast'"),
+    (lambda: scenes.paper_water(0.3, settings=3), "settings = 3 is invalid"),
+    (lambda: scenes.paper_air(0.01, settings="fast"), "settings = 'fast' is not measured for paper-air"),
+    (lambda: scenes.paper_viscous(0.5, settings="fast"), "not measured for paper-viscous.*'accurate'"),
+    (lambda: scenes.from_spec({"preset": "open-channel", "slope": 0.02, "water_depth": 12.0, "settings": "fast"}),
+     "settings: not a field of the open-channel scene"),
+])
+def test_bad_settings_are_refused_with_the_choices(call, fragment):
+    with pytest.raises(pysed.ParameterError, match=fragment):
+        call()
+
+
 def test_phase_times_split_the_fluid_into_forces_and_solve():
     import time
     sim = pysed.Simulation(scenes.paper_water(0.4, bed={"thickness": 3.0}, domain={"length_x": 10.0}))

@@ -2,6 +2,7 @@
 // A scene: everything a run is built from (the bed to prepare, the DEM options, the fluid), and
 // the paper's scenes as presets in two sizes. Reduced units throughout (lengths in d, times in
 // sqrt(d/g), masses in m = (pi/6) rho_p d^3).
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,9 @@ namespace sed {
 struct Scene {
   std::string preset;  ///< the preset it came from ("" for a scene built by hand), for provenance
   std::string size;    ///< "small" or "paper" for a preset, "" for a scene built by hand
+  /// The numerical settings of a preset (scene_settings_names(): "paper", "accurate", "fast"; see
+  /// scene_preset), "" for a scene built by hand; for provenance, like `preset` and `size`.
+  std::string settings;
   /// The bed to prepare: box (the simulation's domain; its height is the fluid column's when a
   /// fluid is present), grain sizes, thickness, seed. Its contact law is the simulation's.
   BedOptions bed;
@@ -73,9 +77,40 @@ struct Scene {
 /// ~H u / u*^2 to adjust to the grains: hundreds of sqrt(d/g) for the paper's heights, measured as
 /// a fluid stress 1.4 rho_f u*^2 above a 40 d water bed still at t = 60). paper-air seeds
 /// saltation with launch_speed = 10 and launch_fraction = 1/16.
-Scene scene_preset(const std::string& name, double shields, const std::string& size = "small");
+///
+/// Numerical settings (`settings`), the trade of speed for accuracy measured by bench/accuracy.py
+/// (docs/speed-accuracy.md), applied before any field a caller changes:
+///  - "paper" (default): the paper's, as above: k_0 (the preset's stiffness), dt = t_c / 20, the
+///    column solved every 50 steps.
+///  - "accurate": the converged reference of that sweep: k_n = ACCURATE_STIFFNESS_FACTOR k_0 with
+///    the dashpot scaled by sqrt(ACCURATE_STIFFNESS_FACTOR) where the preset fixes it (so every
+///    pair keeps the paper's restitution; paper-air sets the restitution itself), dt = t_c *
+///    ACCURATE_TIME_STEP_FRACTION, the column solved every ACCURATE_UPDATE_INTERVAL steps: 3.7 times
+///    the paper's CPU time per sqrt(d/g) (19173 s against 5113 s for 1500 sqrt(d/g) at the paper's size). On paper-water (Shields 0.3, paper size, 1500 sqrt(d/g)
+///    a point) the paper's settings are +0.3 % +- 1.2 from it; its own convergence is checked by the
+///    sweep's points at 20 k_0 and t_c/80.
+///  - "fast": the paper's with each cost setting at the cheapest value the sweep measured within
+///    5 % of the reference at two standard errors (each alone; their combination is the sweep's
+///    last check). So far: the column solved every FAST_UPDATE_INTERVAL steps (-0.5 % +- 1.5
+///    against the reference, 16 % less CPU time than the paper's) and, at the paper's size, where
+///    it was measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; half the grains; 100 d was
+///    -4.6 % +- 1.3, a 4 d bed +2.1 % +- 1.8). Measured on paper-water only: other presets refuse it.
+Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
+                   const std::string& settings = "paper");
 std::vector<std::string> scene_preset_names();
 std::vector<std::string> scene_size_names();
+/// "paper", "accurate", "fast" (see scene_preset).
+std::vector<std::string> scene_settings_names();
+
+/// The "accurate" settings (see scene_preset): stiffness k_n / k_0 [-], dt / t_c [-], DEM steps per
+/// column solve.
+inline constexpr double ACCURATE_STIFFNESS_FACTOR = 4.0;
+inline constexpr double ACCURATE_TIME_STEP_FRACTION = 0.025;
+inline constexpr std::size_t ACCURATE_UPDATE_INTERVAL = 10;
+/// The "fast" settings (see scene_preset): DEM steps per column solve, and the box length [d] at
+/// the paper's size (the small size keeps its own box).
+inline constexpr std::size_t FAST_UPDATE_INTERVAL = 1000;
+inline constexpr double FAST_PAPER_LENGTH_X = 500.0;
 
 /// The impacts a scene's contacts must absorb, estimated from u* before the first step (build_run),
 /// each as the largest overlap [d] of two mean grains meeting head-on (undamped; the law's own

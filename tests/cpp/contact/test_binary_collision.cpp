@@ -6,6 +6,7 @@
 #include "../catch_compat.hpp"
 #include "../helpers.hpp"
 #include "libsed/contact/registry.hpp"
+#include "libsed/scene.hpp"
 
 using sed::Grains;
 using sed::Simulation;
@@ -212,5 +213,25 @@ TEST_CASE("peak_overlap: the largest overlap of an impact, against the damped os
     sim.step(20000);  // 3.9 sqrt(d/g) later it rests on the floor, at the static overlap
     CHECK(sim.peak_overlap() < 0.5 * seen);
     CHECK(sim.peak_overlap() > 0.0);
+  }
+}
+
+TEST_CASE("the accurate settings keep every pair's restitution and halve its contact time", "[contact][scene]") {
+  // The stiffness 4 k_0 with the dashpot scaled by 2 (paper-water) or the restitution kept
+  // (paper-air): each pair's damping ratio is the paper's, so e is unchanged and t_c ~ k^(-1/2).
+  for (const std::string preset : {"paper-water", "paper-air"}) {
+    const auto paper = sed::scene_preset(preset, preset == "paper-air" ? 0.01 : 0.3, "small");
+    const auto accurate = sed::scene_preset(preset, preset == "paper-air" ? 0.01 : 0.3, "small", "accurate");
+    for (const double d2 : {0.8, 1.0, 1.2}) {
+      INFO(preset << ", diameters 1 and " << d2);
+      auto o = sedtest::free_space();
+      o.contact = paper.bed.contact;
+      o.time_step_fraction = 1.0 / 500;  // the integrator's own error below 1e-3
+      const auto a = collide(o, 1.0, d2, 1.0, false);
+      o.contact = accurate.bed.contact;
+      const auto b = collide(o, 1.0, d2, 1.0, false);
+      CHECK(b.restitution == Approx(a.restitution).epsilon(2e-3));
+      CHECK(b.contact_time == Approx(0.5 * a.contact_time).epsilon(2e-3));
+    }
   }
 }
