@@ -12,6 +12,8 @@ difference of two runs is resolved to 2.5 % only after some 1500 sqrt(d/g) per r
   averaging window, the box length, the bed depth and grain sleeping, each a point at a quarter of
   the reference's cost per sqrt(d/g). Their errors against the reference contain the preset's own
   (its point is "preset"); their change from the preset is each setting's own effect.
+* the preset's "fast" settings as named now (pysed.scenes.preset(settings="fast")), where they
+  combine several cost settings: one point after the cost points, the named preset checked whole.
 
 Every run is a point of one pysed.sweep (cached and resumable in the output folder: rerun the same
 command to go on), so the points run in parallel on the Dask workers. Writes into the output folder:
@@ -156,6 +158,12 @@ def points(axes: list[str]) -> list[dict]:
         base = REFERENCE if group_of(axis) == "resolution" else PRESET
         these = [point(base, **{axis: value}) for value in AXES[axis] if value != base[axis]]
         (resolution if group_of(axis) == "resolution" else out).extend(these)
+    # the preset's "fast" settings as they are named now, where they combine several cost settings
+    # (one alone is a cost point already): measured right after the cost points, so the named preset
+    # is checked as a whole long before the resolution points finish
+    cost_axes = [a for a in AXES if group_of(a) == "cost"]
+    if FAST and set(axes) >= set(cost_axes) and len(_differs(FAST, PRESET)) > 1:
+        out.append(point(FAST))
     return out + sorted(resolution, key=relative_cost)  # (a stable sort: ties keep the axes' order)
 
 

@@ -71,6 +71,16 @@ def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_me
     assert report["cheapest_under_target"], "the report names no setting"
     for key, value in report["cheapest_under_target"].items():
         assert accuracy._same(accuracy.FAST[key], value), (key, accuracy.FAST[key], value)
+    # the named fast settings are a point of the sweep (where they combine several cost settings),
+    # right after the cost points and before the resolution ones
+    pts = accuracy.points(list(accuracy.AXES))
+    changed = accuracy._differs(accuracy.FAST, accuracy.PRESET)
+    if len(changed) > 1:
+        where = [k for k, p in enumerate(pts) if not accuracy._differs(p, accuracy.FAST)]
+        first_resolution = min(k for k, p in enumerate(pts) if accuracy._differs(p, accuracy.REFERENCE)
+                               and len(accuracy._differs(p, accuracy.REFERENCE)) == 1
+                               and accuracy.group_of(accuracy._differs(p, accuracy.REFERENCE)[0]) == "resolution")
+        assert len(where) == 1 and where[0] < first_resolution
 
 
 def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
