@@ -95,24 +95,21 @@ def with_scene(preset: str, shields: float, size: str) -> None:
             raise SystemExit(f"accuracy: the {c.law!r} preset sets no restitution; the stiffness axis needs one")
         DAMPING.update(gamma=c.normal_damping, k=c.normal_stiffness)
     k0 = c.normal_stiffness
+
+    def settings(level: str) -> dict:  # the swept settings of the preset in these numerical settings
+        s = pysed.scenes.preset(preset, shields=shields, size=size, settings=level)
+        return {"contact.normal_stiffness": s.bed.contact.normal_stiffness,
+                "simulation.time_step_fraction": s.simulation.time_step_fraction,
+                "fluid.update_interval": s.fluid.update_interval, "fluid.averaging_time": s.fluid.averaging_time,
+                "domain.length_x": s.bed.domain.length_x, "bed.thickness": s.bed.thickness,
+                "simulation.sleep.enabled": s.simulation.sleep.enabled}
     PRESET.clear()
-    PRESET.update({"contact.normal_stiffness": k0, "simulation.time_step_fraction": scene.simulation.time_step_fraction,
-                   "fluid.update_interval": scene.fluid.update_interval, "fluid.averaging_time": scene.fluid.averaging_time,
-                   "domain.length_x": length, "bed.thickness": thickness, "simulation.sleep.enabled": False})
-    # the reference is the "accurate" settings (4 k_0, t_c/40, every 10 steps): one definition
-    accurate = pysed.scenes.preset(preset, shields=shields, size=size, settings="accurate")
+    PRESET.update(settings("paper"))
     REFERENCE.clear()
-    REFERENCE.update(PRESET, **{"contact.normal_stiffness": accurate.bed.contact.normal_stiffness,
-                                "simulation.time_step_fraction": accurate.simulation.time_step_fraction,
-                                "fluid.update_interval": accurate.fluid.update_interval})
+    REFERENCE.update(settings("accurate"))  # the reference is the accurate settings: one definition
     FAST.clear()
     if preset in FAST_MEASURED:
-        fast = pysed.scenes.preset(preset, shields=shields, size=size, settings="fast")
-        FAST.update({"contact.normal_stiffness": fast.bed.contact.normal_stiffness,
-                     "simulation.time_step_fraction": fast.simulation.time_step_fraction,
-                     "fluid.update_interval": fast.fluid.update_interval, "fluid.averaging_time": fast.fluid.averaging_time,
-                     "domain.length_x": fast.bed.domain.length_x, "bed.thickness": fast.bed.thickness,
-                     "simulation.sleep.enabled": fast.simulation.sleep.enabled})
+        FAST.update(settings("fast"))
     AXES.clear()
     AXES["contact.normal_stiffness"] = [round(f * k0, 6) for f in RESOLUTION_AXES["contact.normal_stiffness"]]
     AXES["simulation.time_step_fraction"] = list(RESOLUTION_AXES["simulation.time_step_fraction"])
@@ -337,7 +334,9 @@ def write_outputs(rows, cheapest, folder, target, args):
         lines.append("The \"fast\" settings (pysed.scenes.preset(settings=\"fast\")) "
                      + ("are the cheapest values above." if not drift else "differ from them: " + ", ".join(drift)
                         + "; update FAST_* in libsed/include/libsed/scene.hpp"))
-    if fast is not None:
+    if fast is not None and fast["status"] != "finished":
+        lines.append(f"The fast settings' own point: {fast['status']}.")
+    elif fast is not None:
         lines.append(f"Fast combination (every setting at its cheapest): error {100 * fast['error']:+.1f} % +- "
                      f"{100 * fast['error_uncertainty']:.1f} against the reference, {fast['wall_seconds']:.0f} s wall")
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"]) and r["setting"] != "reference")

@@ -633,6 +633,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("ACCURATE_UPDATE_INTERVAL") = ACCURATE_UPDATE_INTERVAL;
   m.attr("FAST_UPDATE_INTERVAL") = FAST_UPDATE_INTERVAL;
   m.attr("FAST_PAPER_LENGTH_X") = FAST_PAPER_LENGTH_X;
+  m.attr("FAST_PAPER_BED_THICKNESS") = FAST_PAPER_BED_THICKNESS;
   m.def("build_run", [](const Scene& scene, std::optional<Bed> bed) {
     SceneRun run;
     {

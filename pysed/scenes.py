@@ -42,10 +42,11 @@ def settings_names() -> list[str]:
 ACCURATE_STIFFNESS_FACTOR: float = _core.ACCURATE_STIFFNESS_FACTOR
 ACCURATE_TIME_STEP_FRACTION: float = _core.ACCURATE_TIME_STEP_FRACTION
 ACCURATE_UPDATE_INTERVAL: int = _core.ACCURATE_UPDATE_INTERVAL
-#: The "fast" settings (paper-water only): DEM steps per column solve, and the box length [d] at the
-#: paper's size (the small size keeps its own).
+#: The "fast" settings (paper-water only): DEM steps per column solve, and the box length and bed
+#: thickness [d] at the paper's size (the small size keeps its own).
 FAST_UPDATE_INTERVAL: int = _core.FAST_UPDATE_INTERVAL
 FAST_PAPER_LENGTH_X: float = _core.FAST_PAPER_LENGTH_X
+FAST_PAPER_BED_THICKNESS: float = _core.FAST_PAPER_BED_THICKNESS
 
 
 def _apply(scene: _core.Scene, *, bed, domain, fluid, contact, simulation, launch_speed,
@@ -124,8 +125,8 @@ def preset(name: str, *, shields: float, size: str = "small", settings: str = "p
     - ``"fast"``: the paper's with each cost setting at the cheapest value measured within 5 % of
       the reference (two standard errors, each setting alone); so far the column solved every
       :data:`FAST_UPDATE_INTERVAL` steps (16 % less CPU time) and, at the paper's size where it was
-      measured, a box of :data:`FAST_PAPER_LENGTH_X` d (half the grains). Measured on paper-water
-      only; other presets refuse it.
+      measured, a box of :data:`FAST_PAPER_LENGTH_X` d on a bed :data:`FAST_PAPER_BED_THICKNESS` d
+      thick (a third of the grains). Measured on paper-water only; other presets refuse it.
 
     The fields given are changed after the settings, so ``settings="accurate", fluid={"update_interval":
     50}`` keeps the accurate contacts and step with the paper's update interval."""
@@ -276,15 +277,16 @@ def estimate_impacts(scene: _core.Scene) -> _core.ImpactEstimate:
 
 
 __all__ = ["names", "sizes", "settings_names", "ACCURATE_STIFFNESS_FACTOR", "ACCURATE_TIME_STEP_FRACTION",
-           "ACCURATE_UPDATE_INTERVAL", "FAST_UPDATE_INTERVAL", "FAST_PAPER_LENGTH_X", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
+           "ACCURATE_UPDATE_INTERVAL", "FAST_UPDATE_INTERVAL", "FAST_PAPER_LENGTH_X",
+           "FAST_PAPER_BED_THICKNESS", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
            "estimate_impacts", "ImpactEstimate", "TYPICAL_IMPACT_FACTOR", "FASTEST_IMPACT_FACTOR"]
 
 
 class Scene(_core.Scene):
     """A scene from keyword arguments, validated.
 
-    ``Scene(preset="paper-water", shields=0.3, size="small", bed={...}, ...)`` starts from a preset
-    (see :func:`preset` for the nested dictionaries); ``Scene(shields=0.3, fluid={"density_ratio":
+    ``Scene(preset="paper-water", shields=0.3, size="small", settings="paper", bed={...}, ...)``
+    starts from a preset (see :func:`preset` for the numerical settings and the nested dictionaries); ``Scene(shields=0.3, fluid={"density_ratio":
     2.65, "galileo_number": 20}, bed={...})`` without a preset starts from the defaults: the paper's
     box (1000 d x 1 d x 1000 d), an 11 d bed, the paper's contact law and the steady fluid column.
     Units: lengths in d, times in sqrt(d/g), velocities in sqrt(g d) (see :class:`pysed.UnitSystem`).

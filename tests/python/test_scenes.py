@@ -158,7 +158,9 @@ def test_numerical_settings_paper_accurate_and_fast(tmp_path):
     assert fast.fluid.update_interval == scenes.FAST_UPDATE_INTERVAL
     assert fast.bed.contact.normal_stiffness == k0 and fast.simulation.time_step_fraction == 0.05
     assert fast.bed.domain.length_x == scenes.FAST_PAPER_LENGTH_X == 500.0  # at the paper's size only
+    assert fast.bed.thickness == scenes.FAST_PAPER_BED_THICKNESS == 6.0
     assert scenes.paper_water(0.3, settings="fast").bed.domain.length_x == scenes.paper_water(0.3).bed.domain.length_x
+    assert scenes.paper_water(0.3, settings="fast").bed.thickness == scenes.paper_water(0.3).bed.thickness
     # fields given are changed after the settings; scene files, keywords and the command line take them
     mixed = scenes.paper_water(0.3, settings="accurate", fluid={"update_interval": 50})
     assert mixed.fluid.update_interval == 50 and mixed.bed.contact.normal_stiffness == 4 * k0

@@ -93,8 +93,9 @@ struct Scene {
 ///    5 % of the reference at two standard errors (each alone; their combination is the sweep's
 ///    last check). So far: the column solved every FAST_UPDATE_INTERVAL steps (-0.5 % +- 1.5
 ///    against the reference, 16 % less CPU time than the paper's) and, at the paper's size, where
-///    it was measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; half the grains; 100 d was
-///    -4.6 % +- 1.3, a 4 d bed +2.1 % +- 1.8). Measured on paper-water only: other presets refuse it.
+///    they were measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; half the grains; 200 d was
+///    -4.9 % +- 1.8, 100 d -4.6 % +- 1.3) on a bed FAST_PAPER_BED_THICKNESS d thick (-0.8 % +- 1.0;
+///    4 d was +2.1 % +- 1.8). Measured on paper-water only: other presets refuse it.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
                    const std::string& settings = "paper");
 std::vector<std::string> scene_preset_names();
@@ -107,10 +108,11 @@ std::vector<std::string> scene_settings_names();
 inline constexpr double ACCURATE_STIFFNESS_FACTOR = 4.0;
 inline constexpr double ACCURATE_TIME_STEP_FRACTION = 0.025;
 inline constexpr std::size_t ACCURATE_UPDATE_INTERVAL = 10;
-/// The "fast" settings (see scene_preset): DEM steps per column solve, and the box length [d] at
-/// the paper's size (the small size keeps its own box).
+/// The "fast" settings (see scene_preset): DEM steps per column solve, and the box length [d] and
+/// bed thickness [d] at the paper's size (the small size keeps its own box and bed).
 inline constexpr std::size_t FAST_UPDATE_INTERVAL = 1000;
 inline constexpr double FAST_PAPER_LENGTH_X = 500.0;
+inline constexpr double FAST_PAPER_BED_THICKNESS = 6.0;
 
 /// The impacts a scene's contacts must absorb, estimated from u* before the first step (build_run),
 /// each as the largest overlap [d] of two mean grains meeting head-on (undamped; the law's own
