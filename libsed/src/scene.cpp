@@ -29,14 +29,17 @@ SimulationOptions run_options(const Scene& scene, const DomainOptions& domain, c
   return o;
 }
 
+// Throws ParameterError unless `settings` is one of scene_settings_names().
+void check_settings(const std::string& settings) {
+  const std::vector<std::string> levels = scene_settings_names();
+  if (std::find(levels.begin(), levels.end(), settings) == levels.end())
+    throw unknown_name_error("settings", settings, levels);
+}
+
 }  // namespace
 
 void Scene::validate() const {
-  if (!settings.empty()) {
-    const std::vector<std::string> levels = scene_settings_names();
-    if (std::find(levels.begin(), levels.end(), settings) == levels.end())
-      throw unknown_name_error("settings", settings, levels);
-  }
+  if (!settings.empty()) check_settings(settings);  // "" for a scene built by hand
   bed.validate();
   check_range("launch_speed", launch_speed, 0.0, 100.0, true, true, "sqrt(g d)");
   check_range("launch_fraction", launch_fraction, 0.0, 1.0, false, true);
@@ -97,9 +100,7 @@ void apply_settings(Scene& s, const std::string& settings) {
 Scene scene_preset(const std::string& name, double shields, const std::string& size, const std::string& settings) {
   check_positive("shields", shields);
   if (size != "small" && size != "paper") throw unknown_name_error("size", size, scene_size_names());
-  const std::vector<std::string> levels = scene_settings_names();
-  if (std::find(levels.begin(), levels.end(), settings) == levels.end())
-    throw unknown_name_error("settings", settings, levels);
+  check_settings(settings);
   Scene s;
   s.preset = name;
   s.size = size;

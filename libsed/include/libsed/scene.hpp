@@ -90,10 +90,10 @@ struct Scene {
 ///    a point) the paper's settings are +0.3 % +- 1.2 from it; its own convergence is checked by the
 ///    sweep's points at 20 k_0 and t_c/80.
 ///  - "fast": the paper's with each cost setting at the cheapest value the sweep measured within
-///    5 % of the reference at two standard errors (each alone; their combination is the sweep's
-///    last check). So far: the column solved every FAST_UPDATE_INTERVAL steps (-0.5 % +- 1.5
+///    5 % of the reference at two standard errors (each alone; the sweep then measures them
+///    together as a point of its own). So far: the column solved every FAST_UPDATE_INTERVAL steps (-0.5 % +- 1.5
 ///    against the reference, 16 % less CPU time than the paper's) and, at the paper's size, where
-///    they were measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; half the grains; 200 d was
+///    they were measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; 200 d was
 ///    -4.9 % +- 1.8, 100 d -4.6 % +- 1.3) on a bed FAST_PAPER_BED_THICKNESS d thick (-0.8 % +- 1.0;
 ///    4 d was +2.1 % +- 1.8). Measured on paper-water only: other presets refuse it.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
