@@ -131,8 +131,10 @@ def group_of(axis: str) -> str:
 
 def relative_cost(p: dict) -> float:
     """A point's cost per sqrt(d/g) against the preset's, from its steps (dt ~ t_c ~ k_n^(-1/2)) and
-    grains (box and bed); the fluid's update interval is left out (at 10 steps the fluid solve adds
-    about 70 % to the reference: 15 s against 2.2 s per sqrt(d/g) on one core, not 4 times but 6.8)."""
+    grains (box and bed); the fluid's update interval is left out: the reference (the fluid every 10
+    steps) cost 3.75 times the preset's CPU time in the sweep (19173 s against 5113 s for 1500
+    sqrt(d/g)), against the 4 its steps give, and the column solve took 2 % of its wall time
+    (bench/scenes.py --from its run file)."""
     steps = (math.sqrt(float(p["contact.normal_stiffness"]) / PRESET["contact.normal_stiffness"])
              * PRESET["simulation.time_step_fraction"] / float(p["simulation.time_step_fraction"]))
     grains = (float(p["domain.length_x"]) / PRESET["domain.length_x"]) * (

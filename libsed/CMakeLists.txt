@@ -11,6 +11,7 @@ add_library(sed STATIC
   src/forces.cpp
   src/contact_registry.cpp
   src/neighbours.cpp
+  src/awake_pairs.cpp
   src/simulation.cpp
   src/bed.cpp
   src/io/bed_file.cpp

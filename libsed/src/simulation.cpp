@@ -558,6 +558,34 @@ std::size_t compact_touching(const PairArrays& a, std::uint8_t* __restrict flag,
   return k;
 }
 
+// With Sleep, after the first step of a list: the touching pairs of one strip found among its
+// candidates (AwakePairs: the slots with an awake grain, block by block, their grains and shifts
+// copied), the same pairs in the same order as compact_touching<true> finds among all slots.
+std::size_t compact_awake(const PairArrays& a, const AwakePairs& awake, std::uint8_t* __restrict flag,
+                          std::int32_t* __restrict list, int strip, std::size_t begin) {
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict dia = a.dia;
+  const double *__restrict xo = a.xo, *__restrict yo = a.yo;
+  const std::int32_t *__restrict ci = awake.grain_i().data(), *__restrict cj = awake.grain_j().data();
+  const std::int32_t* __restrict slot = awake.slot().data();
+  const std::int8_t *__restrict shx = awake.shift_x().data(), *__restrict shy = awake.shift_y().data();
+  std::size_t k = begin;
+  for (std::size_t b = awake.strip_block()[strip]; b < awake.strip_block()[strip + 1]; ++b) {
+    const std::size_t q0 = awake.block_slot()[b], q1 = q0 + awake.block_count()[b];
+#pragma omp simd
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::int32_t i = ci[q], j = cj[q];
+      const double dx = x[j] + xo[shx[q]] - x[i], dy = y[j] + yo[shy[q]] - y[i], dz = z[j] - z[i];
+      const double rs = 0.5 * (dia[i] + dia[j]);
+      flag[q] = dx * dx + dy * dy + dz * dz < rs * rs ? 1 : 0;
+    }
+    for (std::size_t q = q0; q < q1; ++q) {
+      list[k] = slot[q];
+      k += flag[q];
+    }
+  }
+  return k;
+}
+
 // Contacts evaluated last step (prev, sorted) but not now (now, sorted) lose their springs when they
 // ended; with Sleep a pair may instead have left because both grains sleep: it still touches and
 // keeps its springs.
@@ -807,11 +835,20 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   const std::int32_t* prev = touching_prev_.data();
   if (touching_flag_.size() < np) touching_flag_.resize(np);
   std::uint8_t* flags = touching_flag_.data();
+  // With Sleep the touching test reads only the pairs with an awake grain, once the list's
+  // first step has reset the histories of every pair that does not touch.
+  bool from_awake = false;
+  if constexpr (Sleep) {
+    if (!awake_pairs_.current(L, g.size())) awake_pairs_.rebuild(L, g.sleep_state.data(), g.size());
+    else awake_pairs_.update(L, g.sleep_state.data());
+    from_awake = !reset_all;
+  }
 #pragma omp parallel num_threads(options_.threads) reduction(max : worst, peak)
   {
 #pragma omp for schedule(static)
     for (int s = 0; s < ns; ++s) {
-      touching_end_[s] = compact_touching<Sleep>(arrays, flags, list, sb[s], sb[s + 1], reset_all);
+      touching_end_[s] = from_awake ? compact_awake(arrays, awake_pairs_, flags, list, s, sb[s])
+                                    : compact_touching<Sleep>(arrays, flags, list, sb[s], sb[s + 1], reset_all);
       if (!reset_all) reset_ended<Sleep>(arrays, prev, sb[s], touching_prev_end_[s], list, sb[s], touching_end_[s]);
     }
 #pragma omp for schedule(static)

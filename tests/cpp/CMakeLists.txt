@@ -24,6 +24,7 @@ add_executable(sed_tests
   test_bad_input_core.cpp
   test_checkpoint.cpp
   test_sleep.cpp
+  test_awake_pairs.cpp
 )
 target_link_libraries(sed_tests PRIVATE sed::sed)
 target_compile_options(sed_tests PRIVATE -fno-math-errno $<$<BOOL:${SED_NATIVE}>:-march=native>)
