@@ -178,6 +178,15 @@ def _same(a, b) -> bool:
     return float(a) == float(b)
 
 
+def _value(v):
+    """A setting's value as the sweep's results hold it, as a plain number or bool (a boolean
+    axis, sleeping, comes back as the string 'True' or 'False')."""
+    v = v.item() if hasattr(v, "item") else v
+    if isinstance(v, str) and v in ("True", "False"):
+        return v == "True"
+    return v
+
+
 def _differs(setting: dict, base: dict) -> list:
     return [key for key in KEYS if not _same(setting[key], base[key])]
 
@@ -238,7 +247,7 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
         if r["group"] == "cost" and pre and pre["q_sat"] > 0 and math.isfinite(r["q_sat"]):
             r["change_from_preset"] = (r["q_sat"] - pre["q_sat"]) / pre["q_sat"]
             r["change_uncertainty"] = math.hypot(r["q_sat_stderr"], pre["q_sat_stderr"]) / pre["q_sat"]
-        r["value"] = r["value"].item() if hasattr(r["value"], "item") else r["value"]
+        r["value"] = _value(r["value"])
     cheapest = {}
     for axis in axes:
         cands = [r for r in rows if r["setting"] == axis and abs(r["error"]) + 2 * r["error_uncertainty"] < target]

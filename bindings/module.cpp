@@ -634,6 +634,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("FAST_UPDATE_INTERVAL") = FAST_UPDATE_INTERVAL;
   m.attr("FAST_PAPER_LENGTH_X") = FAST_PAPER_LENGTH_X;
   m.attr("FAST_PAPER_BED_THICKNESS") = FAST_PAPER_BED_THICKNESS;
+  m.attr("FAST_SLEEP") = FAST_SLEEP;
   m.def("build_run", [](const Scene& scene, std::optional<Bed> bed) {
     SceneRun run;
     {

@@ -88,6 +88,7 @@ void apply_settings(Scene& s, const std::string& settings) {
       throw ParameterError("settings = 'fast' is not measured for " + s.preset +
                            " (bench/accuracy.py has measured it for paper-water only): use 'paper' or 'accurate'");
     s.fluid.update_interval = FAST_UPDATE_INTERVAL;
+    s.simulation.sleep.enabled = FAST_SLEEP;
     if (s.size == "paper") {
       s.bed.domain.length_x = FAST_PAPER_LENGTH_X;
       s.bed.thickness = FAST_PAPER_BED_THICKNESS;

@@ -78,6 +78,8 @@ TEST_CASE("scene presets: numerical settings paper, accurate and fast", "[scene]
   CHECK(fast.simulation.time_step_fraction == paper.simulation.time_step_fraction);
   CHECK(fast.bed.domain.length_x == sed::FAST_PAPER_LENGTH_X);  // measured at the paper's size
   CHECK(fast.bed.thickness == sed::FAST_PAPER_BED_THICKNESS);
+  CHECK(fast.simulation.sleep.enabled == sed::FAST_SLEEP);
+  CHECK_FALSE(paper.simulation.sleep.enabled);
   const auto small = sed::scene_preset("paper-water", 0.3, "small");
   CHECK(sed::scene_preset("paper-water", 0.3, "small", "fast").bed.domain.length_x == small.bed.domain.length_x);
   CHECK_THROWS_WITH(sed::scene_preset("paper-air", 0.01, "small", "fast"),

@@ -53,6 +53,32 @@ def test_time_to_solution_prints_the_documented_json(repo_root):
     assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] < 300.0
 
 
+def test_the_accuracy_analysis_reads_the_sleeping_axis_as_a_bool(repo_root):
+    # the sweep's results hold the sleeping axis as the strings 'True' and 'False': its row's value
+    # and its cheapest value are bools (float('True') once stopped the report)
+    import xarray as xr
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        import accuracy
+    finally:
+        sys.path.pop(0)
+    accuracy.with_scene("paper-water", 0.3, "paper")
+    pts = [accuracy.REFERENCE, accuracy.PRESET, dict(accuracy.PRESET, **{"simulation.sleep.enabled": True})]
+    coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in pts]))
+              for k in accuracy.KEYS}
+    ds = xr.Dataset({"q_sat": ("point", [0.30, 0.301, 0.2995]), "q_sat_stderr": ("point", [0.001] * 3),
+                     "wall_seconds": ("point", [3.0, 1.0, 0.5]), "time": ("point", [1500.0] * 3),
+                     "status": ("point", ["finished"] * 3)}, coords=coords)
+    rows, cheapest = accuracy.analyse(ds, ["simulation.sleep.enabled"], 0.05)
+    assert [(r["group"], r["setting"], r["value"]) for r in rows] == [
+        ("reference", "reference", None), ("preset", "preset", None), ("cost", "simulation.sleep.enabled", True)]
+    assert rows[2]["change_from_preset"] == pytest.approx(0.2995 / 0.301 - 1.0)
+    assert cheapest == {"simulation.sleep.enabled": True} and cheapest["simulation.sleep.enabled"] is True
+    # a sleeping point beyond the target is not the cheapest: the preset's own value (off) is
+    ds["q_sat"].values[2] = 0.27
+    assert accuracy.analyse(ds, ["simulation.sleep.enabled"], 0.05)[1] == {"simulation.sleep.enabled": False}
+
+
 def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_measured(repo_root):
     # the accurate settings are the sweep's reference by construction; the fast ones must be the
     # cheapest values its committed report found under the target, or the preset has drifted from

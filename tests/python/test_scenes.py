@@ -159,6 +159,9 @@ def test_numerical_settings_paper_accurate_and_fast(tmp_path):
     assert fast.bed.contact.normal_stiffness == k0 and fast.simulation.time_step_fraction == 0.05
     assert fast.bed.domain.length_x == scenes.FAST_PAPER_LENGTH_X == 500.0  # at the paper's size only
     assert fast.bed.thickness == scenes.FAST_PAPER_BED_THICKNESS == 6.0
+    assert fast.simulation.sleep.enabled == scenes.FAST_SLEEP is True  # at every size
+    assert scenes.paper_water(0.3, settings="fast").simulation.sleep.enabled
+    assert not scenes.paper_water(0.3, size="paper").simulation.sleep.enabled
     assert scenes.paper_water(0.3, settings="fast").bed.domain.length_x == scenes.paper_water(0.3).bed.domain.length_x
     assert scenes.paper_water(0.3, settings="fast").bed.thickness == scenes.paper_water(0.3).bed.thickness
     # fields given are changed after the settings; scene files, keywords and the command line take them
