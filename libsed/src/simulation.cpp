@@ -311,6 +311,33 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   int bad = 0;
 #pragma omp simd reduction(max : moved2) reduction(+ : bad)
   for (std::size_t i = begin; i < end; ++i) {
+    if constexpr (Sleep && Drift) {
+      // A grain asleep before this pass (fixed ones too) stays at rest: its velocities are +0
+      // (written so below), its position does not change. What the full pass would do for it is
+      // its wake test, its loads cleared and its share of the rebuild criterion: only that, without
+      // its loads, velocities and arithmetic (the kick is scalar code; most of a bed sleeps).
+      const double state = sleep[i];
+      if (state > 0.0) {
+        bool pushed = false;
+        if constexpr (Drag) {
+          const double k = dk[i] * im[i];
+          pushed = k * k * (dux[i] * dux[i] + duy[i] * duy[i] + duz[i] * duz[i]) > sc.wake_accel2;
+        }
+        sleep[i] = (state > 1.5 || (im[i] > 0.0 && pushed)) ? 0.0 : 1.0;
+        clock[i] = 0.0;
+        fx[i] = fy[i] = fz[i] = 0.0;
+        tx[i] = ty[i] = tz[i] = 0.0;
+        const double px = x[i], py = y[i], pz = z[i];
+        if (have_reference) {
+          const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          moved2 = d2 > moved2 ? d2 : moved2;
+        }
+        const double probe = px + py + pz;
+        bad += (probe - probe != 0.0) ? 1 : 0;
+        continue;
+      }
+    }
     const double mobile = im[i] > 0.0 ? 1.0 : 0.0;
     const double gx = fx[i] * im[i] + mobile * ax, gy = fy[i] * im[i] + mobile * ay, gz = fz[i] * im[i] + mobile * az;
     double ex = 0.0, ey = 0.0, ez = 0.0, qx = 0.0, qy = 0.0, qz = 0.0;
@@ -339,12 +366,13 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
     }
     if constexpr (Sleep) {
       const double state = sleep[i];
-      const double awake = state > 0.0 ? 0.0 : 1.0;  // asleep before this pass: stays at rest
-      ux *= awake, uy *= awake, uz *= awake, qx *= awake, qy *= awake, qz *= awake;
+      const bool awake = !(state > 0.0);  // asleep before this pass: stays at rest (+0, not -0)
+      ux = awake ? ux : 0.0, uy = awake ? uy : 0.0, uz = awake ? uz : 0.0;
+      qx = awake ? qx : 0.0, qy = awake ? qy : 0.0, qz = awake ? qz : 0.0;
       if constexpr (Drift) {
         const double r = 0.5 * dia[i];
         const double v2 = ux * ux + uy * uy + uz * uz, w2 = (qx * qx + qy * qy + qz * qz) * r * r;
-        const bool slow = awake > 0.0 && mobile > 0.0 && v2 < sc.speed2 && w2 < sc.speed2;
+        const bool slow = awake && mobile > 0.0 && v2 < sc.speed2 && w2 < sc.speed2;
         const double t = slow ? clock[i] + dt : 0.0;
         const bool falls = t >= sc.duration;
         double pushed = 0.0;
@@ -353,10 +381,10 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
           pushed = k * k * (dux[i] * dux[i] + duy[i] * duy[i] + duz[i] * duz[i]) > sc.wake_accel2 ? 1.0 : 0.0;
         }
         const bool wakes = state > 1.5 || (state > 0.0 && mobile > 0.0 && pushed > 0.0);
-        sleep[i] = awake > 0.0 ? (falls ? 1.0 : 0.0) : (wakes ? 0.0 : 1.0);
+        sleep[i] = awake ? (falls ? 1.0 : 0.0) : (wakes ? 0.0 : 1.0);
         clock[i] = falls ? 0.0 : t;
-        const double keep = falls ? 0.0 : 1.0;
-        ux *= keep, uy *= keep, uz *= keep, qx *= keep, qy *= keep, qz *= keep;
+        ux = falls ? 0.0 : ux, uy = falls ? 0.0 : uy, uz = falls ? 0.0 : uz;
+        qx = falls ? 0.0 : qx, qy = falls ? 0.0 : qy, qz = falls ? 0.0 : qz;
       }
     }
     vx[i] = ux, vy[i] = uy, vz[i] = uz;

@@ -86,6 +86,12 @@ TEST_CASE("a resting bed falls asleep and stays exactly where it was", "[sleep]"
   }
   CHECK(moved == 0.0);
   CHECK(energy == 0.0);
+  // at rest means +0 (the drift pass skips a sleeper's velocities, relying on them being +0)
+  std::size_t negative_zeros = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (g.sleep_state[i] > 0.0)
+      for (double v : {g.vx[i], g.vy[i], g.vz[i], g.wx[i], g.wy[i], g.wz[i]}) negative_zeros += std::signbit(v);
+  CHECK(negative_zeros == 0);
   // and the awake bed barely moves either: sleeping froze a bed at rest, not one in motion
   sed::Simulation awake(options(bed, false), bed.grains);
   awake.run_until(4.0);
