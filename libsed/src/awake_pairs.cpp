@@ -43,6 +43,7 @@ void AwakePairs::fill_block(const NeighbourList& list, std::size_t b) {
 }
 
 void AwakePairs::rebuild(const NeighbourList& list, const double* sleep, std::size_t grains) {
+  valid_ = false;  // until everything below is built
   const std::size_t np = list.size();
   const int ns = list.strips();
   builds_ = list.builds(), refreshes_ = list.refreshes(), slots_ = np, grains_ = grains;

@@ -311,11 +311,13 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   int bad = 0;
 #pragma omp simd reduction(max : moved2) reduction(+ : bad)
   for (std::size_t i = begin; i < end; ++i) {
-    if constexpr (Sleep && Drift) {
-      // A grain asleep before this pass (fixed ones too) stays at rest: its velocities are +0
-      // (written so below), its position does not change. What the full pass would do for it is
-      // its wake test, its loads cleared and its share of the rebuild criterion: only that, without
-      // its loads, velocities and arithmetic (the kick is scalar code; most of a bed sleeps).
+    if constexpr (Sleep && Drift && Owed) {
+      // Inside a call (Owed: not its first pass, whose full pass zeroes any velocity written into a
+      // sleeper between calls), a grain asleep before this pass (fixed ones too) stays at rest: its
+      // velocities are +0 (written so below), its position does not change. What the full pass would
+      // do for it is its wake test, its loads cleared, its share of the rebuild criterion and its
+      // finiteness probe: only that, without its velocities and arithmetic (the kick is scalar
+      // code; most of a bed sleeps).
       const double state = sleep[i];
       if (state > 0.0) {
         bool pushed = false;
@@ -325,16 +327,22 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
         }
         sleep[i] = (state > 1.5 || (im[i] > 0.0 && pushed)) ? 0.0 : 1.0;
         clock[i] = 0.0;
+        const double px = x[i], py = y[i], pz = z[i];
+        // a non-finite load makes the full pass's velocity non-finite: the same here, for the
+        // diagnosis (report_non_finite names the grain)
+        const double loads = fx[i] + fy[i] + fz[i] + (Spin ? tx[i] + ty[i] + tz[i] : 0.0);
         fx[i] = fy[i] = fz[i] = 0.0;
         tx[i] = ty[i] = tz[i] = 0.0;
-        const double px = x[i], py = y[i], pz = z[i];
         if (have_reference) {
           const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
           const double d2 = dx * dx + dy * dy + dz * dz;
           moved2 = d2 > moved2 ? d2 : moved2;
         }
-        const double probe = px + py + pz;
-        bad += (probe - probe != 0.0) ? 1 : 0;
+        const double probe = px + py + pz + loads;
+        if (probe - probe != 0.0) {
+          vx[i] = probe - probe;  // NaN
+          ++bad;
+        }
         continue;
       }
     }
@@ -366,9 +374,11 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
     }
     if constexpr (Sleep) {
       const double state = sleep[i];
-      const bool awake = !(state > 0.0);  // asleep before this pass: stays at rest (+0, not -0)
-      ux = awake ? ux : 0.0, uy = awake ? uy : 0.0, uz = awake ? uz : 0.0;
-      qx = awake ? qx : 0.0, qy = awake ? qy : 0.0, qz = awake ? qz : 0.0;
+      // asleep before this pass: stays at rest. u - u is +0 for a finite u (never -0, which a
+      // product by 0 could give) and NaN for a non-finite one, which the probe then reports.
+      const bool awake = !(state > 0.0);
+      ux = awake ? ux : ux - ux, uy = awake ? uy : uy - uy, uz = awake ? uz : uz - uz;
+      qx = awake ? qx : qx - qx, qy = awake ? qy : qy - qy, qz = awake ? qz : qz - qz;
       if constexpr (Drift) {
         const double r = 0.5 * dia[i];
         const double v2 = ux * ux + uy * uy + uz * uz, w2 = (qx * qx + qy * qy + qz * qz) * r * r;
@@ -383,8 +393,8 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
         const bool wakes = state > 1.5 || (state > 0.0 && mobile > 0.0 && pushed > 0.0);
         sleep[i] = awake ? (falls ? 1.0 : 0.0) : (wakes ? 0.0 : 1.0);
         clock[i] = falls ? 0.0 : t;
-        ux = falls ? 0.0 : ux, uy = falls ? 0.0 : uy, uz = falls ? 0.0 : uz;
-        qx = falls ? 0.0 : qx, qy = falls ? 0.0 : qy, qz = falls ? 0.0 : qz;
+        ux = falls ? ux - ux : ux, uy = falls ? uy - uy : uy, uz = falls ? uz - uz : uz;
+        qx = falls ? qx - qx : qx, qy = falls ? qy - qy : qy, qz = falls ? qz - qz : qz;
       }
     }
     vx[i] = ux, vy[i] = uy, vz[i] = uz;

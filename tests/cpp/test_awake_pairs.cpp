@@ -1,6 +1,7 @@
 // AwakePairs (the listed pairs with an awake grain, for the touching test with sleeping on) equals
 // brute force over every slot, block by block in slot order, through rounds of grains falling
 // asleep and waking, list refreshes and rebuilds.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -45,20 +46,28 @@ std::vector<std::vector<Candidate>> kept(const sed::AwakePairs& a, int strips) {
 
 TEST_CASE("the awake pairs are every listed pair with an awake grain, kept through wakes, falls and refreshes",
           "[sleep][neighbours]") {
-  for (double length : {6.0, 40.0, 300.0}) {
+  // boxes of one strip to 16; with and without spare slots; the longest with grains in its first
+  // third only (strips without a slot)
+  for (double length : {6.0, 40.0, 300.0})
+  for (double spare : {0.0, 0.1}) {
+    const double filled = length > 100.0 ? length / 3.0 : length;
     sed::DomainOptions dom;
     dom.length_x = length;
     dom.width_y = 1.0;
     dom.height_z = 12;
     sed::Rng rng(23);
     sed::Grains g;
-    const std::size_t n = static_cast<std::size_t>(length * 12);
+    const std::size_t n = static_cast<std::size_t>(filled * 12);
     for (std::size_t i = 0; i < n; ++i)
-      g.add(rng.uniform(0, length), rng.uniform(0, 1.0), rng.uniform(0, 10.0), rng.uniform(0.8, 1.2),
+      g.add(rng.uniform(0, filled), rng.uniform(0, 1.0), rng.uniform(0, 10.0), rng.uniform(0.8, 1.2),
             rng.uniform() < 0.1);
     sed::NeighbourList L(0.3);
-    L.build(g, dom, 16, 1, 0.1);
-    INFO("L_x " << length << ", " << L.strips() << " strips, " << L.size() << " slots");
+    L.build(g, dom, 16, 1, spare);
+    std::size_t empty_strips = 0;
+    for (int s = 0; s < L.strips(); ++s) empty_strips += L.strip_begin[s] == L.strip_begin[s + 1];
+    if (length > 100.0 && spare == 0.0) CHECK(empty_strips > 0);  // (spare slots give every strip some)
+    INFO("L_x " << length << ", spare " << spare << ", " << empty_strips << " empty strips, " << L.strips()
+                << " strips, " << L.size() << " slots");
     // States as the run has them: 0 awake, 1 asleep (fixed grains too), 2 woken this step (still
     // asleep for the pairs).
     std::vector<double> state(n);
@@ -82,9 +91,9 @@ TEST_CASE("the awake pairs are every listed pair with an awake grain, kept throu
       if (round % 5 == 4) {
         // the list moves on: a refresh of some moved grains renumbers slots, then a rebuild
         for (std::size_t i = 0; i < n; ++i)
-          if (!g.fixed[i] && rng.uniform() < 0.1) g.x[i] += rng.uniform(-1.0, 1.0);
+          if (!g.fixed[i] && rng.uniform() < 0.1) g.x[i] = std::min(std::max(g.x[i] + rng.uniform(-1.0, 1.0), 0.0), filled);
         if (round % 10 == 4) L.refresh(g, L.moved(g));
-        else L.build(g, dom, 16, 1, 0.1);
+        else L.build(g, dom, 16, 1, spare);
         CHECK_FALSE(a.current(L, n));
         a.rebuild(L, state.data(), n);
       } else {

@@ -66,6 +66,20 @@ class Wind final : public sed::ForceTerm {
   double z_min_, t_on_, speed_;
 };
 
+/// A non-finite load on one grain from time t_on (a broken force term).
+class BadLoad final : public sed::ForceTerm {
+ public:
+  BadLoad(std::size_t grain, double t_on) : grain_(grain), t_on_(t_on) {}
+  std::string name() const override { return "test-bad-load"; }
+  void add(sed::Grains& g, double time) override {
+    if (time >= t_on_) g.fx[grain_] += std::nan("");
+  }
+
+ private:
+  std::size_t grain_;
+  double t_on_;
+};
+
 }  // namespace
 
 TEST_CASE("a resting bed falls asleep and stays exactly where it was", "[sleep]") {
@@ -100,6 +114,41 @@ TEST_CASE("a resting bed falls asleep and stays exactly where it was", "[sleep]"
   CHECK(drift < 0.02);
   CHECK(awake.sleeping_count() == 0);
   CHECK(awake.grains().sleep_state.empty());
+}
+
+TEST_CASE("a sleeper stays at rest whatever is written into it, and a non-finite load on it is reported", "[sleep]") {
+  // Inside a run call the drift pass skips a sleeper's velocities: a velocity written into a
+  // sleeping grain between calls is zeroed by the next call's first pass, as every pass did before
+  // (the grain does not move), and a non-finite load on a sleeper stops the run naming the grain.
+  const auto& bed = settled_bed();
+  sed::Grains grains = bed.grains;
+  drop(grains, 10.0, 0.5);  // lands near t = 2: awake grains touching sleepers from then on
+  sed::Simulation sim(options(bed, true), grains), control(options(bed, true), grains);
+  sim.run_until(2.0);
+  control.run_until(2.0);
+  sed::Grains& w = sim.grains();
+  std::size_t written = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!(w.sleep_state[i] > 0.0)) continue;
+    w.vx[i] = 0.3, w.vz[i] = -0.2, w.wy[i] = -2.0;  // sleepers, fixed grains too
+    ++written;
+  }
+  REQUIRE(written > 0.5 * w.size());
+  sim.run_until(2.5);
+  control.run_until(2.5);
+  // the same run as if nothing had been written: no contact felt those velocities
+  CHECK(same_bytes(sim.grains().x, control.grains().x));
+  CHECK(same_bytes(sim.grains().z, control.grains().z));
+  CHECK(same_bytes(sim.grains().vx, control.grains().vx));
+  CHECK(same_bytes(sim.grains().sleep_state, control.grains().sleep_state));
+
+  sed::Simulation broken(options(bed, true), bed.grains);
+  broken.run_until(2.0);
+  std::size_t j = 0;
+  while (j < broken.grains().size() && !(broken.grains().sleep_state[j] == 1.0 && !broken.grains().fixed[j])) ++j;
+  REQUIRE(j < broken.grains().size());
+  broken.add_force_term(std::make_shared<BadLoad>(j, 2.1));
+  CHECK_THROWS_WITH(broken.run_until(2.5), Catch::Matchers::Contains("grain " + std::to_string(j) + " has a non-finite"));
 }
 
 TEST_CASE("an impact wakes the bed where the grain lands and rebounds as from an awake bed", "[sleep]") {
