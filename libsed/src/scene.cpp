@@ -87,6 +87,9 @@ void apply_settings(Scene& s, const std::string& settings) {
     if (s.preset != "paper-water")
       throw ParameterError("settings = 'fast' is not measured for " + s.preset +
                            " (bench/accuracy.py has measured it for paper-water only): use 'paper' or 'accurate'");
+    contact::ContactOptions& c = s.bed.contact;
+    c.normal_stiffness *= FAST_STIFFNESS_FACTOR;
+    if (!c.uses_restitution()) c.normal_damping *= std::sqrt(FAST_STIFFNESS_FACTOR);
     s.fluid.update_interval = FAST_UPDATE_INTERVAL;
     s.simulation.sleep.enabled = FAST_SLEEP;
     if (s.size == "paper") {

@@ -74,7 +74,8 @@ TEST_CASE("scene presets: numerical settings paper, accurate and fast", "[scene]
   const auto fast = sed::scene_preset("paper-water", 0.3, "paper", "fast");
   CHECK(fast.settings == "fast");
   CHECK(fast.fluid.update_interval == sed::FAST_UPDATE_INTERVAL);
-  CHECK(fast.bed.contact.normal_stiffness == paper.bed.contact.normal_stiffness);
+  CHECK(fast.bed.contact.normal_stiffness == sed::FAST_STIFFNESS_FACTOR * paper.bed.contact.normal_stiffness);
+  CHECK(fast.bed.contact.normal_damping == Approx(paper.bed.contact.normal_damping * std::sqrt(sed::FAST_STIFFNESS_FACTOR)));
   CHECK(fast.simulation.time_step_fraction == paper.simulation.time_step_fraction);
   CHECK(fast.bed.domain.length_x == sed::FAST_PAPER_LENGTH_X);  // measured at the paper's size
   CHECK(fast.bed.thickness == sed::FAST_PAPER_BED_THICKNESS);

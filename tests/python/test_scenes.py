@@ -156,7 +156,12 @@ def test_numerical_settings_paper_accurate_and_fast(tmp_path):
         assert e_accurate.contact_time == pytest.approx(0.5 * e_paper.contact_time, rel=3e-3)
     fast = scenes.paper_water(0.3, size="paper", settings="fast")
     assert fast.fluid.update_interval == scenes.FAST_UPDATE_INTERVAL
-    assert fast.bed.contact.normal_stiffness == k0 and fast.simulation.time_step_fraction == 0.05
+    assert fast.bed.contact.normal_stiffness == pytest.approx(scenes.FAST_STIFFNESS_FACTOR * k0)
+    assert fast.simulation.time_step_fraction == 0.05
+    e_fast = pysed.contact.simulated_collision(1.0, normal_stiffness=fast.bed.contact.normal_stiffness,
+                                               normal_damping=fast.bed.contact.normal_damping)
+    e_paper = pysed.contact.simulated_collision(1.0, normal_stiffness=k0, normal_damping=c.normal_damping)
+    assert e_fast.restitution == pytest.approx(e_paper.restitution, rel=3e-3)  # the paper's restitution kept
     assert fast.bed.domain.length_x == scenes.FAST_PAPER_LENGTH_X == 500.0  # at the paper's size only
     assert fast.bed.thickness == scenes.FAST_PAPER_BED_THICKNESS == 6.0
     assert fast.simulation.sleep.enabled == scenes.FAST_SLEEP is True  # at every size

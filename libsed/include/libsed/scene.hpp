@@ -95,8 +95,11 @@ struct Scene {
 ///    against the reference, 16 % less CPU time than the paper's) and, at the paper's size, where
 ///    they were measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; 200 d was
 ///    -4.9 % +- 1.8, 100 d -4.6 % +- 1.3) on a bed FAST_PAPER_BED_THICKNESS d thick (-0.8 % +- 1.0;
-///    4 d was +2.1 % +- 1.8), and grain sleeping on when FAST_SLEEP (+0.1 % +- 0.8, 46 % less CPU
-///    time than the paper's). Measured on paper-water only: other presets refuse it.
+///    4 d was +2.1 % +- 1.8), grain sleeping on when FAST_SLEEP (+0.1 % +- 0.8, 46 % less CPU
+///    time than the paper's) and contacts FAST_STIFFNESS_FACTOR times as stiff as k_0 (at the
+///    reference's t_c/40 and fluid every 10 steps, 0.2 k_0 was -2.5 % +- 0.9; the steps are sqrt(5)
+///    times as long). The single settings' errors add up to about -5 %: the fast point of the sweep
+///    (every fast setting at once) decides. Measured on paper-water only: other presets refuse it.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
                    const std::string& settings = "paper");
 std::vector<std::string> scene_preset_names();
@@ -109,9 +112,11 @@ std::vector<std::string> scene_settings_names();
 inline constexpr double ACCURATE_STIFFNESS_FACTOR = 4.0;
 inline constexpr double ACCURATE_TIME_STEP_FRACTION = 0.025;
 inline constexpr std::size_t ACCURATE_UPDATE_INTERVAL = 10;
-/// The "fast" settings (see scene_preset): DEM steps per column solve, and the box length [d] and
+/// The "fast" settings (see scene_preset): the stiffness over k_0 (restitution kept as in
+/// "accurate"), DEM steps per column solve, and the box length [d] and
 /// bed thickness [d] at the paper's size (the small size keeps its own box and bed), and whether
 /// grains sleep (SimulationOptions::sleep, its default speed, duration and drag fraction).
+inline constexpr double FAST_STIFFNESS_FACTOR = 0.2;  ///< k_n / k_0, a fixed dashpot scaled by its square root
 inline constexpr std::size_t FAST_UPDATE_INTERVAL = 1000;
 inline constexpr double FAST_PAPER_LENGTH_X = 500.0;
 inline constexpr double FAST_PAPER_BED_THICKNESS = 6.0;
