@@ -309,6 +309,15 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
   const double* __restrict dia = a.dia;
   double moved2 = 0.0;
   int bad = 0;
+  // End of a drift for grain i now at (px, py, pz): its loads cleared; returns its squared
+  // displacement since the list's last search (0 without one), for the rebuild criterion.
+  auto drifted = [&](std::size_t i, double px, double py, double pz) {
+    fx[i] = fy[i] = fz[i] = 0.0;
+    tx[i] = ty[i] = tz[i] = 0.0;
+    if (!have_reference) return 0.0;
+    const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
+    return dx * dx + dy * dy + dz * dz;
+  };
 #pragma omp simd reduction(max : moved2) reduction(+ : bad)
   for (std::size_t i = begin; i < end; ++i) {
     if constexpr (Sleep && Drift && Owed) {
@@ -331,13 +340,8 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
         // a non-finite load makes the full pass's velocity non-finite: the same here, for the
         // diagnosis (report_non_finite names the grain)
         const double loads = fx[i] + fy[i] + fz[i] + (Spin ? tx[i] + ty[i] + tz[i] : 0.0);
-        fx[i] = fy[i] = fz[i] = 0.0;
-        tx[i] = ty[i] = tz[i] = 0.0;
-        if (have_reference) {
-          const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          moved2 = d2 > moved2 ? d2 : moved2;
-        }
+        const double d2 = drifted(i, px, py, pz);
+        moved2 = d2 > moved2 ? d2 : moved2;
         const double probe = px + py + pz + loads;
         if (probe - probe != 0.0) {
           vx[i] = probe - probe;  // NaN
@@ -402,13 +406,8 @@ void kick_range(const KickArrays& a, double h, double dt, double ax, double ay, 
     if constexpr (Drift) {
       const double px = x[i] + dt * ux, py = y[i] + dt * uy, pz = z[i] + dt * uz;
       x[i] = px, y[i] = py, z[i] = pz;
-      fx[i] = fy[i] = fz[i] = 0.0;
-      tx[i] = ty[i] = tz[i] = 0.0;
-      if (have_reference) {
-        const double dx = px - x0[i], dy = py - y0[i], dz = pz - z0[i];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        moved2 = d2 > moved2 ? d2 : moved2;
-      }
+      const double d2 = drifted(i, px, py, pz);
+      moved2 = d2 > moved2 ? d2 : moved2;
       const double probe = px + py + pz + ux + uy + uz + qx + qy + qz;
       bad += (probe - probe != 0.0) ? 1 : 0;  // NaN or infinity
     }
