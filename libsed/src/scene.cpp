@@ -75,21 +75,24 @@ std::vector<std::string> scene_settings_names() { return {"paper", "accurate", "
 
 namespace {
 
+// Contacts `factor` times as stiff, each pair keeping its restitution: a fixed dashpot scales with
+// the square root of the stiffness (a law set by its restitution keeps it by itself).
+void scale_stiffness(contact::ContactOptions& c, double factor) {
+  c.normal_stiffness *= factor;
+  if (!c.uses_restitution()) c.normal_damping *= std::sqrt(factor);
+}
+
 // The numerical settings of scene_preset (see scene.hpp) on a preset's scene.
 void apply_settings(Scene& s, const std::string& settings) {
   if (settings == "accurate") {
-    contact::ContactOptions& c = s.bed.contact;
-    c.normal_stiffness *= ACCURATE_STIFFNESS_FACTOR;
-    if (!c.uses_restitution()) c.normal_damping *= std::sqrt(ACCURATE_STIFFNESS_FACTOR);
+    scale_stiffness(s.bed.contact, ACCURATE_STIFFNESS_FACTOR);
     s.simulation.time_step_fraction = ACCURATE_TIME_STEP_FRACTION;
     s.fluid.update_interval = ACCURATE_UPDATE_INTERVAL;
   } else if (settings == "fast") {
     if (s.preset != "paper-water")
       throw ParameterError("settings = 'fast' is not measured for " + s.preset +
                            " (bench/accuracy.py has measured it for paper-water only): use 'paper' or 'accurate'");
-    contact::ContactOptions& c = s.bed.contact;
-    c.normal_stiffness *= FAST_STIFFNESS_FACTOR;
-    if (!c.uses_restitution()) c.normal_damping *= std::sqrt(FAST_STIFFNESS_FACTOR);
+    scale_stiffness(s.bed.contact, FAST_STIFFNESS_FACTOR);
     s.fluid.update_interval = FAST_UPDATE_INTERVAL;
     s.simulation.sleep.enabled = FAST_SLEEP;
     if (s.size == "paper") {
