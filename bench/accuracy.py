@@ -13,7 +13,9 @@ difference of two runs is resolved to 2.5 % only after some 1500 sqrt(d/g) per r
   the reference's cost per sqrt(d/g). Their errors against the reference contain the preset's own
   (its point is "preset"); their change from the preset is each setting's own effect.
 * the preset's "fast" settings as named now (pysed.scenes.preset(settings="fast")), where they
-  combine several cost settings: one point after the cost points, the named preset checked whole.
+  combine several cost settings: points after the cost points, the named preset checked whole, on
+  the preset's bed and on FAST_BEDS more (other bed seeds). Its short box (500 d) doubles a run's
+  standard error, so the report's "fast" verdict is the mean over the beds.
 
 Every run is a point of one pysed.sweep (cached and resumable in the output folder: rerun the same
 command to go on), so the points run in parallel on the Dask workers. Writes into the output folder:
@@ -63,6 +65,13 @@ PRESET: dict = {}
 FAST: dict = {}
 #: The presets that have "fast" settings (the others refuse them).
 FAST_MEASURED = ("paper-water",)
+#: The other beds (bed seeds; the preset's own is 1) the fast settings' point runs on. One 1500
+#: sqrt(d/g) run of the fast settings' 500 d box gave +2.5 % +- 2.1 against the reference: 2 sigma
+#: alone nearly fills the 5 % target. The mean of 8 independent beds has a third of one run's
+#: standard error (2.0 / sqrt(8) = 0.7 %, 0.9 % with the reference's own), for 8 times the fast
+#: point's cost (about 1 CPU hour, still a sixth of the preset's single point). The beds' scatter
+#: also tests each run's standard error (its estimate from the run's own correlation).
+FAST_BEDS = (2, 3, 4, 5, 6, 7, 8)
 KEYS = ("contact.normal_stiffness", "simulation.time_step_fraction", "fluid.update_interval", "fluid.averaging_time",
         "domain.length_x", "bed.thickness", "simulation.sleep.enabled")
 
@@ -163,6 +172,7 @@ def points(axes: list[str]) -> list[dict]:
     cost_axes = [a for a in AXES if group_of(a) == "cost"]
     if FAST and set(axes) >= set(cost_axes) and len(_differs(FAST, PRESET)) > 1:
         out.append(point(FAST))
+        out.extend(dict(point(FAST), seed=seed) for seed in FAST_BEDS)  # (the same point name without a seed)
     return out + sorted(resolution, key=relative_cost)  # (a stable sort: ties keep the axes' order)
 
 
@@ -216,6 +226,7 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
     the points' run files give their CPU seconds."""
     rows = []
     coords = {k: ds[k].values if k in ds.coords else None for k in KEYS}
+    seeds = ds["seed"].values if "seed" in ds.coords else None  # 'None' (the preset's bed) or the seed
     index = {}
     for k in range(ds.sizes["point"]):
         setting = {key: (coords[key][k] if coords[key] is not None else REFERENCE[key]) for key in KEYS}
@@ -230,7 +241,10 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
             name, value, group = from_preset[0], setting[from_preset[0]], "cost"
         else:
             name, value, group = "fast", None, "combined"  # every cost setting at its cheapest (see main)
-        rows.append({"group": group, "setting": name, "value": value,
+        seed = _bed_seed(seeds[k] if seeds is not None else None)
+        if name == "fast":
+            value = f"bed {seed}"
+        rows.append({"group": group, "setting": name, "value": value, "bed_seed": seed,
                      "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
                      "wall_seconds": float(ds["wall_seconds"].values[k]), "time": float(ds["time"].values[k]),
                      "cpu_seconds": (cpu_seconds(folder, ds["file"].values[k]) if folder and "file" in ds
@@ -248,6 +262,9 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
             r["change_from_preset"] = (r["q_sat"] - pre["q_sat"]) / pre["q_sat"]
             r["change_uncertainty"] = math.hypot(r["q_sat_stderr"], pre["q_sat_stderr"]) / pre["q_sat"]
         r["value"] = _value(r["value"])
+    beds = [r for r in rows if r["setting"] == "fast"]
+    if len(beds) > 1:  # (the mean right after its beds)
+        rows.insert(rows.index(beds[-1]) + 1, mean_over_beds(beds, ref))
     cheapest = {}
     for axis in axes:
         cands = [r for r in rows if r["setting"] == axis and abs(r["error"]) + 2 * r["error_uncertainty"] < target]
@@ -260,6 +277,44 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
             pick = max(cands, key=lambda r: CHEAPER[axis] * float(r["value"]))
             cheapest[axis] = pick["value"]
     return rows, cheapest
+
+
+def _bed_seed(v) -> int:
+    """A point's bed seed as the sweep's results hold it (a number, or 'None' where the point keeps
+    the preset's bed, seed 1)."""
+    v = v.item() if hasattr(v, "item") else v
+    if v is None or (isinstance(v, str) and v in ("None", "nan", "")) or (isinstance(v, float) and v != v):
+        return 1
+    return int(float(v))
+
+
+def mean_over_beds(beds: list[dict], ref: dict | None) -> dict:
+    """The fast settings' point on several beds as one row: the mean q_sat of the finished beds,
+    its standard error sqrt(sum stderr_i^2) / n (independent beds), their summed cost; "finished"
+    once every bed has, else the mean so far ("k of n beds"). ``scatter``: the beds' sample standard
+    deviation against their mean standard error (the runs' own estimate), a check of that estimate."""
+    done = [r for r in beds if r["status"] == "finished" and math.isfinite(r["q_sat"])]
+    n = len(done)
+    row = {"group": "combined", "setting": "fast, mean over beds", "value": f"{n} of {len(beds)} beds",
+           "bed_seed": None, "q_sat": math.nan, "q_sat_stderr": math.nan, "wall_seconds": math.nan,
+           "time": min((r["time"] for r in beds), default=math.nan), "cpu_seconds": math.nan,
+           "status": "finished" if n == len(beds) else ("partial" if n else "unfinished"),
+           "error": math.nan, "error_uncertainty": math.nan, "change_from_preset": math.nan,
+           "change_uncertainty": math.nan, "scatter": math.nan, "mean_stderr": math.nan}
+    if not n:
+        return row
+    q = [r["q_sat"] for r in done]
+    row["q_sat"] = sum(q) / n
+    row["q_sat_stderr"] = math.sqrt(sum(r["q_sat_stderr"] ** 2 for r in done)) / n
+    row["wall_seconds"] = sum(r["wall_seconds"] for r in done)
+    row["cpu_seconds"] = sum(r.get("cpu_seconds", math.nan) for r in done)
+    row["mean_stderr"] = sum(r["q_sat_stderr"] for r in done) / n
+    if n > 1:
+        row["scatter"] = math.sqrt(sum((x - row["q_sat"]) ** 2 for x in q) / (n - 1))
+    if ref and ref["q_sat"] > 0:
+        row["error"] = (row["q_sat"] - ref["q_sat"]) / ref["q_sat"]
+        row["error_uncertainty"] = math.hypot(row["q_sat_stderr"], ref["q_sat_stderr"]) / ref["q_sat"]
+    return row
 
 
 def convergence(rows, target: float) -> dict:
@@ -299,7 +354,9 @@ def write_outputs(rows, cheapest, folder, target, args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     conv = convergence(rows, target)
-    fast = next((r for r in rows if r["setting"] == "fast"), None)
+    # the fast settings' verdict: the mean over its beds where it has several, else its one point
+    fast = next((r for r in rows if r["setting"] == "fast, mean over beds"),
+                next((r for r in rows if r["setting"] == "fast"), None))
     with open(os.path.join(folder, "accuracy.json"), "w") as f:
         json.dump({"preset": args.preset, "shields": args.shields, "size": args.size, "until": args.until,
                    "reference": REFERENCE, "preset_settings": PRESET, "fast_settings": FAST, "damping": DAMPING,
@@ -319,12 +376,13 @@ def write_outputs(rows, cheapest, folder, target, args):
              "|---|---|---|---|---|---|---|---|"]
     # an interim report (--report) has points still running or not started; a sweep's own run has
     # none (a failed point is a result: its row says so)
-    unfinished = [r for r in rows if r["status"] in ("unfinished", "missing")]
+    runs = [r for r in rows if r["setting"] != "fast, mean over beds"]  # (the mean is not a point of its own)
+    unfinished = [r for r in runs if r["status"] in ("unfinished", "missing")]
     if unfinished:
-        lines[1:1] = ["", f"**Interim** (`--report`): {len(rows) - len(unfinished)} of {len(rows)} points finished; the "
+        lines[1:1] = ["", f"**Interim** (`--report`): {len(runs) - len(unfinished)} of {len(runs)} points finished; the "
                       "others are still running or not started, and what follows from them is not known yet."]
     for r in rows:
-        if r["status"] != "finished":
+        if r["status"] not in ("finished", "partial"):
             where = f"at t = {r['time']:.0f}" if math.isfinite(r["time"]) else ""
             lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['status']} {where} | | | | |")
             continue
@@ -345,12 +403,22 @@ def write_outputs(rows, cheapest, folder, target, args):
         lines.append("The \"fast\" settings (pysed.scenes.preset(settings=\"fast\")) "
                      + ("are the cheapest values above." if not drift else "differ from them: " + ", ".join(drift)
                         + "; update FAST_* in libsed/include/libsed/scene.hpp"))
-    if fast is not None and fast["status"] != "finished":
+    if fast is not None and fast["status"] not in ("finished", "partial"):
         lines.append(f"The fast settings' own point: {fast['status']}.")
     elif fast is not None:
-        lines.append(f"Fast combination (every setting at its cheapest): error {100 * fast['error']:+.1f} % +- "
-                     f"{100 * fast['error_uncertainty']:.1f} against the reference, {fast['wall_seconds']:.0f} s wall")
-    sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"]) and r["setting"] != "reference")
+        passes = abs(fast["error"]) + 2 * fast["error_uncertainty"] < target
+        lines.append(("So far the f" if fast["status"] == "partial" else "The f") + "ast settings' own point"
+                     + (f" (the mean over {fast['value']})" if fast["setting"] != "fast" else "")
+                     + f": error {100 * fast['error']:+.1f} % +- {100 * fast['error_uncertainty']:.1f} against the "
+                     f"reference, {fast.get('cpu_seconds', math.nan):.0f} CPU s: "
+                     + ("within" if passes else "not resolved within") + f" the {100 * target:g} % target at two "
+                     "standard errors.")
+        if math.isfinite(fast.get("scatter", math.nan)):
+            lines.append(f"The beds' q_sat scatter by {fast['scatter']:.3g} (sample standard deviation) against a "
+                         f"mean standard error of {fast['mean_stderr']:.3g} per run: the runs' own error estimate "
+                         + ("holds" if fast["scatter"] < 2 * fast["mean_stderr"] else "is too small") + ".")
+    sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"])
+                    and r["setting"] not in ("reference", "fast, mean over beds"))
     two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's
     if two_sigma > 0.5 * target:
         # the noise, not the settings, decides: say how much longer the runs must be

@@ -79,6 +79,41 @@ def test_the_accuracy_analysis_reads_the_sleeping_axis_as_a_bool(repo_root):
     assert accuracy.analyse(ds, ["simulation.sleep.enabled"], 0.05)[1] == {"simulation.sleep.enabled": False}
 
 
+def test_the_fast_settings_verdict_is_the_mean_over_their_beds(repo_root):
+    # the fast point on several beds (bed seeds): one row per bed, then their mean, whose standard
+    # error is sqrt(sum stderr^2) / n and whose error against the reference is the report's verdict
+    import xarray as xr
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        import accuracy
+    finally:
+        sys.path.pop(0)
+    accuracy.with_scene("paper-water", 0.3, "paper")
+    pts = [accuracy.REFERENCE, accuracy.PRESET, accuracy.FAST, accuracy.FAST, accuracy.FAST]
+    coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in pts]))
+              for k in accuracy.KEYS}
+    coords["seed"] = ("point", np.array(["None", "None", "None", "2", "3"]))  # as the sweep holds it
+    q, se = [0.30, 0.301, 0.31, 0.29, 0.303], [0.001, 0.002, 0.006, 0.005, 0.004]
+    ds = xr.Dataset({"q_sat": ("point", q), "q_sat_stderr": ("point", se),
+                     "wall_seconds": ("point", [3.0, 1.0, 0.5, 0.6, 0.7]), "time": ("point", [1500.0] * 5),
+                     "status": ("point", ["finished"] * 5)}, coords=coords)
+    rows, _ = accuracy.analyse(ds, list(accuracy.AXES), 0.05)
+    assert [(r["setting"], r["value"]) for r in rows[2:]] == [
+        ("fast", "bed 1"), ("fast", "bed 2"), ("fast", "bed 3"), ("fast, mean over beds", "3 of 3 beds")]
+    mean = rows[-1]
+    assert mean["q_sat"] == pytest.approx(sum(q[2:]) / 3)
+    assert mean["q_sat_stderr"] == pytest.approx(math.sqrt(sum(x * x for x in se[2:])) / 3)
+    assert mean["error"] == pytest.approx(mean["q_sat"] / 0.30 - 1.0)
+    assert mean["error_uncertainty"] == pytest.approx(math.hypot(mean["q_sat_stderr"], 0.001) / 0.30)
+    assert mean["scatter"] == pytest.approx(float(np.std(q[2:], ddof=1))) and mean["status"] == "finished"
+    # a bed still running: the mean of those finished, marked partial
+    ds["status"].values[4] = "unfinished"
+    ds["q_sat"].values[4] = np.nan
+    mean = accuracy.analyse(ds, list(accuracy.AXES), 0.05)[0][-1]
+    assert mean["status"] == "partial" and mean["value"] == "2 of 3 beds"
+    assert mean["q_sat"] == pytest.approx(0.3)
+
+
 def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_measured(repo_root):
     # the accurate settings are the sweep's reference by construction; the fast ones must be the
     # cheapest values its committed report found under the target, or the preset has drifted from
@@ -106,7 +141,9 @@ def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_me
         first_resolution = min(k for k, p in enumerate(pts) if accuracy._differs(p, accuracy.REFERENCE)
                                and len(accuracy._differs(p, accuracy.REFERENCE)) == 1
                                and accuracy.group_of(accuracy._differs(p, accuracy.REFERENCE)[0]) == "resolution")
-        assert len(where) == 1 and where[0] < first_resolution
+        # on the preset's bed and on FAST_BEDS more, one after the other (the first keeps its name)
+        assert [pts[k].get("seed", 1) for k in where] == [1, *accuracy.FAST_BEDS] and "seed" not in pts[where[0]]
+        assert where == list(range(where[0], where[0] + len(where))) and where[-1] < first_resolution
 
 
 def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
