@@ -334,6 +334,7 @@ PYBIND11_MODULE(_core, m) {
       .def_field("speed", &SleepOptions::speed)
       .def_field("duration", &SleepOptions::duration)
       .def_field("drag_fraction", &SleepOptions::drag_fraction)
+      .def_field("pair_scan", &SleepOptions::pair_scan)
       .def("validate", &SleepOptions::validate);
 
   checked_class<SimulationOptions>(m, "SimulationOptions")

@@ -207,6 +207,7 @@ class SleepOptions:
     Grain sleeping: grains slower than speed [sqrt(g d)] for duration [sqrt(d/g)] sleep (velocity 0, no contact work with other sleeping or fixed grains) until a grain touching them moves faster than speed or the fluid's drag at rest exceeds drag_fraction of their buoyant weight
     """
     enabled: bool
+    pair_scan: str
     def __init__(self) -> None:
         ...
     def validate(self) -> None:

@@ -24,6 +24,8 @@ void SleepOptions::validate() const {
   check_range("sleep.speed", speed, 0.0, 1.0, false, true, "sqrt(g d)");
   check_range("sleep.duration", duration, 0.0, 1000.0, false, true, "sqrt(d/g)");
   check_range("sleep.drag_fraction", drag_fraction, 0.0, 10.0, false, true, "of the buoyant weight");
+  if (pair_scan != "awake" && pair_scan != "all")
+    throw unknown_name_error("sleep.pair_scan", pair_scan, {"all", "awake"});
 }
 
 void SimulationOptions::validate(double min_diameter, double max_diameter) const {
@@ -876,9 +878,11 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   // first step has reset the histories of every pair that does not touch.
   bool from_awake = false;
   if constexpr (Sleep) {
-    if (!awake_pairs_.current(L, g.size())) awake_pairs_.rebuild(L, g.sleep_state.data(), g.size());
-    else awake_pairs_.update(L, g.sleep_state.data());
-    from_awake = !reset_all;
+    if (options_.sleep.pair_scan == "awake") {
+      if (!awake_pairs_.current(L, g.size())) awake_pairs_.rebuild(L, g.sleep_state.data(), g.size());
+      else awake_pairs_.update(L, g.sleep_state.data());
+      from_awake = !reset_all;
+    }
   }
 #pragma omp parallel num_threads(options_.threads) reduction(max : worst, peak)
   {

@@ -247,6 +247,56 @@ TEST_CASE("sleeping is deterministic, independent of threads and chunking, and r
   CHECK(same_bytes(first.grains().sleep_state, second.grains().sleep_state));
 }
 
+TEST_CASE("the touching test over the awake pairs gives the bytes of a scan of every slot", "[sleep][determinism]") {
+  // A driven layer on a sleeping bed, with grains dropped onto it: grains wake and fall asleep,
+  // the list is refreshed and rebuilt, and each step's touching pairs come from AwakePairs
+  // ("awake") or from every slot ("all"). The same pairs in the same order give the same bytes.
+  const auto& bed = settled_bed();
+  struct Outcome {
+    sed::Grains grains;
+    std::size_t builds, refreshes, fewest_asleep, most_asleep;
+  };
+  auto run = [&](const std::string& scan, int threads) {
+    auto o = options(bed, true, threads);
+    o.sleep.pair_scan = scan;
+    sed::Simulation rest(o, bed.grains);
+    rest.add_force_term(std::make_shared<sed::HorizontalBodyForce>(bed.surface_height - 1.0, 0.4));
+    rest.run_until(1.5);  // the bed below the driven layer asleep
+    sed::Grains g = rest.grains();
+    for (double x : {4.0, 11.0, 17.0}) {
+      drop(g, x, 3.0);
+      g.sleep_state.push_back(0.0);
+      g.sleep_clock.push_back(0.0);
+    }
+    sed::Simulation sim(o, g);
+    sim.add_force_term(std::make_shared<sed::HorizontalBodyForce>(bed.surface_height - 1.0, 0.4));
+    Outcome out{{}, 0, 0, g.size(), 0};
+    for (int c = 0; c < 40; ++c) {
+      sim.step(50);
+      out.fewest_asleep = std::min(out.fewest_asleep, sim.sleeping_count());
+      out.most_asleep = std::max(out.most_asleep, sim.sleeping_count());
+    }
+    out.grains = sim.grains();
+    out.builds = sim.neighbours().builds();
+    out.refreshes = sim.neighbours().refreshes();
+    return out;
+  };
+  const auto awake = run("awake", 1), all = run("all", 1), awake2 = run("awake", 2);
+  INFO("asleep " << awake.fewest_asleep << " to " << awake.most_asleep << ", builds " << awake.builds
+                 << ", refreshes " << awake.refreshes);
+  CHECK(awake.most_asleep > awake.fewest_asleep + 10);  // grains woke and fell asleep
+  CHECK(awake.most_asleep > 50);
+  CHECK(awake.refreshes + awake.builds > 2);            // the list changed under the awake pairs
+  for (const auto* other : {&all, &awake2}) {
+    CHECK(same_bytes(awake.grains.x, other->grains.x));
+    CHECK(same_bytes(awake.grains.z, other->grains.z));
+    CHECK(same_bytes(awake.grains.vx, other->grains.vx));
+    CHECK(same_bytes(awake.grains.wy, other->grains.wy));
+    CHECK(same_bytes(awake.grains.sleep_state, other->grains.sleep_state));
+    CHECK(same_bytes(awake.grains.sleep_clock, other->grains.sleep_clock));
+  }
+}
+
 TEST_CASE("sleep options are validated with the parameter's name", "[sleep][validation]") {
   const auto& bed = settled_bed();
   auto o = options(bed, true);
@@ -258,4 +308,8 @@ TEST_CASE("sleep options are validated with the parameter's name", "[sleep][vali
   o = options(bed, true);
   o.sleep.drag_fraction = std::nan("");
   CHECK_THROWS_AS(sed::Simulation(o, bed.grains), sed::ParameterError);
+  o = options(bed, true);
+  o.sleep.pair_scan = "some";
+  CHECK_THROWS_WITH(sed::Simulation(o, bed.grains),
+                    Catch::Matchers::Contains("sleep.pair_scan = 'some'") && Catch::Matchers::Contains("'awake'"));
 }

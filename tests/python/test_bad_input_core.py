@@ -24,6 +24,7 @@ def small(**fields):
     ({"max_overlap_fraction": -1.0}, r"simulation\.max_overlap_fraction = -1 is invalid"),
     ({"sleep": {"speed": -1.0}}, r"simulation\.sleep\.speed = -1 is invalid"),
     ({"sleep": {"duration": math.nan}}, r"simulation\.sleep\.duration = nan is invalid"),
+    ({"sleep": {"pair_scan": "some"}}, r"simulation\.sleep\.pair_scan = 'some' is unknown; valid choices: 'all', 'awake'"),
     ({"gravity_x": 1e300}, r"simulation\.gravity_x = 1e\+300 is invalid: must be in \[-10, 10\]"),
 ])
 def test_a_scene_refuses_bad_simulation_options_when_it_is_made(simulation, fragment):

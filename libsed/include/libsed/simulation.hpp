@@ -49,6 +49,12 @@ struct SleepOptions {
   /// 0.1: a convention, not measured on its own: well below the friction that holds a resting grain
   /// (mu = 0.5 times its buoyant weight); lower wakes grains sooner. Measured together: see `duration`.
   double drag_fraction = 0.1;
+  /// Which listed pairs the touching test reads while grains sleep: "awake" (default) only those
+  /// with an awake grain (AwakePairs, kept current through wakes and falls: paper-water 1.1 and
+  /// paper-air 1.3 to 1.4 times as fast, README, "Grain sleeping"); "all" every slot of the list.
+  /// The same pairs in the same order either way, so the same bytes (tests/cpp/test_sleep.cpp);
+  /// "all" is there to check that.
+  std::string pair_scan = "awake";
 
   void validate() const;
 };
