@@ -39,12 +39,14 @@ def _checkpoint_time(path: str, finished: bool = False) -> float:
     """The time of a run file's checkpoint (nan: none, a digest, unreadable, or, unless
     ``finished``, a finished run's)."""
     import h5py
+    from .runfile import checkpoint_group
     try:
         with h5py.File(path, "r", locking=False) as h5:
             done = str(h5.attrs.get("status")) == "finished" and not finished
-            if h5.attrs.get("digest", False) or done or "checkpoint" not in h5:
+            ck = checkpoint_group(h5)
+            if h5.attrs.get("digest", False) or done or ck is None:
                 return math.nan
-            return float(h5["checkpoint"].attrs["time"])
+            return float(h5[ck].attrs["time"])
     except (OSError, KeyError, RuntimeError, ValueError):
         return math.nan
 
@@ -175,7 +177,7 @@ def keep_unfinished(points: str, into: str) -> int:
         return 0
     written = 0
     for name in sorted(os.listdir(points)):
-        if not name.endswith(".h5") or name.endswith(".stale.h5"):
+        if not name.endswith(".h5") or name.endswith((".stale.h5", ".unresumable.h5")):
             continue
         if _finished(os.path.join(points, name)):
             if os.path.exists(os.path.join(into, name)):

@@ -295,12 +295,19 @@ def write_xdmf(path: str, h5: h5py.File) -> None:
     os.replace(tmp, path + ".xdmf")
 
 
+def checkpoint_group(h5: h5py.File) -> Optional[str]:
+    """The name of a run file's complete checkpoint: ``checkpoint``, or ``checkpoint-new`` where a
+    run was killed after ``/checkpoint`` was deleted and before ``/checkpoint-new`` took its name
+    (it was flushed whole before that delete: see :meth:`RunFile.checkpoint`); None: no checkpoint."""
+    return "checkpoint" if "checkpoint" in h5 else ("checkpoint-new" if "checkpoint-new" in h5 else None)
+
+
 def load_checkpoint(path: str | os.PathLike):
     """(scene, bed, checkpoint dict, attributes) from a run file."""
     with h5py.File(os.fspath(path), "r", locking=False) as h5:
         if h5.attrs.get("format") != FORMAT:
             raise _core.IoError(f"{os.fspath(path)}: not a pysed run file (no format = '{FORMAT}' attribute)")
-        name = "checkpoint" if "checkpoint" in h5 else ("checkpoint-new" if "checkpoint-new" in h5 else None)
+        name = checkpoint_group(h5)
         if name is None:
             raise _core.IoError(f"{os.fspath(path)}: no checkpoint in the file: nothing to resume from")
         scene = scene_from_json(h5.attrs["scene"])
@@ -334,7 +341,8 @@ class Result:
             self.profiles = {k: v[()] for k, v in h5["profiles"].items()}
             # a digest (pysed.validation.record) keeps no particles
             self.snapshots = int(h5["particles/all/position/value"].shape[0]) if "particles" in h5 else 0
-            self.checkpoint_time = float(h5["checkpoint"].attrs["time"]) if "checkpoint" in h5 else math.nan
+            ck = checkpoint_group(h5)
+            self.checkpoint_time = float(h5[ck].attrs["time"]) if ck else math.nan
         self.scene = scene_from_json(self.attrs["scene"])
 
     def estimate(self, name: str = "q_sat"):

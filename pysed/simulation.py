@@ -715,7 +715,11 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
 
 
 def _truncate_after(h5, t: float) -> None:
-    """Drops samples and snapshots written after the checkpoint (they will be written again)."""
+    """Drops samples and snapshots written after the checkpoint (they will be written again). A
+    checkpoint left as ``/checkpoint-new`` by a kill between its delete and its move (see
+    :meth:`pysed.runfile.RunFile.checkpoint`) takes its name first, so the file is never without one."""
+    if "checkpoint" not in h5 and "checkpoint-new" in h5:
+        h5.move("checkpoint-new", "checkpoint")
     ts = h5["timeseries"]
     keep = int((ts["time"][()] <= t + 1e-12).sum())
     for ds in ts.values():

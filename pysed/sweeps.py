@@ -65,7 +65,9 @@ Resuming: running the same sweep again skips every point whose file (or, without
 summary) is finished with the same scene, resumes interrupted points from their checkpoints
 (bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
 ``until`` asks for a longer run, and reruns a point whose scene changed (its old file kept as
-``<name>.stale.h5``). Two points that are the same run (:func:`point_identity`: the same resolved
+``<name>.stale.h5``; one whose file cannot be resumed, torn by a hard kill for example, is run
+again and its file kept as ``<name>.unresumable.h5``, the reason in the manifest's ``action``).
+Two points that are the same run (:func:`point_identity`: the same resolved
 scene and run options, for example a parameter set to its preset's value) run once: the second
 copies the first's file (attribute ``copied_from``), and the validation suite does the same
 across its cases. The specification and every point's scene are checked before any point
@@ -453,10 +455,17 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                 elif not same:
                     os.replace(path, os.path.join(folder, name + ".stale.h5"))
                     record["action"] = "rerun: the scene or its start changed (old file kept as .stale.h5)"
-            except Exception:  # noqa: BLE001 - an unreadable file (killed before its first flush)
+            except Exception as err:  # noqa: BLE001 - e.g. a file torn by a kill mid-flush
+                # kept, not deleted: the reason goes into the record, and the file is there to look
+                # at (a run that cannot go on from it starts again)
                 sim = None
-            if sim is None and os.path.exists(path):
+                kept = name + ".unresumable.h5"
+                os.replace(path, os.path.join(folder, kept))
+                record["action"] = (f"run: its run file could not be resumed ({type(err).__name__}: "
+                                    f"{str(err)[:300]}; kept as {kept})")
+            if sim is None and os.path.exists(path):  # (a file with no checkpoint yet: nothing to go on from)
                 os.remove(path)
+                record["action"] = record["action"] or "run: its run file had no checkpoint yet"
         cpu0 = _time.process_time()
         if sim is None:
             if start is not None and start.get("status") == "interrupted":

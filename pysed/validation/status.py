@@ -22,6 +22,7 @@ def _read(path: str) -> Optional[dict]:
     """A run file's status, scene, wall and CPU time, checkpoint and end times (None if unreadable:
     missing, or torn while a run writes it)."""
     import h5py
+    from ..runfile import checkpoint_group
     try:
         with h5py.File(path, "r", locking=False) as h5:
             a = h5.attrs
@@ -34,7 +35,8 @@ def _read(path: str) -> Optional[dict]:
                     "copied_from": str(a["copied_from"]) if "copied_from" in a else None,
                     "wall_seconds": float(a.get("wall_seconds", math.nan)),
                     "cpu_seconds": float(a.get("cpu_seconds", math.nan)),
-                    "checkpoint_time": float(h5["checkpoint"].attrs["time"]) if "checkpoint" in h5 else math.nan,
+                    "checkpoint_time": (float(h5[checkpoint_group(h5)].attrs["time"]) if checkpoint_group(h5)
+                                        else math.nan),
                     "time": float(times[-1]) if len(times) else math.nan}
     except (OSError, KeyError, RuntimeError, ValueError):
         return None

@@ -85,6 +85,27 @@ def test_resume_is_bit_identical(tmp_path):
         assert "frozen" not in a["checkpoint/fluid"]  # sleeping's frozen sums only with sleeping on
 
 
+def test_a_checkpoint_killed_between_its_delete_and_its_move_is_found_and_resumed(tmp_path):
+    # RunFile.checkpoint writes /checkpoint-new, flushes, deletes /checkpoint, then moves the new one
+    # over it: a kill between the delete and the move leaves only /checkpoint-new, complete. Every
+    # reader finds it (Result, carry, the validation status), and a resume goes on bit-identically
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(whole), checkpoint_interval=2.0)
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    with h5py.File(part, "r+") as h5:
+        h5.move("checkpoint", "checkpoint-new")
+    from pysed.carry import _checkpoint_time
+    from pysed.validation.status import _read
+    assert pysed.open(part).checkpoint_time == pytest.approx(2.0, abs=0.01)
+    assert _checkpoint_time(str(part), finished=True) == pysed.open(part).checkpoint_time
+    assert _read(str(part))["checkpoint_time"] == pysed.open(part).checkpoint_time
+    resumed = pysed.resume(str(part))
+    h5 = resumed._resumed_file.h5  # (the writer's handle) the file is never without /checkpoint again
+    assert "checkpoint" in h5 and "checkpoint-new" not in h5
+    resumed.run(4.0, checkpoint_interval=2.0)
+    assert_same_run(whole, part)
+
+
 def test_resuming_a_file_written_before_peak_overlap_was_recorded(tmp_path):
     part = tmp_path / "part.h5"
     pysed.Simulation(small_scene(), threads=1).run(1.0, output=str(part), checkpoint_interval=1.0)

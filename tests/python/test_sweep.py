@@ -335,11 +335,30 @@ def test_a_killed_worker_does_not_lose_its_point(client, tmp_path):
     assert killed, "no worker was killed: the test did not test anything"
     assert (ds["status"].values == "finished").all(), ds["error"].values
     manifest = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}
-    assert manifest[killed[0]]["action"].startswith("resumed at t = ")
+    assert manifest[killed[0]]["action"].startswith("resumed at t = "), manifest[killed[0]]  # (why, if not)
     params = {"domain.length_x": 30.0, "shields": float(killed[0].rsplit("shields-", 1)[1])}
     ref = direct_summary(params, 16.0, tmp_path, sample_interval=0.5, checkpoint_interval=2.0)
     sel = ds.sel({"domain.length_x": 30.0, "shields": params["shields"]})
     assert sel["q_sat"].item() == ref["q_sat"] and sel["ubar"].item() == ref["ubar"]
+
+
+def test_a_point_whose_run_file_cannot_be_resumed_is_run_again_and_the_file_kept(client, tmp_path):
+    # a run file torn by a hard kill (here: not HDF5 at all) is not deleted: it is kept beside the
+    # point as .unresumable.h5, the manifest says why, and the point runs again from the bed
+    out = tmp_path / "sweep"
+    spec = {"scene": BASE, "points": [{"shields": 0.3}], "run": {"until": 1.0, "sample_interval": 0.5}}
+    name = sweeps.point_name({"shields": 0.3})
+    (out / "points").mkdir(parents=True)
+    (out / "points" / f"{name}.h5").write_bytes(b"torn: not an HDF5 file")
+    ds = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert (ds["status"].values == "finished").all(), ds["error"].values
+    action = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}[name]["action"]
+    assert action.startswith("run: its run file could not be resumed (") and f"kept as {name}.unresumable.h5" in action
+    assert (out / "points" / f"{name}.unresumable.h5").read_bytes() == b"torn: not an HDF5 file"
+    ref = direct_summary({"shields": 0.3}, 1.0, tmp_path, sample_interval=0.5)
+    assert ds["q_sat"].values[0] == ref["q_sat"]
+    # nothing to carry: the point finished, and the kept file is not a point in progress
+    assert pysed.sweeps.keep(str(out)) == 0
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
