@@ -34,3 +34,18 @@ def test_si_conversion_matches_the_reduced_control_numbers():
 def test_bad_si_input_names_the_parameter():
     with pytest.raises(pysed.ParameterError, match=r"units.kinematic_viscosity = -1 is invalid: must be > 0"):
         pysed.UnitSystem(kinematic_viscosity=-1.0)
+
+
+def test_cpp_test_names_do_not_hang_catch2_s_console_reporter(repo_root):
+    # Catch2 v2 (2.13, the Debian package) indents a wrapped test name at its first ": "; where the
+    # name is longer than a line (79 columns) and that colon sits near its end, the indent leaves
+    # no width and the reporter loops forever printing the failure's header, ignoring SIGTERM and
+    # filling the disk (seen: 51 GB in 12 minutes). A failing test must fail, not hang the suite.
+    import glob
+    bad = []
+    for path in glob.glob(os.path.join(repo_root, "tests", "cpp", "**", "*.cpp"), recursive=True):
+        for name in re.findall(r'TEST_CASE\(\s*"((?:[^"\\]|\\.)*)"', open(path).read()):
+            colon = name.find(": ")
+            if len(name) > 79 and colon >= 0 and colon + 2 > 60:
+                bad.append(f"{os.path.basename(path)}: {name!r} (': ' at column {colon})")
+    assert not bad, "rename these (move the ': ' before column 60, or shorten the name): " + "; ".join(bad)
