@@ -290,9 +290,11 @@ def _bed_seed(v) -> int:
 
 def mean_over_beds(beds: list[dict], ref: dict | None) -> dict:
     """The fast settings' point on several beds as one row: the mean q_sat of the finished beds,
-    its standard error sqrt(sum stderr_i^2) / n (independent beds), their summed cost; "finished"
-    once every bed has, else the mean so far ("k of n beds"). ``scatter``: the beds' sample standard
-    deviation against their mean standard error (the runs' own estimate), a check of that estimate."""
+    their summed cost; "finished" once every bed has, else the mean so far ("k of n beds"). Its
+    standard error is the larger of the runs' own, sqrt(sum stderr_i^2) / n (independent beds),
+    and, from three beds on, the beds' scatter, sample standard deviation / sqrt(n): a run's error
+    comes from its own correlation time and can be too small; the scatter tests it (``scatter``
+    against ``mean_stderr``, the runs' mean standard error)."""
     done = [r for r in beds if r["status"] == "finished" and math.isfinite(r["q_sat"])]
     n = len(done)
     row = {"group": "combined", "setting": "fast, mean over beds", "value": f"{n} of {len(beds)} beds",
@@ -305,12 +307,15 @@ def mean_over_beds(beds: list[dict], ref: dict | None) -> dict:
         return row
     q = [r["q_sat"] for r in done]
     row["q_sat"] = sum(q) / n
+    row["beds"] = n
     row["q_sat_stderr"] = math.sqrt(sum(r["q_sat_stderr"] ** 2 for r in done)) / n
     row["wall_seconds"] = sum(r["wall_seconds"] for r in done)
     row["cpu_seconds"] = sum(r.get("cpu_seconds", math.nan) for r in done)
     row["mean_stderr"] = sum(r["q_sat_stderr"] for r in done) / n
     if n > 1:
         row["scatter"] = math.sqrt(sum((x - row["q_sat"]) ** 2 for x in q) / (n - 1))
+    if n >= 3:
+        row["q_sat_stderr"] = max(row["q_sat_stderr"], row["scatter"] / math.sqrt(n))
     if ref and ref["q_sat"] > 0:
         row["error"] = (row["q_sat"] - ref["q_sat"]) / ref["q_sat"]
         row["error_uncertainty"] = math.hypot(row["q_sat_stderr"], ref["q_sat_stderr"]) / ref["q_sat"]
@@ -415,8 +420,9 @@ def write_outputs(rows, cheapest, folder, target, args):
                      "standard errors.")
         if math.isfinite(fast.get("scatter", math.nan)):
             lines.append(f"The beds' q_sat scatter by {fast['scatter']:.3g} (sample standard deviation) against a "
-                         f"mean standard error of {fast['mean_stderr']:.3g} per run: the runs' own error estimate "
-                         + ("holds" if fast["scatter"] < 2 * fast["mean_stderr"] else "is too small") + ".")
+                         f"mean standard error of {fast['mean_stderr']:.3g} per run (the runs' own estimate, from their "
+                         f"correlation times: {fast['scatter'] / fast['mean_stderr']:.2f} times it); the mean's "
+                         f"standard error, {fast['q_sat_stderr']:.2g}, is the larger of the two estimates.")
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"])
                     and r["setting"] not in ("reference", "fast, mean over beds"))
     two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's
@@ -435,16 +441,19 @@ def write_outputs(rows, cheapest, folder, target, args):
     rows = [r for r in rows if r["status"] == "finished"]  # (an interim report's others have no cost yet)
     cpu = all(math.isfinite(r.get("cpu_seconds", math.nan)) for r in rows)
     cost_key, cost_label = ("cpu_seconds", "CPU time per point [s]") if cpu else ("wall_seconds", "wall time per point [s]")
+    def cost(r):  # the mean over the fast point's beds at the cost of one of its runs (as the others)
+        return r[cost_key] / r["beds"] if r.get("beds") else r[cost_key]
     for axis in sorted({r["setting"] for r in rows}):
         sel = [r for r in rows if r["setting"] == axis]
-        ax.errorbar([r[cost_key] for r in sel], [100 * abs(r["error"]) for r in sel],
-                    yerr=[100 * r["error_uncertainty"] for r in sel], marker="o", ls="none", capsize=2, label=axis)
-    front = sorted((r for r in rows if math.isfinite(r["error"])), key=lambda r: r[cost_key])
+        label = axis + (" (cost per bed)" if axis == "fast, mean over beds" else "")
+        ax.errorbar([cost(r) for r in sel], [100 * abs(r["error"]) for r in sel],
+                    yerr=[100 * r["error_uncertainty"] for r in sel], marker="o", ls="none", capsize=2, label=label)
+    front = sorted((r for r in rows if math.isfinite(r["error"])), key=cost)
     best, fx, fy = math.inf, [], []
     for r in front:
         if abs(r["error"]) < best:
             best = abs(r["error"])
-            fx.append(r[cost_key])
+            fx.append(cost(r))
             fy.append(100 * best)
     ax.step(fx, fy, where="post", color="k", lw=1, label="Pareto front")
     ax.axhline(100 * target, color="0.5", ls=":", label=f"{100 * target:g} % target")

@@ -132,8 +132,8 @@ def preset(name: str, *, shields: float, size: str = "small", settings: str = "p
       measured, a box of :data:`FAST_PAPER_LENGTH_X` d on a bed :data:`FAST_PAPER_BED_THICKNESS` d
       thick (a third of the grains), grain sleeping on (:data:`FAST_SLEEP`; 46 % less CPU time), and
       :data:`FAST_STIFFNESS_FACTOR` k_0 (restitution kept; steps sqrt(5) times as long). The single
-      settings' errors add up to about -5 %: the sweep's point of them all at once decides.
-      Measured on paper-water only; other presets refuse it.
+      settings' errors add up to about -5 %; all at once, on 8 beds, they are +1.0 % +- 0.8 from
+      the reference (bench/accuracy.py). Measured on paper-water only; other presets refuse it.
 
     The fields given are changed after the settings, so ``settings="accurate", fluid={"update_interval":
     50}`` keeps the accurate contacts and step with the paper's update interval."""

@@ -102,7 +102,9 @@ def test_the_fast_settings_verdict_is_the_mean_over_their_beds(repo_root):
         ("fast", "bed 1"), ("fast", "bed 2"), ("fast", "bed 3"), ("fast, mean over beds", "3 of 3 beds")]
     mean = rows[-1]
     assert mean["q_sat"] == pytest.approx(sum(q[2:]) / 3)
-    assert mean["q_sat_stderr"] == pytest.approx(math.sqrt(sum(x * x for x in se[2:])) / 3)
+    # the larger of the runs' own error and the beds' scatter (here the scatter's)
+    runs_own, scatter = math.sqrt(sum(x * x for x in se[2:])) / 3, float(np.std(q[2:], ddof=1)) / math.sqrt(3)
+    assert scatter > runs_own and mean["q_sat_stderr"] == pytest.approx(scatter)
     assert mean["error"] == pytest.approx(mean["q_sat"] / 0.30 - 1.0)
     assert mean["error_uncertainty"] == pytest.approx(math.hypot(mean["q_sat_stderr"], 0.001) / 0.30)
     assert mean["scatter"] == pytest.approx(float(np.std(q[2:], ddof=1))) and mean["status"] == "finished"
@@ -112,6 +114,8 @@ def test_the_fast_settings_verdict_is_the_mean_over_their_beds(repo_root):
     mean = accuracy.analyse(ds, list(accuracy.AXES), 0.05)[0][-1]
     assert mean["status"] == "partial" and mean["value"] == "2 of 3 beds"
     assert mean["q_sat"] == pytest.approx(0.3)
+    # two beds: too few for a scatter, the runs' own error
+    assert mean["q_sat_stderr"] == pytest.approx(math.sqrt(se[2] ** 2 + se[3] ** 2) / 2)
 
 
 def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_measured(repo_root):

@@ -98,8 +98,9 @@ struct Scene {
 ///    4 d was +2.1 % +- 1.8), grain sleeping on when FAST_SLEEP (+0.1 % +- 0.8, 46 % less CPU
 ///    time than the paper's) and contacts FAST_STIFFNESS_FACTOR times as stiff as k_0 (at the
 ///    reference's t_c/40 and fluid every 10 steps, 0.2 k_0 was -2.5 % +- 0.9; the steps are sqrt(5)
-///    times as long). The single settings' errors add up to about -5 %: the fast point of the sweep
-///    (every fast setting at once) decides. Measured on paper-water only: other presets refuse it.
+///    times as long). The single settings' errors add up to about -5 %; together, as the sweep's
+///    fast point on 8 beds, they are +1.0 % +- 0.8 from the reference (bench/results/accuracy,
+///    2026-12-21). Measured on paper-water only: other presets refuse it.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
                    const std::string& settings = "paper");
 std::vector<std::string> scene_preset_names();
