@@ -123,7 +123,7 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
     to carry. With ``finished`` a finished run's final state is carried too (its status kept: a
     start state, :func:`keep_start_states`, not a run to resume)."""
     import h5py
-    from .runfile import load_checkpoint
+    from .runfile import checkpoint_group, load_checkpoint
     tmp = target + ".tmp"
     os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
     last = None
@@ -136,8 +136,10 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
                 for k, v in src.attrs.items():
                     dst.attrs[k] = v
                 for name in src:
-                    if name not in ("bed", "profiles", "particles", "checkpoint-new"):
+                    if name not in ("bed", "profiles", "particles", "checkpoint", "checkpoint-new"):
                         _copy_until(src[name], dst.create_group(name), t)
+                # the complete checkpoint, as /checkpoint (/checkpoint-new where a kill left only it)
+                _copy_until(src[checkpoint_group(src)], dst.create_group("checkpoint"), t)
                 _copy_until(src["particles"], dst.create_group("particles"), t, empty=True)
                 pr = src["profiles"]
                 rows = _profile_rows(pr["time"][()], t, CARRIED_PROFILES) if "time" in pr else None

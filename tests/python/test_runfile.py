@@ -99,6 +99,11 @@ def test_a_checkpoint_killed_between_its_delete_and_its_move_is_found_and_resume
     assert pysed.open(part).checkpoint_time == pytest.approx(2.0, abs=0.01)
     assert _checkpoint_time(str(part), finished=True) == pysed.open(part).checkpoint_time
     assert _read(str(part))["checkpoint_time"] == pysed.open(part).checkpoint_time
+    from pysed import carry  # a carried copy holds it as /checkpoint
+    carried = tmp_path / "carried" / "part.h5"
+    assert carry.carry(str(part), str(carried), finished=True) == pysed.open(part).checkpoint_time
+    with h5py.File(carried, "r") as h5:
+        assert "checkpoint" in h5 and "checkpoint-new" not in h5 and "grains" in h5["bed"]
     resumed = pysed.resume(str(part))
     h5 = resumed._resumed_file.h5  # (the writer's handle) the file is never without /checkpoint again
     assert "checkpoint" in h5 and "checkpoint-new" not in h5
