@@ -53,22 +53,38 @@ def test_time_to_solution_prints_the_documented_json(repo_root):
     assert r["particle_steps"] == r["steps"] * r["grains"] and 2.0 <= r["simulated_time"] < 300.0
 
 
+def _bench_module(repo_root, name):
+    """bench/<name>.py as a module."""
+    import importlib
+    sys.path.insert(0, os.path.join(repo_root, "bench"))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
+
+
+def _sweep_results(accuracy, points, q_sat, q_sat_stderr, seeds=None):
+    """A dataset shaped like the sweep's results (pysed.sweeps.results) for these points: a bool
+    axis held as the strings 'True' and 'False', and ``seeds`` (the bed seeds, 'None' for the
+    preset's bed) as the sweep holds them."""
+    import xarray as xr
+    coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in points]))
+              for k in accuracy.KEYS}
+    if seeds is not None:
+        coords["seed"] = ("point", np.array(seeds))
+    n = len(points)
+    return xr.Dataset({"q_sat": ("point", q_sat), "q_sat_stderr": ("point", q_sat_stderr),
+                       "wall_seconds": ("point", [1.0] * n), "time": ("point", [1500.0] * n),
+                       "status": ("point", ["finished"] * n)}, coords=coords)
+
+
 def test_the_accuracy_analysis_reads_the_sleeping_axis_as_a_bool(repo_root):
     # the sweep's results hold the sleeping axis as the strings 'True' and 'False': its row's value
     # and its cheapest value are bools (float('True') once stopped the report)
-    import xarray as xr
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import accuracy
-    finally:
-        sys.path.pop(0)
+    accuracy = _bench_module(repo_root, "accuracy")
     accuracy.with_scene("paper-water", 0.3, "paper")
     pts = [accuracy.REFERENCE, accuracy.PRESET, dict(accuracy.PRESET, **{"simulation.sleep.enabled": True})]
-    coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in pts]))
-              for k in accuracy.KEYS}
-    ds = xr.Dataset({"q_sat": ("point", [0.30, 0.301, 0.2995]), "q_sat_stderr": ("point", [0.001] * 3),
-                     "wall_seconds": ("point", [3.0, 1.0, 0.5]), "time": ("point", [1500.0] * 3),
-                     "status": ("point", ["finished"] * 3)}, coords=coords)
+    ds = _sweep_results(accuracy, pts, [0.30, 0.301, 0.2995], [0.001] * 3)
     rows, cheapest = accuracy.analyse(ds, ["simulation.sleep.enabled"], 0.05)
     assert [(r["group"], r["setting"], r["value"]) for r in rows] == [
         ("reference", "reference", None), ("preset", "preset", None), ("cost", "simulation.sleep.enabled", True)]
@@ -82,21 +98,11 @@ def test_the_accuracy_analysis_reads_the_sleeping_axis_as_a_bool(repo_root):
 def test_the_fast_settings_verdict_is_the_mean_over_their_beds(repo_root):
     # the fast point on several beds (bed seeds): one row per bed, then their mean, whose standard
     # error is sqrt(sum stderr^2) / n and whose error against the reference is the report's verdict
-    import xarray as xr
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import accuracy
-    finally:
-        sys.path.pop(0)
+    accuracy = _bench_module(repo_root, "accuracy")
     accuracy.with_scene("paper-water", 0.3, "paper")
     pts = [accuracy.REFERENCE, accuracy.PRESET, accuracy.FAST, accuracy.FAST, accuracy.FAST]
-    coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in pts]))
-              for k in accuracy.KEYS}
-    coords["seed"] = ("point", np.array(["None", "None", "None", "2", "3"]))  # as the sweep holds it
     q, se = [0.30, 0.301, 0.31, 0.29, 0.303], [0.001, 0.002, 0.006, 0.005, 0.004]
-    ds = xr.Dataset({"q_sat": ("point", q), "q_sat_stderr": ("point", se),
-                     "wall_seconds": ("point", [3.0, 1.0, 0.5, 0.6, 0.7]), "time": ("point", [1500.0] * 5),
-                     "status": ("point", ["finished"] * 5)}, coords=coords)
+    ds = _sweep_results(accuracy, pts, q, se, seeds=["None", "None", "None", "2", "3"])
     rows, _ = accuracy.analyse(ds, list(accuracy.AXES), 0.05)
     assert [(r["setting"], r["value"]) for r in rows[2:]] == [
         ("fast", "bed 1"), ("fast", "bed 2"), ("fast", "bed 3"), ("fast, mean over beds", "3 of 3 beds")]
@@ -122,11 +128,7 @@ def test_the_accurate_and_fast_settings_are_what_the_committed_accuracy_sweep_me
     # the accurate settings are the sweep's reference by construction; the fast ones must be the
     # cheapest values its committed report found under the target, or the preset has drifted from
     # its measurement (update FAST_* in libsed/include/libsed/scene.hpp with the report)
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import accuracy
-    finally:
-        sys.path.pop(0)
+    accuracy = _bench_module(repo_root, "accuracy")
     with open(os.path.join(repo_root, "bench", "results", "accuracy", "accuracy.json")) as f:
         report = json.load(f)
     accuracy.with_scene(report["preset"], report["shields"], report["size"])
@@ -202,11 +204,7 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     assert (out / "pareto.png").exists()
     # the dashpot follows the stiffness so that every pair keeps the preset's restitution (a fixed
     # dashpot would make stiffer contacts more elastic): the collisions the C++ contact loop gives
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import accuracy
-    finally:
-        sys.path.pop(0)
+    accuracy = _bench_module(repo_root, "accuracy")
     accuracy.with_scene("paper-water", 0.3, "small")
     assert 5000.0 in accuracy.AXES["contact.normal_stiffness"]  # the preset's own stiffness is a point
     assert accuracy.REFERENCE["contact.normal_stiffness"] == 2e4 and accuracy.PRESET["fluid.update_interval"] == 50
@@ -251,11 +249,7 @@ def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
 
 
 def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_path):
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import sleeping
-    finally:
-        sys.path.pop(0)
+    sleeping = _bench_module(repo_root, "sleeping")
     # the change of q_sat and its error: on / off - 1, errors added in quadrature (relative)
     c, s = sleeping.change(1.01, 0.01, 1.0, 0.01)
     assert c == pytest.approx(0.01) and s == pytest.approx(1.01 * np.hypot(0.01 / 1.01, 0.01))
@@ -303,11 +297,7 @@ def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_pat
 def test_an_accuracy_point_s_cpu_seconds_come_from_its_summary_where_its_run_file_stayed_behind(repo_root, tmp_path):
     """The sweep's run files stay out of git, its summaries are committed: on the next machine a
     finished point's CPU seconds (the Pareto plot's cost) come from ``<name>.summary.json``."""
-    sys.path.insert(0, os.path.join(repo_root, "bench"))
-    try:
-        import accuracy
-    finally:
-        sys.path.pop(0)
+    accuracy = _bench_module(repo_root, "accuracy")
     (tmp_path / "points").mkdir()
     (tmp_path / "points" / "p.summary.json").write_text(json.dumps({"name": "p", "cpu_seconds": 5113.2}))
     assert accuracy.cpu_seconds(str(tmp_path), "points/p.h5") == 5113.2
