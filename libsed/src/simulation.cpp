@@ -58,6 +58,7 @@ Simulation::Simulation(const SimulationOptions& options, Grains grains)
     dmax = std::max(dmax, grains_.diameter[i]);
   }
   options_.validate(dmin, dmax);
+  scan_awake_pairs_ = options_.sleep.pair_scan == "awake";
   for (std::size_t i = 0; i < n; ++i) {
     if (grains_.z[i] < 0.0)
       throw ParameterError("grain " + std::to_string(i) + " z = " + detail::format_value(grains_.z[i]) +
@@ -878,7 +879,7 @@ void Simulation::pair_forces_impl(const Law& law, double dt_history) {
   // first step has reset the histories of every pair that does not touch.
   bool from_awake = false;
   if constexpr (Sleep) {
-    if (options_.sleep.pair_scan == "awake") {
+    if (scan_awake_pairs_) {
       if (!awake_pairs_.current(L, g.size())) awake_pairs_.rebuild(L, g.sleep_state.data(), g.size());
       else awake_pairs_.update(L, g.sleep_state.data());
       from_awake = !reset_all;

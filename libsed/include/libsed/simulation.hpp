@@ -234,6 +234,7 @@ class Simulation {
   std::vector<std::size_t> touching_end_, touching_prev_end_;
   bool pairs_renumbered_ = true;  // set by a rebuild: the previous touching set is meaningless
   AwakePairs awake_pairs_;        // with sleeping: the listed pairs with an awake grain
+  bool scan_awake_pairs_ = true;  // options_.sleep.pair_scan == "awake", read once (not per step)
   Array<std::int32_t> floor_candidates_, lid_candidates_;  // grains that may touch a wall before the next rebuild
   double dt_ = 0, time_ = 0, contact_time_ = 0, stable_dt_ = 0;
   double peak_overlap_ = 0;  // see peak_overlap()
