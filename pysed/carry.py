@@ -64,11 +64,13 @@ def _copy_until(src, dst, t: float, rows=None, empty: bool = False) -> None:
     being written (``checkpoint-new``). ``rows``: the rows of the growing datasets to keep (indices,
     in place of all those up to ``t``); ``empty``: keep none of them."""
     import h5py
+    import numpy as np
+    from .runfile import rows_until
     for k, v in src.attrs.items():
         dst.attrs[k] = v
-    times = None  # the time axis of this group's growing datasets, if it has one
+    keep = None  # the rows up to t of this group's growing datasets, if they have a time axis
     if "time" in src and isinstance(src["time"], h5py.Dataset) and src["time"].maxshape[0] is None:
-        times = src["time"][()]
+        keep = rows_until(src["time"], t)
     for name, item in src.items():
         if name == "checkpoint-new":
             continue
@@ -78,10 +80,14 @@ def _copy_until(src, dst, t: float, rows=None, empty: bool = False) -> None:
         growing = item.maxshape and item.maxshape[0] is None and name != "z"
         if growing and empty:
             data = item[()][:0] if item.shape[0] == 0 else item[:1][:0]
+        elif growing and keep is not None:
+            # only the rows up to t are read, whatever was appended since (a sample flushed while
+            # this group is copied, or one a kill tore): every series cut at the same row
+            if item.shape[0] < keep:
+                raise ValueError(f"{item.name}: {item.shape[0]} rows, fewer than the {keep} samples up to t = {t:g}")
+            data = item[:keep] if rows is None else (item[np.asarray(rows)] if len(rows) else item[:0])
         else:
             data = item[()]
-            if growing and times is not None and data.shape and data.shape[0] == times.shape[0]:
-                data = data[rows] if rows is not None else data[: int((times <= t + 1e-12).sum())]
         kw = {}
         if item.chunks is not None:
             kw.update(chunks=item.chunks, maxshape=item.maxshape)
@@ -123,7 +129,7 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
     to carry. With ``finished`` a finished run's final state is carried too (its status kept: a
     start state, :func:`keep_start_states`, not a run to resume)."""
     import h5py
-    from .runfile import checkpoint_group, load_checkpoint
+    from .runfile import checkpoint_group, load_checkpoint, rows_until
     tmp = target + ".tmp"
     os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
     last = None
@@ -145,7 +151,7 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
                 rows = _profile_rows(pr["time"][()], t, CARRIED_PROFILES) if "time" in pr else None
                 _copy_until(pr, dst.create_group("profiles"), t, rows=rows)
                 if rows is not None:
-                    n = int((pr["time"][()] <= t + 1e-12).sum())
+                    n = rows_until(pr["time"], t)
                     dst["profiles"].attrs["carried"] = (f"{len(rows)} of the {n} profiles up to t = {t:.6g} "
                                                         "(carried: evenly spread in time)")
                 bed = dst.create_group("bed")

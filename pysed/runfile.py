@@ -77,9 +77,12 @@ be read while the run goes on: every sample is flushed, and :func:`pysed.open` t
       ``samples``, ``calls``, ``updates``. Internal state for restarting, not a measurement: the
       profiles are in ``/profiles``.
 
-    It is written as ``/checkpoint-new``, flushed, then moved over ``/checkpoint``, so a kill at
-    any moment leaves a complete checkpoint in the file (``/checkpoint-new`` is read when
-    ``/checkpoint`` is missing).
+    It is written as ``/checkpoint-new``, flushed, marked ``complete`` (an attribute, flushed
+    again), then moved over ``/checkpoint``, so a kill at any moment leaves a complete checkpoint in
+    the file (``/checkpoint-new`` is read when ``/checkpoint`` is missing, and only once marked
+    complete). A resume reads nothing written after the checkpoint (the samples after it are
+    dropped and written again), so a kill in the middle of a sample's flush, which can leave that
+    sample's rows torn, does not keep a run from going on.
 """
 from __future__ import annotations
 
@@ -245,12 +248,15 @@ class RunFile:
         if "checkpoint-new" in self.h5:
             del self.h5["checkpoint-new"]
         grp = self.h5.create_group("checkpoint-new")
+        grp.attrs["complete"] = False  # (until its data are on disk: see checkpoint_group)
         grp.attrs["time"], grp.attrs["steps"] = state["time"], state["steps"]
         grp.attrs["wall_seconds"] = wall_seconds
         _write_dict(grp.create_group("grains"), dict(state["grains"]))
         _write_dict(grp.create_group("history"), dict(state["history"]))
         if self.sim.fluid is not None:
             _write_dict(grp.create_group("fluid"), dict(self.sim.fluid.state()))
+        self.h5.flush()
+        grp.attrs["complete"] = True
         self.h5.flush()
         if "checkpoint" in self.h5:
             del self.h5["checkpoint"]
@@ -298,8 +304,33 @@ def write_xdmf(path: str, h5: h5py.File) -> None:
 def checkpoint_group(h5: h5py.File) -> Optional[str]:
     """The name of a run file's complete checkpoint: ``checkpoint``, or ``checkpoint-new`` where a
     run was killed after ``/checkpoint`` was deleted and before ``/checkpoint-new`` took its name
-    (it was flushed whole before that delete: see :meth:`RunFile.checkpoint`); None: no checkpoint."""
-    return "checkpoint" if "checkpoint" in h5 else ("checkpoint-new" if "checkpoint-new" in h5 else None)
+    (it was flushed whole and marked ``complete`` before that delete: see
+    :meth:`RunFile.checkpoint`; files written before the mark have none and are trusted, as
+    then); None: no checkpoint, or only a first one that a kill left half written."""
+    if "checkpoint" in h5:
+        return "checkpoint"
+    if "checkpoint-new" in h5 and bool(h5["checkpoint-new"].attrs.get("complete", True)):
+        return "checkpoint-new"
+    return None
+
+
+def resume_info(path: str | os.PathLike) -> tuple[dict, float]:
+    """(the file's attributes, its checkpoint time; NaN without a checkpoint) of a run file, read
+    from its attributes and its checkpoint's alone: what a sweep needs to decide whether a point
+    can go on from its file, without reading the samples (those after the checkpoint, which a
+    resume drops, may be torn by a kill in the middle of their flush)."""
+    with h5py.File(os.fspath(path), "r", locking=False) as h5:
+        if h5.attrs.get("format") != FORMAT:
+            raise _core.IoError(f"{os.fspath(path)}: not a pysed run file")
+        attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in h5.attrs.items()}
+        ck = checkpoint_group(h5)
+        return attrs, (float(h5[ck].attrs["time"]) if ck else math.nan)
+
+
+def rows_until(times: h5py.Dataset, t: float) -> int:
+    """How many rows of a run file's growing datasets lie at or before time ``t`` (their time axis
+    ``times``, which grows one row per sample): the rows a resume or a carry keeps."""
+    return int((times[()] <= t + 1e-12).sum())
 
 
 def load_checkpoint(path: str | os.PathLike):
@@ -393,5 +424,5 @@ def open_run(path: str | os.PathLike) -> Result:
     return Result(path)
 
 
-__all__ = ["FORMAT", "Result", "RunFile", "load_checkpoint", "open_run", "scene_from_json", "scene_to_json",
-           "write_xdmf"]
+__all__ = ["FORMAT", "Result", "RunFile", "checkpoint_group", "load_checkpoint", "open_run", "resume_info",
+           "rows_until", "scene_from_json", "scene_to_json", "write_xdmf"]

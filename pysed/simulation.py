@@ -434,7 +434,9 @@ class Simulation:
         # current sample, writes a checkpoint and stops (a second one stops at once). Every sample
         # canonicalizes the neighbour list, in every run, so a checkpoint at any sample is a state
         # the uninterrupted run also went through: resuming from it is bit-identical to not having
-        # stopped.
+        # stopped. A second signal between samples (`at_sample` False: the state is not a sample's,
+        # or the sample is half written) writes no checkpoint: the last one stays where a resume
+        # goes on, and the rows after it are dropped then.
         import signal
         import threading
         interrupted = []
@@ -446,9 +448,11 @@ class Simulation:
                 interrupted.append(signum)
             for sig in (signal.SIGINT, signal.SIGTERM):
                 previous[sig] = signal.signal(sig, on_signal)
+        at_sample = True
         try:
             while self.time < end - 1e-9:
                 t_sample = min(next_multiple(self.time, sample_interval), end)
+                at_sample = False
                 before = self.steps
                 self._sim.run_until(t_sample)
                 if self.steps == before:
@@ -489,6 +493,7 @@ class Simulation:
                     if self.time >= next_checkpoint - 1e-9:
                         file.checkpoint(_time.perf_counter() - wall0)
                         next_checkpoint = next_multiple(self.time, checkpoint_interval)
+                at_sample = True
                 if bar is not None:
                     bar.update(min(self.time, end) - bar.n)
                     bar.set_postfix_str(f"Q={values['q_sat']:.4g}")
@@ -518,12 +523,23 @@ class Simulation:
                         break
         except KeyboardInterrupt:
             status = "interrupted"
+            for sig in previous:  # (a further signal must not tear the checkpoint written now)
+                signal.signal(sig, signal.SIG_IGN)
             if file is not None and file.h5.id.valid:
-                file.checkpoint(_time.perf_counter() - wall0)
-                file.close(status, _time.perf_counter() - wall0)
                 by = " (SIGTERM)" if interrupted and interrupted[0] == signal.SIGTERM else ""
-                print(f"\ninterrupted{by} at t = {self.time:.3f}: checkpoint written; continue with: pysed resume "
-                      f"{file.path}", flush=True)
+                if at_sample:
+                    file.checkpoint(_time.perf_counter() - wall0)
+                    done = "checkpoint written"
+                else:
+                    from .runfile import checkpoint_group
+                    ck = checkpoint_group(file.h5)
+                    done = (f"stopped at once: a resume goes on from the last checkpoint, t = "
+                            f"{float(file.h5[ck].attrs['time']):.3f}" if ck else None)
+                file.close(status, _time.perf_counter() - wall0)
+                print(f"\ninterrupted{by} at t = {self.time:.3f}: " +
+                      (f"{done}; continue with: pysed resume {file.path}" if done else
+                       f"stopped at once, before the first checkpoint: nothing to resume from in {file.path}"),
+                      flush=True)
             if interrupted and interrupted[0] == signal.SIGTERM:
                 raise Terminated
             raise
@@ -695,17 +711,23 @@ def resume(path: str, *, threads: Optional[int] = None) -> "Simulation":
     sim = from_checkpoint(path, threads=threads)
     sim._started_from = None  # (the file's own record stays)
     sim._wall_before = sim._checkpoint_wall  # the same run: its wall time goes on
-    # the samples so far, for the convergence test and the error bars
+    # the samples so far, for the convergence test and the error bars: only the rows up to the
+    # checkpoint are read (those after it are dropped, and a kill mid-flush may have torn them)
     import h5py
+    from .runfile import rows_until
     with h5py.File(path, "r", locking=False) as h5:
         ts = h5["timeseries"]
-        keep = ts["time"][()] <= sim.time + 1e-12
-        sim._series = {k: list(ts[k][()][keep]) for k in ("time", "q_sat", "n", "ubar")}
+        keep = rows_until(ts["time"], sim.time)
+        short = [k for k in ts if ts[k].shape[0] < keep]
+        if short:
+            raise _core.IoError(f"{path}: the series {', '.join(short)} end before the checkpoint at t = {sim.time:g} "
+                                f"({keep} samples): the file is damaged")
+        sim._series = {k: list(ts[k][:keep]) for k in ("time", "q_sat", "n", "ubar")}
         if "moving_grains" in ts:  # (older files lack it: _run_loop counts their samples as moving)
-            sim._series["moving_grains"] = list(ts["moving_grains"][()][keep])
+            sim._series["moving_grains"] = list(ts["moving_grains"][:keep])
         if "peak_overlap" in ts:  # (run files written before it was recorded lack it)
             from .runfile import _nanmax
-            peak = _nanmax(ts["peak_overlap"][()][keep])
+            peak = _nanmax(ts["peak_overlap"][:keep])
             if math.isfinite(peak):
                 sim._peak_overlap = peak
     file = RunFile(path, sim, resume=True)
@@ -720,18 +742,19 @@ def _truncate_after(h5, t: float) -> None:
     :meth:`pysed.runfile.RunFile.checkpoint`) takes its name first, so the file is never without one."""
     if "checkpoint" not in h5 and "checkpoint-new" in h5:
         h5.move("checkpoint-new", "checkpoint")
+    from .runfile import rows_until
     ts = h5["timeseries"]
-    keep = int((ts["time"][()] <= t + 1e-12).sum())
+    keep = rows_until(ts["time"], t)
     for ds in ts.values():
         ds.resize(keep, axis=0)
     pr = h5["profiles"]
     if "time" in pr:
-        keep = int((pr["time"][()] <= t + 1e-12).sum())
+        keep = rows_until(pr["time"], t)
         for name, ds in pr.items():
             if name != "z":
                 ds.resize(keep, axis=0)
     part = h5["particles/all"]
-    keep = int((part["position/time"][()] <= t + 1e-12).sum())
+    keep = rows_until(part["position/time"], t)
     for name in ("position", "velocity"):
         for ds in part[name].values():
             ds.resize(keep, axis=0)

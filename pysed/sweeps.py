@@ -420,7 +420,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
     (:func:`pysed.from_checkpoint` with this point's scene); if that point stopped unfinished this
     one does not start; if it failed, or left no final state of that scene, this one fails and says
     why (it is not run from the bed instead: its result would then stand for a warm start)."""
-    from .runfile import Result, scene_to_json
+    from .runfile import Result, resume_info, scene_to_json
     from .simulation import Simulation, from_checkpoint, resume
     path = os.path.join(folder, name + ".h5")
     error_path = os.path.join(folder, name + ".error.json")
@@ -442,15 +442,17 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         sim = None
         if os.path.exists(path):
             try:
-                r = Result(path)
-                same = same_scene(r.attrs.get("scene"), scene_json) and _same_start(r.attrs.get("started_from"),
+                # (its attributes and checkpoint only: the samples after the checkpoint, which a
+                # resume drops, may be torn by the kill that stopped it)
+                attrs, checkpoint_time = resume_info(path)
+                same = same_scene(attrs.get("scene"), scene_json) and _same_start(attrs.get("started_from"),
                                                                                   start_scene)
-                if same and math.isfinite(r.checkpoint_time):
+                if same and math.isfinite(checkpoint_time):
                     sim = resume(path, threads=scene.simulation.threads)  # the requested threads
-                    record["action"] = f"resumed at t = {r.checkpoint_time:g}"
+                    record["action"] = f"resumed at t = {checkpoint_time:g}"
                     for key in ("sample_interval", "checkpoint_interval"):
-                        run.setdefault(key, float(r.attrs[key]))
-                    snap = float(r.attrs.get("snapshot_interval", 0.0) or 0.0)
+                        run.setdefault(key, float(attrs[key]))
+                    snap = float(attrs.get("snapshot_interval", 0.0) or 0.0)
                     run.setdefault("snapshot_interval", snap or None)
                 elif not same:
                     os.replace(path, os.path.join(folder, name + ".stale.h5"))

@@ -46,3 +46,30 @@ def one_finished_one_in_flight(finished, in_flight, proc, timeout, min_checkpoin
         time.sleep(0.05)
     proc.kill()
     pytest.fail("the run never had one finished and one checkpointed point in flight")
+
+
+def tear_after_checkpoint(path) -> float:
+    """Leaves a closed run file as a kill in the middle of a sample's flush, after its last
+    checkpoint, can: that sample's rows ragged (the time and q_sat series one row longer than the
+    others) and its profile row's compressed chunk garbage on disk (indexed, never written).
+    Returns the checkpoint's time; reading the whole file (pysed.open) then fails."""
+    import h5py
+    import numpy as np
+    with h5py.File(path, "r+") as h5:
+        t = float(h5["checkpoint"].attrs["time"])
+        assert h5["timeseries/time"][-1] <= t + 1e-12  # (a file that ends at its checkpoint)
+        for name, value in (("time", t + 0.5), ("q_sat", 7.0)):
+            ds = h5["timeseries"][name]
+            ds.resize(ds.shape[0] + 1, axis=0)
+            ds[-1] = value
+        pr = h5["profiles"]
+        for name in ("time", "u"):
+            ds = pr[name]
+            ds.resize(ds.shape[0] + 1, axis=0)
+            ds[-1] = t + 0.5 if name == "time" else np.ones(ds.shape[1])
+        h5.flush()
+        chunk = pr["u"].id.get_chunk_info_by_coord((pr["u"].shape[0] - 1, 0))
+    with open(path, "r+b") as f:
+        f.seek(chunk.byte_offset)
+        f.write(b"\xff" * chunk.size)
+    return t

@@ -14,7 +14,7 @@ import pytest
 
 import pysed
 from pysed import measure, runfile, scenes
-from conftest import interruptible
+from conftest import interruptible, tear_after_checkpoint
 
 
 def small_scene(**kw):
@@ -109,6 +109,50 @@ def test_a_checkpoint_killed_between_its_delete_and_its_move_is_found_and_resume
     assert "checkpoint" in h5 and "checkpoint-new" not in h5
     resumed.run(4.0, checkpoint_interval=2.0)
     assert_same_run(whole, part)
+
+
+def test_a_kill_that_tore_the_samples_after_the_checkpoint_does_not_stop_a_resume(tmp_path):
+    # a kill in the middle of a sample's flush may leave that sample's rows torn: ragged series, a
+    # profile chunk indexed but never written. A resume (and a carry, and a sweep's check of the
+    # file) reads only the attributes, the checkpoint and the rows up to it, drops the rest, and
+    # goes on bit-identically
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(whole), checkpoint_interval=2.0)
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(part), checkpoint_interval=2.0)
+    t = tear_after_checkpoint(part)
+    with pytest.raises(OSError):  # the tail is really torn: reading all of it fails
+        pysed.open(part)
+    attrs, checkpoint_time = runfile.resume_info(part)
+    assert checkpoint_time == t and attrs["status"] == "finished"
+    from pysed import carry  # a carried copy cuts every series at the checkpoint's row
+    carried = tmp_path / "carried" / "part.h5"
+    assert carry.carry(str(part), str(carried), finished=True) == t
+    with h5py.File(carried, "r") as h5:
+        rows = {name: ds.shape[0] for name, ds in h5["timeseries"].items()}
+        assert len(set(rows.values())) == 1 and h5["timeseries/time"][-1] == t, rows
+        assert h5["profiles/time"][-1] == t and h5["profiles/u"].shape[0] == h5["profiles/time"].shape[0]
+    resumed = pysed.resume(str(part))
+    resumed.run(4.0, checkpoint_interval=2.0)
+    assert_same_run(whole, part)
+    assert pysed.open(part).summary()["q_sat"] == pysed.open(whole).summary()["q_sat"]
+
+
+def test_a_first_checkpoint_a_kill_left_half_written_is_not_resumed_from(tmp_path):
+    # /checkpoint-new is marked complete only once flushed whole: a kill while the first one is
+    # written (no /checkpoint yet) leaves a file without a checkpoint, not one with a broken one
+    part = tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(1.0, output=str(part), checkpoint_interval=1.0)
+    with h5py.File(part, "r+") as h5:
+        assert h5["checkpoint"].attrs["complete"]
+        h5.move("checkpoint", "checkpoint-new")
+        h5["checkpoint-new"].attrs["complete"] = False
+        del h5["checkpoint-new/fluid"]  # (half written)
+    assert runfile.resume_info(part)[1] != runfile.resume_info(part)[1]  # NaN: no checkpoint
+    with pytest.raises(pysed.IoError, match="no checkpoint"):
+        pysed.resume(str(part))
+    with h5py.File(part, "r+") as h5:  # a file from before the mark: trusted, as then
+        del h5["checkpoint-new"].attrs["complete"]
+        assert runfile.checkpoint_group(h5) == "checkpoint-new"
 
 
 def test_resuming_a_file_written_before_peak_overlap_was_recorded(tmp_path):
@@ -348,6 +392,31 @@ def test_interrupted_and_killed_runs_stay_readable_and_resume(tmp_path, sig):
         assert a["timeseries/q_sat"][()].tobytes() == b["timeseries/q_sat"][()].tobytes()
         for name in a["checkpoint/grains"]:
             assert a["checkpoint/grains"][name][()].tobytes() == b["checkpoint/grains"][name][()].tobytes(), name
+
+
+def test_a_second_interrupt_in_the_middle_of_a_sample_leaves_the_last_checkpoint(tmp_path, monkeypatch):
+    # a second Ctrl-C stops at once, wherever the run is: here in the middle of writing the sample
+    # after a checkpoint (its time row written, the others not). No checkpoint is written at that
+    # state (it is no sample's, and the series are ragged): the last one stays, and the resumed run
+    # is the uninterrupted one, bit for bit
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(whole), checkpoint_interval=1.0)
+    sample = runfile.RunFile.sample
+
+    def interrupted_sample(self, values, profiles):
+        if values["time"] > 2.2:
+            self._append(self.h5["timeseries/time"], values["time"])
+            raise KeyboardInterrupt
+        sample(self, values, profiles)
+    monkeypatch.setattr(runfile.RunFile, "sample", interrupted_sample)
+    with pytest.raises(KeyboardInterrupt):
+        pysed.Simulation(small_scene(), threads=1).run(4.0, output=str(part), checkpoint_interval=1.0)
+    monkeypatch.undo()
+    attrs, t = runfile.resume_info(part)
+    assert attrs["status"] == "interrupted" and t == pytest.approx(2.0, abs=0.01)
+    resumed = pysed.resume(str(part))
+    resumed.run(4.0, checkpoint_interval=1.0)
+    assert_same_run(whole, part)
 
 
 def test_a_run_without_fluid_writes_no_nan(tmp_path):

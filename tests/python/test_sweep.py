@@ -11,7 +11,7 @@ import time
 import h5py
 import numpy as np
 import pytest
-from conftest import interruptible, one_finished_one_in_flight
+from conftest import interruptible, one_finished_one_in_flight, tear_after_checkpoint
 
 import pysed
 from pysed import scenes, sweeps
@@ -359,6 +359,23 @@ def test_a_point_whose_run_file_cannot_be_resumed_is_run_again_and_the_file_kept
     assert ds["q_sat"].values[0] == ref["q_sat"]
     # nothing to carry: the point finished, and the kept file is not a point in progress
     assert pysed.sweeps.keep(str(out)) == 0
+
+
+def test_a_point_whose_samples_after_its_checkpoint_are_torn_goes_on_from_the_checkpoint(client, tmp_path):
+    # a kill in the middle of a sample's flush (the likely cause of the killed-worker test's one
+    # failure, when such a file was run again from the bed): the sweep decides from the file's
+    # attributes and checkpoint alone and resumes, and the point is the same as one run at once
+    out = tmp_path / "sweep"
+    spec = {"scene": BASE, "points": [{"shields": 0.3}], "run": {"until": 1.0, "sample_interval": 0.5}}
+    pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    name = sweeps.point_name({"shields": 0.3})
+    t = tear_after_checkpoint(out / "points" / f"{name}.h5")
+    longer = {**spec, "run": {"until": 2.0, "sample_interval": 0.5}}
+    ds = pysed.sweep(longer, output=str(out), scheduler=client, progress=False)
+    record = {p["name"]: p for p in json.loads((out / "sweep.json").read_text())["points"]}[name]
+    assert record["action"] == f"resumed at t = {t:g}", record
+    ref = direct_summary({"shields": 0.3}, 2.0, tmp_path, sample_interval=0.5)
+    assert ds["q_sat"].values[0] == ref["q_sat"] and ds["ubar"].values[0] == ref["ubar"]
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
