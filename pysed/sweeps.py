@@ -458,6 +458,12 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                     os.replace(path, os.path.join(folder, name + ".stale.h5"))
                     record["action"] = "rerun: the scene or its start changed (old file kept as .stale.h5)"
             except Exception as err:  # noqa: BLE001 - e.g. a file torn by a kill mid-flush
+                if "unable to lock file" in str(err):
+                    # another process writes it: most likely this point still running elsewhere (a
+                    # scheduler that took a slow worker for a dead one and ran the task again).
+                    # Neither renamed nor run again: the point fails, the other run goes on
+                    raise _core.IoError(f"{path} is open for writing in another process (is this point still running "
+                                        f"elsewhere?): left alone ({err})") from None
                 # kept, not deleted: the reason goes into the record, and the file is there to look
                 # at (a run that cannot go on from it starts again)
                 sim = None
@@ -500,9 +506,10 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
             os.remove(error_path)
     except Exception as err:  # noqa: BLE001 - a failed point is data, not a crash of the sweep
         record.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
-        with open(error_path, "w") as f:
+        with open(error_path + ".tmp", "w") as f:  # (whole or not at all, like the manifest)
             json.dump({"name": name, "scene": scene_spec, "error": record["error"],
                        "traceback": record["traceback"]}, f, indent=2, default=str)
+        os.replace(error_path + ".tmp", error_path)
     record["wall_seconds_this_call"] = _time.perf_counter() - wall0
     return record
 

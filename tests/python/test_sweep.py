@@ -378,6 +378,22 @@ def test_a_point_whose_samples_after_its_checkpoint_are_torn_goes_on_from_the_ch
     assert ds["q_sat"].values[0] == ref["q_sat"] and ds["ubar"].values[0] == ref["ubar"]
 
 
+def test_a_point_whose_run_file_another_process_writes_fails_and_leaves_the_file_alone(client, tmp_path):
+    # a scheduler that takes a slow worker for a dead one may run its task again while the first
+    # still writes the file: the second neither renames the file nor runs the point from the bed
+    out = tmp_path / "sweep"
+    spec = {"scene": BASE, "points": [{"shields": 0.3}], "run": {"until": 1.0, "sample_interval": 0.5}}
+    pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    path = out / "points" / f"{sweeps.point_name({'shields': 0.3})}.h5"
+    before = path.read_bytes()
+    longer = {**spec, "run": {"until": 2.0, "sample_interval": 0.5}}
+    with h5py.File(path, "r+"):  # (the other writer: it holds the file's lock)
+        ds = pysed.sweep(longer, output=str(out), scheduler=client, progress=False)
+    assert ds["status"].values[0] == "failed"
+    assert "open for writing in another process" in str(ds["error"].values[0]), ds["error"].values[0]
+    assert path.read_bytes() == before and not list((out / "points").glob("*.unresumable.h5"))
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_sweep_resumes_without_losing_finished_points(tmp_path, repo_root, sig):
     """Ctrl-C, or SIGTERM to every process of the sweep, its workers too (as a batch scheduler's time
