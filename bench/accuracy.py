@@ -69,8 +69,8 @@ FAST_MEASURED = ("paper-water",)
 #: sqrt(d/g) run of the fast settings' 500 d box gave +2.5 % +- 2.1 against the reference: 2 sigma
 #: alone nearly fills the 5 % target. The mean of 8 independent beds has a third of one run's
 #: standard error (2.0 / sqrt(8) = 0.7 %, 0.9 % with the reference's own), for 8 times the fast
-#: point's cost (about 1 CPU hour, still a sixth of the preset's single point). The beds' scatter
-#: also tests each run's standard error (its estimate from the run's own correlation).
+#: point's cost (with dt = t_c/10, 3067 CPU s for all 8: 0.6 of the preset's single point). The
+#: beds' scatter also tests each run's standard error (its estimate from the run's own correlation).
 FAST_BEDS = (2, 3, 4, 5, 6, 7, 8)
 KEYS = ("contact.normal_stiffness", "simulation.time_step_fraction", "fluid.update_interval", "fluid.averaging_time",
         "domain.length_x", "bed.thickness", "simulation.sleep.enabled")

@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ACCURATE_STIFFNESS_FACTOR', 'ACCURATE_TIME_STEP_FRACTION', 'ACCURATE_UPDATE_INTERVAL', 'Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FASTEST_IMPACT_FACTOR', 'FAST_PAPER_BED_THICKNESS', 'FAST_PAPER_LENGTH_X', 'FAST_SLEEP', 'FAST_STIFFNESS_FACTOR', 'FAST_UPDATE_INTERVAL', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'ImpactEstimate', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SleepOptions', 'SolverError', 'TYPICAL_IMPACT_FACTOR', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'estimate_impacts', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_settings_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
+__all__: list[str] = ['ACCURATE_STIFFNESS_FACTOR', 'ACCURATE_TIME_STEP_FRACTION', 'ACCURATE_UPDATE_INTERVAL', 'Bed', 'BedOptions', 'ClosureOptions', 'ContactOptions', 'CoupledFluid', 'DomainOptions', 'DragOptions', 'FASTEST_IMPACT_FACTOR', 'FAST_PAPER_BED_THICKNESS', 'FAST_PAPER_LENGTH_X', 'FAST_SLEEP', 'FAST_STIFFNESS_FACTOR', 'FAST_TIME_STEP_FRACTION', 'FAST_UPDATE_INTERVAL', 'FluidOptions', 'ForceTerm', 'GrainSizeOptions', 'Grains', 'ImpactEstimate', 'InstabilityError', 'IoError', 'ParameterError', 'PhaseTimes', 'Scene', 'Simulation', 'SimulationOptions', 'SleepOptions', 'SolverError', 'TYPICAL_IMPACT_FACTOR', 'UnitSystem', 'binary_contact_time', 'bottom_boundary_names', 'build_run', 'calibrate_r_c', 'clear_water_profile', 'closure_names', 'contact_names', 'drag_names', 'estimate_impacts', 'fluid_from_si', 'fluid_preset', 'fluid_preset_names', 'grain_size_distribution_names', 'load_bed', 'measure_bed', 'prepare_bed', 'save_bed', 'scene_preset', 'scene_preset_names', 'scene_settings_names', 'scene_size_names', 'stability_time_step', 'terminal_velocity', 'top_boundary_names', 'volume_fraction_profile']
 class ParameterError(ValueError):
     pass
 class InstabilityError(RuntimeError):
@@ -934,6 +934,7 @@ FAST_PAPER_BED_THICKNESS: float = 6.0
 FAST_PAPER_LENGTH_X: float = 500.0
 FAST_SLEEP: bool = True
 FAST_STIFFNESS_FACTOR: float = 0.2
+FAST_TIME_STEP_FRACTION: float = 0.1
 FAST_UPDATE_INTERVAL: int = 1000
 TYPICAL_IMPACT_FACTOR: float = 3.0
 __version__: str = '0.1.0'

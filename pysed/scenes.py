@@ -43,10 +43,11 @@ ACCURATE_STIFFNESS_FACTOR: float = _core.ACCURATE_STIFFNESS_FACTOR
 ACCURATE_TIME_STEP_FRACTION: float = _core.ACCURATE_TIME_STEP_FRACTION
 ACCURATE_UPDATE_INTERVAL: int = _core.ACCURATE_UPDATE_INTERVAL
 #: The "fast" settings (paper-water only): the stiffness over k_0 (a fixed dashpot scaled by its
-#: square root, restitution kept), DEM steps per column solve, the box length and bed
+#: square root, restitution kept), dt / t_c [-], DEM steps per column solve, the box length and bed
 #: thickness [d] at the paper's size (the small size keeps its own), and whether grains sleep
 #: (``simulation.sleep`` with its default speed, duration and drag fraction).
 FAST_STIFFNESS_FACTOR: float = _core.FAST_STIFFNESS_FACTOR
+FAST_TIME_STEP_FRACTION: float = _core.FAST_TIME_STEP_FRACTION
 FAST_UPDATE_INTERVAL: int = _core.FAST_UPDATE_INTERVAL
 FAST_PAPER_LENGTH_X: float = _core.FAST_PAPER_LENGTH_X
 FAST_PAPER_BED_THICKNESS: float = _core.FAST_PAPER_BED_THICKNESS
@@ -130,9 +131,10 @@ def preset(name: str, *, shields: float, size: str = "small", settings: str = "p
       the reference (two standard errors, each setting alone); so far the column solved every
       :data:`FAST_UPDATE_INTERVAL` steps (16 % less CPU time) and, at the paper's size where it was
       measured, a box of :data:`FAST_PAPER_LENGTH_X` d on a bed :data:`FAST_PAPER_BED_THICKNESS` d
-      thick (a third of the grains), grain sleeping on (:data:`FAST_SLEEP`; 46 % less CPU time), and
-      :data:`FAST_STIFFNESS_FACTOR` k_0 (restitution kept; steps sqrt(5) times as long). The single
-      settings' errors add up to about -5 %; all at once, on 8 beds, they are +1.0 % +- 0.8 from
+      thick (a third of the grains), grain sleeping on (:data:`FAST_SLEEP`; 46 % less CPU time),
+      :data:`FAST_STIFFNESS_FACTOR` k_0 (restitution kept; steps sqrt(5) times as long) and dt =
+      :data:`FAST_TIME_STEP_FRACTION` t_c (steps twice as long as the paper's t_c/20). The single
+      settings' errors add up to about -5 %; all at once, on 8 beds, they are -0.0 % +- 0.8 from
       the reference (bench/accuracy.py). Measured on paper-water only; other presets refuse it.
 
     The fields given are changed after the settings, so ``settings="accurate", fluid={"update_interval":
@@ -284,7 +286,7 @@ def estimate_impacts(scene: _core.Scene) -> _core.ImpactEstimate:
 
 
 __all__ = ["names", "sizes", "settings_names", "ACCURATE_STIFFNESS_FACTOR", "ACCURATE_TIME_STEP_FRACTION",
-           "ACCURATE_UPDATE_INTERVAL", "FAST_STIFFNESS_FACTOR", "FAST_UPDATE_INTERVAL", "FAST_PAPER_LENGTH_X",
+           "ACCURATE_UPDATE_INTERVAL", "FAST_STIFFNESS_FACTOR", "FAST_TIME_STEP_FRACTION", "FAST_UPDATE_INTERVAL", "FAST_PAPER_LENGTH_X",
            "FAST_PAPER_BED_THICKNESS", "FAST_SLEEP", "preset", "from_spec", "open_channel", "paper_water", "paper_air", "paper_viscous",
            "estimate_impacts", "ImpactEstimate", "TYPICAL_IMPACT_FACTOR", "FASTEST_IMPACT_FACTOR"]
 

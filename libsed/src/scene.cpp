@@ -93,6 +93,7 @@ void apply_settings(Scene& s, const std::string& settings) {
       throw ParameterError("settings = 'fast' is not measured for " + s.preset +
                            " (bench/accuracy.py has measured it for paper-water only): use 'paper' or 'accurate'");
     scale_stiffness(s.bed.contact, FAST_STIFFNESS_FACTOR);
+    s.simulation.time_step_fraction = FAST_TIME_STEP_FRACTION;
     s.fluid.update_interval = FAST_UPDATE_INTERVAL;
     s.simulation.sleep.enabled = FAST_SLEEP;
     if (s.size == "paper") {

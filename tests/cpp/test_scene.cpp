@@ -76,7 +76,7 @@ TEST_CASE("scene presets: numerical settings paper, accurate and fast", "[scene]
   CHECK(fast.fluid.update_interval == sed::FAST_UPDATE_INTERVAL);
   CHECK(fast.bed.contact.normal_stiffness == sed::FAST_STIFFNESS_FACTOR * paper.bed.contact.normal_stiffness);
   CHECK(fast.bed.contact.normal_damping == Approx(paper.bed.contact.normal_damping * std::sqrt(sed::FAST_STIFFNESS_FACTOR)));
-  CHECK(fast.simulation.time_step_fraction == paper.simulation.time_step_fraction);
+  CHECK(fast.simulation.time_step_fraction == sed::FAST_TIME_STEP_FRACTION);
   CHECK(fast.bed.domain.length_x == sed::FAST_PAPER_LENGTH_X);  // measured at the paper's size
   CHECK(fast.bed.thickness == sed::FAST_PAPER_BED_THICKNESS);
   CHECK(fast.simulation.sleep.enabled == sed::FAST_SLEEP);

@@ -157,7 +157,7 @@ def test_numerical_settings_paper_accurate_and_fast(tmp_path):
     fast = scenes.paper_water(0.3, size="paper", settings="fast")
     assert fast.fluid.update_interval == scenes.FAST_UPDATE_INTERVAL
     assert fast.bed.contact.normal_stiffness == pytest.approx(scenes.FAST_STIFFNESS_FACTOR * k0)
-    assert fast.simulation.time_step_fraction == 0.05
+    assert fast.simulation.time_step_fraction == scenes.FAST_TIME_STEP_FRACTION == 0.1
     e_fast = pysed.contact.simulated_collision(1.0, normal_stiffness=fast.bed.contact.normal_stiffness,
                                                normal_damping=fast.bed.contact.normal_damping)
     e_paper = pysed.contact.simulated_collision(1.0, normal_stiffness=k0, normal_damping=c.normal_damping)

@@ -96,11 +96,14 @@ struct Scene {
 ///    they were measured, a box of FAST_PAPER_LENGTH_X d (-2.0 % +- 1.0; 200 d was
 ///    -4.9 % +- 1.8, 100 d -4.6 % +- 1.3) on a bed FAST_PAPER_BED_THICKNESS d thick (-0.8 % +- 1.0;
 ///    4 d was +2.1 % +- 1.8), grain sleeping on when FAST_SLEEP (+0.1 % +- 0.8, 46 % less CPU
-///    time than the paper's) and contacts FAST_STIFFNESS_FACTOR times as stiff as k_0 (at the
+///    time than the paper's), contacts FAST_STIFFNESS_FACTOR times as stiff as k_0 (at the
 ///    reference's t_c/40 and fluid every 10 steps, 0.2 k_0 was -2.5 % +- 0.9; the steps are sqrt(5)
-///    times as long). The single settings' errors add up to about -5 %; together, as the sweep's
-///    fast point on 8 beds, they are +1.0 % +- 0.8 from the reference (bench/results/accuracy,
-///    2026-12-21). Measured on paper-water only: other presets refuse it.
+///    times as long) and dt = FAST_TIME_STEP_FRACTION t_c (at the reference's 4 k_0 and fluid every
+///    10 steps, t_c/10 was +0.1 % +- 0.8; steps twice as long as the paper's t_c/20). The single
+///    settings' errors add up to about -5 %; together, as the sweep's fast point on 8 beds, they
+///    are -0.0 % +- 0.8 from the reference (3067 CPU s for all 8 beds; with the paper's t_c/20
+///    they were +1.0 % +- 0.8 in 4772; bench/results/accuracy, 2026-12-21). Measured on
+///    paper-water only: other presets refuse it.
 Scene scene_preset(const std::string& name, double shields, const std::string& size = "small",
                    const std::string& settings = "paper");
 std::vector<std::string> scene_preset_names();
@@ -114,10 +117,11 @@ inline constexpr double ACCURATE_STIFFNESS_FACTOR = 4.0;
 inline constexpr double ACCURATE_TIME_STEP_FRACTION = 0.025;
 inline constexpr std::size_t ACCURATE_UPDATE_INTERVAL = 10;
 /// The "fast" settings (see scene_preset): the stiffness over k_0 (restitution kept as in
-/// "accurate"), DEM steps per column solve, and the box length [d] and
+/// "accurate"), dt / t_c [-], DEM steps per column solve, and the box length [d] and
 /// bed thickness [d] at the paper's size (the small size keeps its own box and bed), and whether
 /// grains sleep (SimulationOptions::sleep, its default speed, duration and drag fraction).
 inline constexpr double FAST_STIFFNESS_FACTOR = 0.2;  ///< k_n / k_0, a fixed dashpot scaled by its square root
+inline constexpr double FAST_TIME_STEP_FRACTION = 0.1;
 inline constexpr std::size_t FAST_UPDATE_INTERVAL = 1000;
 inline constexpr double FAST_PAPER_LENGTH_X = 500.0;
 inline constexpr double FAST_PAPER_BED_THICKNESS = 6.0;
