@@ -52,7 +52,9 @@ On disk, under ``output``::
     points/<name>.summary.json a finished point's scene, run options, summary and CPU time: it
                         stands for the point when the run file is deleted (keep a sweep's
                         results, for example in version control, without its run files; the
-                        profiles and snapshots are then gone, the table of results is not)
+                        profiles and snapshots are then gone, the table of results is not),
+                        and its time series as block means (``series``, see
+                        :func:`block_series`), enough to average it again over another window
     points/<name>.error.json   why a point failed (message and traceback)
     sweep.nc            the gathered results (``xarray.Dataset``, netCDF4/HDF5 via h5netcdf)
     in-progress/<name>.h5  an unfinished point carried for another machine (:func:`keep`,
@@ -323,11 +325,40 @@ def _finished_summary(folder: str, name: str, scene_json: str, until: Any = "con
     return summary if _reaches(summary, until) else None
 
 
+#: The width [sqrt(d/g)] of the blocks a summary keeps a point's time series in (block_series):
+#: 150 blocks a 1500 sqrt(d/g) run, a few kB, while q_sat's correlation time at the paper's size
+#: is 20 to 110 sqrt(d/g), so averages and errors over any window of whole blocks can be had again.
+SERIES_BLOCK = 10.0
+#: The series kept (measure.SCALARS' flux, grains in motion, mean velocity and bed surface).
+SERIES_KEPT = ("q_sat", "n", "ubar", "bed_surface")
+
+
+def block_series(timeseries: Mapping[str, Any], block: float = SERIES_BLOCK) -> dict:
+    """A run's time series as block means: the samples with time in [k block, (k + 1) block)
+    averaged, for each block holding any. Returns ``{"block": block, "start": [...], "samples":
+    [...], name: [...] for name in SERIES_KEPT}`` (block starts [sqrt(d/g)], samples per block):
+    sum(mean * samples) / sum(samples) over any blocks is the mean of their samples (a summary
+    keeps this, so that a point can be averaged again over a later window, as when a slow
+    relaxation makes the early part differ: see docs/speed-accuracy.md)."""
+    import numpy as np
+    t = np.asarray(timeseries["time"], dtype=float)
+    index = np.floor(t / block + 1e-9).astype(np.int64)
+    blocks, inverse, counts = np.unique(index, return_inverse=True, return_counts=True)
+    out: dict = {"block": float(block), "start": [float(b * block) for b in blocks], "samples": counts.tolist()}
+    for name in SERIES_KEPT:
+        if name in timeseries:
+            v = np.asarray(timeseries[name], dtype=float)
+            out[name] = (np.bincount(inverse, weights=v, minlength=len(blocks)) / counts).tolist()
+    return out
+
+
 def _write_summary(folder: str, name: str, scene_json: str, run: Mapping[str, Any], summary: Mapping[str, Any],
-                   cpu_seconds: float, started_from: Any = None) -> None:
+                   cpu_seconds: float, started_from: Any = None, series: Optional[dict] = None) -> None:
     from .runfile import git_commit
     record = {"name": name, "scene": scene_json, "run": dict(run), "summary": dict(summary),
               "cpu_seconds": cpu_seconds, "pysed_version": _core.__version__, "git_commit": git_commit()}
+    if series is not None:
+        record["series"] = series
     if started_from:  # (the run file's attribute: where a point started from another's state)
         record["started_from"] = json.loads(started_from) if isinstance(started_from, (str, bytes)) else started_from
     tmp = summary_path(folder, name) + ".tmp"
@@ -498,10 +529,11 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
         else:
             summary = sim.run(until, stop=stop, **run)
         cpu = _add_cpu_seconds(path, _time.process_time() - cpu0)
-        record.update(status=summary["status"], summary=Result(path).summary())
+        result = Result(path)
+        record.update(status=summary["status"], summary=result.summary())
         if record["status"] == "finished":
             _write_summary(folder, name, scene_json, {"until": until, **run}, record["summary"], cpu,
-                           Result(path).attrs.get("started_from"))
+                           result.attrs.get("started_from"), block_series(result.timeseries))
         if os.path.exists(error_path):
             os.remove(error_path)
     except Exception as err:  # noqa: BLE001 - a failed point is data, not a crash of the sweep
@@ -1127,5 +1159,5 @@ def open_sweep(path: Union[str, os.PathLike]):
     return xr.load_dataset(path, engine="h5netcdf")
 
 
-__all__ = ["expand", "gather", "keep", "load_spec", "open_sweep", "point_name", "point_spec", "results", "run_point",
+__all__ = ["block_series", "expand", "gather", "keep", "load_spec", "open_sweep", "point_name", "point_spec", "results", "run_point",
            "sweep"]

@@ -214,6 +214,16 @@ def test_summaries_stand_for_deleted_run_files_and_a_longer_run_extends_a_point(
     kept = json.loads((points / "seed-1__shields-0.4.summary.json").read_text())
     assert kept["summary"]["status"] == "finished" and kept["run"]["until"] == 2.0 and kept["cpu_seconds"] > 0
     assert kept["summary"]["q_sat"] == ds["q_sat"].sel(shields=0.4, seed=1).item()
+    # the time series kept as block means: they give back the mean of the run file's samples over
+    # any window of whole blocks (here all of them; and, in blocks of 1, those from t = 1 on)
+    series, ts = kept["series"], pysed.open(points / "seed-1__shields-0.4.h5").timeseries
+    assert series["block"] == sweeps.SERIES_BLOCK and sum(series["samples"]) == len(ts["time"])
+    for blocks, start in ((series, 0.0), (sweeps.block_series(ts, 1.0), 1.0)):
+        sel = [k for k, b in enumerate(blocks["start"]) if b >= start]
+        mean = sum(blocks["q_sat"][k] * blocks["samples"][k] for k in sel) / sum(blocks["samples"][k] for k in sel)
+        assert mean == pytest.approx(float(np.mean(ts["q_sat"][ts["time"] >= start - 1e-9])), rel=1e-12)
+    fine = sweeps.block_series(ts, 0.5)  # blocks of one sample: the samples themselves
+    assert fine["q_sat"] == pytest.approx(list(ts["q_sat"]), rel=1e-15) and set(fine["samples"]) == {1}
     # the run files deleted (a sweep kept in version control without them): nothing is rerun
     for f in points.glob("*.h5"):
         f.unlink()
