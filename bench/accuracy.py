@@ -249,6 +249,7 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
                      "wall_seconds": float(ds["wall_seconds"].values[k]), "time": float(ds["time"].values[k]),
                      "cpu_seconds": (cpu_seconds(folder, ds["file"].values[k]) if folder and "file" in ds
                                      else math.nan),
+                     "drift": float(ds["q_sat_drift"].values[k]) if "q_sat_drift" in ds else math.nan,
                      "status": str(ds["status"].values[k])})
         index.setdefault(name, rows[-1])
     ref, pre = index.get("reference"), index.get("preset")
@@ -302,7 +303,7 @@ def mean_over_beds(beds: list[dict], ref: dict | None) -> dict:
            "time": min((r["time"] for r in beds), default=math.nan), "cpu_seconds": math.nan,
            "status": "finished" if n == len(beds) else ("partial" if n else "unfinished"),
            "error": math.nan, "error_uncertainty": math.nan, "change_from_preset": math.nan,
-           "change_uncertainty": math.nan, "scatter": math.nan, "mean_stderr": math.nan}
+           "change_uncertainty": math.nan, "scatter": math.nan, "mean_stderr": math.nan, "drift": math.nan}
     if not n:
         return row
     q = [r["q_sat"] for r in done]
@@ -312,6 +313,7 @@ def mean_over_beds(beds: list[dict], ref: dict | None) -> dict:
     row["wall_seconds"] = sum(r["wall_seconds"] for r in done)
     row["cpu_seconds"] = sum(r.get("cpu_seconds", math.nan) for r in done)
     row["mean_stderr"] = sum(r["q_sat_stderr"] for r in done) / n
+    row["drift"] = sum(r.get("drift", math.nan) for r in done) / n  # (the beds' mean drift score)
     if n > 1:
         row["scatter"] = math.sqrt(sum((x - row["q_sat"]) ** 2 for x in q) / (n - 1))
     if n >= 3:
@@ -346,6 +348,26 @@ def convergence(rows, target: float) -> dict:
     return out
 
 
+def relaxation_lines(rows) -> list:
+    """What the points' drift scores say (each point's q_sat_drift: the two halves of its steady
+    part apart, in standard errors; a stationary series gives 0 +- 1): when their mean over the
+    finished points is more than 2 / sqrt(n) from 0, q_sat was still relaxing over the runs, and
+    points whose steady parts start at different times differ by more than their error bars say
+    (paper-water's 11 d beds compact under the flow over some 700 sqrt(d/g): docs/speed-accuracy.md)."""
+    drifts = [r["drift"] for r in rows if r["status"] == "finished" and r["setting"] != "fast, mean over beds"
+              and math.isfinite(r.get("drift", math.nan))]
+    if len(drifts) < 3:
+        return []
+    mean = sum(drifts) / len(drifts)
+    if abs(mean) * math.sqrt(len(drifts)) <= 2.0:
+        return []
+    return ["", f"The points' drift scores (the last column: the two halves of each point's steady part apart, in "
+            f"standard errors; 0 +- 1 for a stationary series) average {mean:+.2f} over {len(drifts)} points, "
+            f"{abs(mean) * math.sqrt(len(drifts)):.1f} standard errors from 0: q_sat was still "
+            + ("falling" if mean < 0 else "rising") + " over the runs. Points whose steady parts start at different "
+            "times then differ by more than their error bars say (docs/speed-accuracy.md: a slow relaxation of the bed)."]
+
+
 def fast_point(cheapest: dict) -> dict:
     """The "fast" combination: the preset with every cost setting and the stiffness and step at
     their cheapest values under the target."""
@@ -377,8 +399,8 @@ def write_outputs(rows, cheapest, folder, target, args):
                 "The preset gives the restitution, kept at every stiffness."), "",
              "Resolution settings vary around the reference, cost settings around the preset (their error against the "
              "reference contains the preset's own; the last column is the setting's own effect).", "",
-             "| group | setting | value | q_sat | error vs reference | change from preset | wall [s] | CPU [s] |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| group | setting | value | q_sat | error vs reference | change from preset | wall [s] | CPU [s] | drift |",
+             "|---|---|---|---|---|---|---|---|---|"]
     # an interim report (--report) has points still running or not started; a sweep's own run has
     # none (a failed point is a result: its row says so)
     runs = [r for r in rows if r["setting"] != "fast, mean over beds"]  # (the mean is not a point of its own)
@@ -389,7 +411,7 @@ def write_outputs(rows, cheapest, folder, target, args):
     for r in rows:
         if r["status"] not in ("finished", "partial"):
             where = f"at t = {r['time']:.0f}" if math.isfinite(r["time"]) else ""
-            lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['status']} {where} | | | | |")
+            lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['status']} {where} | | | | | |")
             continue
         change = (f"{100 * r['change_from_preset']:+.1f} % +- {100 * r['change_uncertainty']:.1f}"
                   if math.isfinite(r["change_from_preset"]) else "")
@@ -397,7 +419,8 @@ def write_outputs(rows, cheapest, folder, target, args):
                  else "(no reference yet)")
         lines.append(f"| {r['group']} | {r['setting']} | {r['value']} | {r['q_sat']:.4g} +- {r['q_sat_stderr']:.2g} | "
                      f"{error} | {change} | "
-                     f"{r['wall_seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} |")
+                     f"{r['wall_seconds']:.0f} | {r.get('cpu_seconds', math.nan):.0f} | "
+                     + (f"{r['drift']:+.1f} |" if math.isfinite(r.get("drift", math.nan)) else " |"))
     lines += ["", ("So far, of the finished points only: c" if unfinished else "C")
               + f"heapest value of each setting with |error| + 2 sigma < {100 * target:g} %: "
               + (", ".join(f"{k} = {v}" for k, v in cheapest.items()) or "none resolved")]
@@ -423,6 +446,7 @@ def write_outputs(rows, cheapest, folder, target, args):
                          f"mean standard error of {fast['mean_stderr']:.3g} per run (the runs' own estimate, from their "
                          f"correlation times: {fast['scatter'] / fast['mean_stderr']:.2f} times it); the mean's "
                          f"standard error, {fast['q_sat_stderr']:.2g}, is the larger of the two estimates.")
+    lines += relaxation_lines(rows)
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"])
                     and r["setting"] not in ("reference", "fast, mean over beds"))
     two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's

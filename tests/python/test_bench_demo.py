@@ -63,19 +63,46 @@ def _bench_module(repo_root, name):
         sys.path.pop(0)
 
 
-def _sweep_results(accuracy, points, q_sat, q_sat_stderr, seeds=None):
+def _sweep_results(accuracy, points, q_sat, q_sat_stderr, seeds=None, drift=None):
     """A dataset shaped like the sweep's results (pysed.sweeps.results) for these points: a bool
     axis held as the strings 'True' and 'False', and ``seeds`` (the bed seeds, 'None' for the
-    preset's bed) as the sweep holds them."""
+    preset's bed) as the sweep holds them; ``drift``: the points' q_sat drift scores."""
     import xarray as xr
     coords = {k: ("point", np.array([str(p[k]) if isinstance(p[k], bool) else p[k] for p in points]))
               for k in accuracy.KEYS}
     if seeds is not None:
         coords["seed"] = ("point", np.array(seeds))
     n = len(points)
-    return xr.Dataset({"q_sat": ("point", q_sat), "q_sat_stderr": ("point", q_sat_stderr),
-                       "wall_seconds": ("point", [1.0] * n), "time": ("point", [1500.0] * n),
-                       "status": ("point", ["finished"] * n)}, coords=coords)
+    ds = xr.Dataset({"q_sat": ("point", q_sat), "q_sat_stderr": ("point", q_sat_stderr),
+                     "wall_seconds": ("point", [1.0] * n), "time": ("point", [1500.0] * n),
+                     "status": ("point", ["finished"] * n)}, coords=coords)
+    if drift is not None:
+        ds["q_sat_drift"] = ("point", drift)
+    return ds
+
+
+def test_the_accuracy_report_flags_points_whose_flux_still_relaxes(repo_root, tmp_path):
+    # each point's drift score (its steady part's halves apart, in standard errors) is a column;
+    # when they average further from 0 than 2 / sqrt(n) (each is 0 +- 1 when stationary), the report
+    # says that q_sat was still relaxing: 11 d beds at paper size averaged -1.65 over 14 points
+    import argparse
+    accuracy = _bench_module(repo_root, "accuracy")
+    accuracy.with_scene("paper-water", 0.3, "paper")
+    pts = [accuracy.REFERENCE, accuracy.PRESET] + [dict(accuracy.PRESET, **{"fluid.update_interval": v})
+                                                   for v in (10, 200, 1000)]
+    args = argparse.Namespace(preset="paper-water", shields=0.3, size="paper", until=1500.0)
+    # mean -1.62 over 5 (3.6 sigma), -0.12 (0.3), +1.04 (2.3)
+    for drift, says in (([-1.6, -1.7, -2.0, -1.3, -1.5], "falling"), ([0.5, -1.0, 0.3, -0.4, 0.0], None),
+                        ([1.0, 1.2, 0.9, 1.1, 1.0], "rising")):
+        ds = _sweep_results(accuracy, pts, [0.30, 0.301, 0.299, 0.298, 0.302], [0.001] * 5, drift=drift)
+        rows, cheapest = accuracy.analyse(ds, ["fluid.update_interval"], 0.05)
+        assert [r["drift"] for r in rows] == drift
+        folder = tmp_path / f"d{drift[0]}"
+        folder.mkdir()
+        accuracy.write_outputs(rows, cheapest, str(folder), 0.05, args)
+        text = (folder / "accuracy.md").read_text()
+        assert f"| {drift[2]:+.1f} |" in text
+        assert ("q_sat was still" in text) == (says is not None) and (says is None or f"q_sat was still {says}" in text)
 
 
 def test_the_accuracy_analysis_reads_the_sleeping_axis_as_a_bool(repo_root):
