@@ -16,6 +16,8 @@ difference of two runs is resolved to 2.5 % only after some 1500 sqrt(d/g) per r
   combine several cost settings: points after the cost points, the named preset checked whole, on
   the preset's bed and on FAST_BEDS more (other bed seeds). Its short box (500 d) doubles a run's
   standard error, so the report's "fast" verdict is the mean over the beds.
+* the reference again on REFERENCE_BEDS (other bed seeds), after the fast points: the run-to-run
+  scatter at the paper's size, and a reference whose summary keeps its time series.
 
 Every run is a point of one pysed.sweep (cached and resumable in the output folder: rerun the same
 command to go on), so the points run in parallel on the Dask workers. Writes into the output folder:
@@ -72,6 +74,13 @@ FAST_MEASURED = ("paper-water",)
 #: point's cost (with dt = t_c/10, 3067 CPU s for all 8: 0.6 of the preset's single point). The
 #: beds' scatter also tests each run's standard error (its estimate from the run's own correlation).
 FAST_BEDS = (2, 3, 4, 5, 6, 7, 8)
+#: The other beds the reference runs on too (after the fast point's beds, before the resolution
+#: points). The fast point's 16 runs on 8 beds scattered 1.6 times more than their own errors say,
+#: and not because of the bed (docs/speed-accuracy.md): a second reference measures that scatter
+#: at the paper's size, where the sweep's verdicts stand on single runs. Its summary keeps its time
+#: series (pysed.sweeps.block_series), which the first reference's, run before that, does not: a
+#: comparison over a common late window (the 11 d beds relax over some 700 sqrt(d/g)) needs it.
+REFERENCE_BEDS = (2,)
 KEYS = ("contact.normal_stiffness", "simulation.time_step_fraction", "fluid.update_interval", "fluid.averaging_time",
         "domain.length_x", "bed.thickness", "simulation.sleep.enabled")
 
@@ -152,9 +161,10 @@ def relative_cost(p: dict) -> float:
 
 
 def points(axes: list[str]) -> list[dict]:
-    """The reference, the preset, each cost axis's values around the preset, then each resolution
-    axis's around the reference, cheapest first (each point with the dashpot of its stiffness, see
-    DAMPING). The points run in this order (two workers: the reference on one, the rest on the
+    """The reference, the preset, each cost axis's values around the preset, the fast settings on
+    their beds, the reference again on REFERENCE_BEDS (when every axis is swept), then each
+    resolution axis's values around the reference, cheapest first (each point with the dashpot of
+    its stiffness, see DAMPING). The points run in this order (two workers: the reference on one, the rest on the
     other), so a sweep cut short has the reference, the preset and the cost settings' effects first
     and the expensive checks of the reference's convergence (20 k_0, t_c/80) last."""
     def point(base, **change):
@@ -173,6 +183,8 @@ def points(axes: list[str]) -> list[dict]:
     if FAST and set(axes) >= set(cost_axes) and len(_differs(FAST, PRESET)) > 1:
         out.append(point(FAST))
         out.extend(dict(point(FAST), seed=seed) for seed in FAST_BEDS)  # (the same point name without a seed)
+    if set(axes) >= set(AXES):  # (every setting swept: the reference again on other beds)
+        out.extend(dict(point(REFERENCE), seed=seed) for seed in REFERENCE_BEDS)
     return out + sorted(resolution, key=relative_cost)  # (a stable sort: ties keep the axes' order)
 
 
@@ -242,7 +254,7 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
         else:
             name, value, group = "fast", None, "combined"  # every cost setting at its cheapest (see main)
         seed = _bed_seed(seeds[k] if seeds is not None else None)
-        if name == "fast":
+        if name == "fast" or (name == "reference" and seed != 1):  # (the reference is the one on bed 1)
             value = f"bed {seed}"
         rows.append({"group": group, "setting": name, "value": value, "bed_seed": seed,
                      "q_sat": float(ds["q_sat"].values[k]), "q_sat_stderr": float(ds["q_sat_stderr"].values[k]),
@@ -251,7 +263,8 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
                                      else math.nan),
                      "drift": float(ds["q_sat_drift"].values[k]) if "q_sat_drift" in ds else math.nan,
                      "status": str(ds["status"].values[k])})
-        index.setdefault(name, rows[-1])
+        if seed == 1 or name not in ("reference", "preset"):
+            index.setdefault(name, rows[-1])
     ref, pre = index.get("reference"), index.get("preset")
     for r in rows:
         r["error"] = r["error_uncertainty"] = r["change_from_preset"] = r["change_uncertainty"] = math.nan

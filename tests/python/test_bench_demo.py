@@ -81,6 +81,28 @@ def _sweep_results(accuracy, points, q_sat, q_sat_stderr, seeds=None, drift=None
     return ds
 
 
+def test_the_reference_on_another_bed_is_a_row_of_its_own_and_not_the_reference(repo_root):
+    # the reference again on bed 2 (REFERENCE_BEDS): a point after the fast beds and before the
+    # resolution points, labelled by its bed, its error against the reference on bed 1, which stays
+    # the one every other point is compared with
+    accuracy = _bench_module(repo_root, "accuracy")
+    accuracy.with_scene("paper-water", 0.3, "paper")
+    pts = accuracy.points(list(accuracy.AXES))
+    where = [k for k, p in enumerate(pts) if not accuracy._differs(p, accuracy.REFERENCE)]
+    assert [pts[k].get("seed", 1) for k in where] == [1, *accuracy.REFERENCE_BEDS] and where[0] == 0
+    fast = max(k for k, p in enumerate(pts) if not accuracy._differs(p, accuracy.FAST))
+    assert all(fast < k for k in where[1:]) and all(len(accuracy._differs(p, accuracy.REFERENCE)) == 1
+                                                    for p in pts[where[-1] + 1:])
+    assert len(accuracy.points(["fluid.update_interval"])) == 2 + 3  # not when a few settings are swept
+    ds = _sweep_results(accuracy, [accuracy.REFERENCE, accuracy.PRESET, accuracy.REFERENCE], [0.30, 0.301, 0.306],
+                        [0.002, 0.002, 0.003], seeds=["None", "None", "2"])
+    rows, _ = accuracy.analyse(ds, list(accuracy.AXES), 0.05)
+    assert [(r["setting"], r["value"]) for r in rows] == [("reference", None), ("preset", None), ("reference", "bed 2")]
+    assert rows[0]["error"] == 0.0 and rows[2]["error"] == pytest.approx(0.306 / 0.30 - 1.0)
+    assert rows[2]["error_uncertainty"] == pytest.approx(math.hypot(0.003, 0.002) / 0.30)
+    assert rows[1]["error"] == pytest.approx(0.301 / 0.30 - 1.0)
+
+
 def test_the_accuracy_report_flags_points_whose_flux_still_relaxes(repo_root, tmp_path):
     # each point's drift score (its steady part's halves apart, in standard errors) is a column;
     # when they average further from 0 than 2 / sqrt(n) (each is 0 +- 1 when stationary), the report
