@@ -729,7 +729,7 @@ class _SweepJob:
             if rec:
                 entry.update(status=rec["status"], error=rec.get("error"), action=rec.get("action"),
                              file=os.path.relpath(rec["file"], self.output))
-        tmp = os.path.join(self.output, "sweep.json.tmp")
+        tmp = os.path.join(self.output, f"sweep.json.{os.getpid()}.tmp")  # (two clients never share one)
         with open(tmp, "w") as f:
             json.dump(self.manifest, f, indent=2, default=str)
         os.replace(tmp, os.path.join(self.output, "sweep.json"))
