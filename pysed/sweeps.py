@@ -341,6 +341,9 @@ def block_series(timeseries: Mapping[str, Any], block: float = SERIES_BLOCK) -> 
     keeps this, so that a point can be averaged again over a later window, as when a slow
     relaxation makes the early part differ: see docs/speed-accuracy.md)."""
     import numpy as np
+    if not (isinstance(block, (int, float)) and math.isfinite(block) and block > 0):
+        raise _core.ParameterError(f"block = {block!r} is invalid: the block width [sqrt(d/g)] must be a finite "
+                                   "number > 0")
     t = np.asarray(timeseries["time"], dtype=float)
     index = np.floor(t / block + 1e-9).astype(np.int64)
     blocks, inverse, counts = np.unique(index, return_inverse=True, return_counts=True)

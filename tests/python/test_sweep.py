@@ -224,6 +224,9 @@ def test_summaries_stand_for_deleted_run_files_and_a_longer_run_extends_a_point(
         assert mean == pytest.approx(float(np.mean(ts["q_sat"][ts["time"] >= start - 1e-9])), rel=1e-12)
     fine = sweeps.block_series(ts, 0.5)  # blocks of one sample: the samples themselves
     assert fine["q_sat"] == pytest.approx(list(ts["q_sat"]), rel=1e-15) and set(fine["samples"]) == {1}
+    for bad in (0.0, -1.0, float("nan"), "10"):
+        with pytest.raises(pysed.ParameterError, match="block = .* must be a finite number > 0"):
+            sweeps.block_series(ts, bad)
     # the run files deleted (a sweep kept in version control without them): nothing is rerun
     for f in points.glob("*.h5"):
         f.unlink()
