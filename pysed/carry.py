@@ -103,7 +103,8 @@ def _profile_rows(times, t: float, most: int):
     ``most``, else the ``most`` nearest to times evenly spread over the run so far (evenly in time,
     not by row, so that a point carried again keeps its earlier part as sparse as before)."""
     import numpy as np
-    n = int((times <= t + 1e-12).sum())
+    from .runfile import rows_until
+    n = rows_until(times, t)
     if n <= most:
         return np.arange(n)
     targets = np.linspace(times[0], times[n - 1], most)

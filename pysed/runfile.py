@@ -327,9 +327,10 @@ def resume_info(path: str | os.PathLike) -> tuple[dict, float]:
         return attrs, (float(h5[ck].attrs["time"]) if ck else math.nan)
 
 
-def rows_until(times: h5py.Dataset, t: float) -> int:
+def rows_until(times, t: float) -> int:
     """How many rows of a run file's growing datasets lie at or before time ``t`` (their time axis
-    ``times``, which grows one row per sample): the rows a resume or a carry keeps."""
+    ``times``, a dataset or its array, which grows one row per sample): the rows a resume or a
+    carry keeps."""
     return int((times[()] <= t + 1e-12).sum())
 
 
