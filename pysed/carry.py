@@ -28,6 +28,7 @@ import platform
 import shutil
 
 from . import _core
+from .sweeps import is_set_aside
 
 #: A sweep's folder of carried runs, beside its ``points/``.
 FOLDER = "in-progress"
@@ -186,7 +187,7 @@ def keep_unfinished(points: str, into: str) -> int:
         return 0
     written = 0
     for name in sorted(os.listdir(points)):
-        if not name.endswith(".h5") or name.endswith((".stale.h5", ".unresumable.h5")):
+        if not name.endswith(".h5") or is_set_aside(name):
             continue
         if _finished(os.path.join(points, name)):
             if os.path.exists(os.path.join(into, name)):

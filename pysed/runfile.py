@@ -77,8 +77,8 @@ be read while the run goes on: every sample is flushed, and :func:`pysed.open` t
       ``samples``, ``calls``, ``updates``. Internal state for restarting, not a measurement: the
       profiles are in ``/profiles``.
 
-    It is written as ``/checkpoint-new``, flushed, marked ``complete`` (an attribute, flushed
-    again), then moved over ``/checkpoint``, so a kill at any moment leaves a complete checkpoint in
+    It is written as ``/checkpoint-new``, flushed and synced to disk (fsync), marked ``complete``
+    (an attribute, synced again), then moved over ``/checkpoint``, so a kill at any moment leaves a complete checkpoint in
     the file (``/checkpoint-new`` is read when ``/checkpoint`` is missing, and only once marked
     complete). A resume reads nothing written after the checkpoint (the samples after it are
     dropped and written again), so a kill in the middle of a sample's flush, which can leave that
@@ -255,14 +255,23 @@ class RunFile:
         _write_dict(grp.create_group("history"), dict(state["history"]))
         if self.sim.fluid is not None:
             _write_dict(grp.create_group("fluid"), dict(self.sim.fluid.state()))
-        self.h5.flush()
+        self._sync()  # its data on disk before the mark says so (a crash of the machine, not only a kill)
         grp.attrs["complete"] = True
-        self.h5.flush()
+        self._sync()
         if "checkpoint" in self.h5:
             del self.h5["checkpoint"]
         self.h5.move("checkpoint-new", "checkpoint")
         self.h5.attrs["wall_seconds"] = wall_seconds
+        self._sync()
+
+    def _sync(self) -> None:
+        """Flushes the file and has the system write it to disk (fsync): a flush alone survives a
+        killed process, not a machine that stops (power, a VM taken away) before its cache is written."""
         self.h5.flush()
+        try:
+            os.fsync(self.h5.id.get_vfd_handle())
+        except (OSError, TypeError, ValueError, RuntimeError):  # a driver without a file descriptor
+            pass
 
     def close(self, status: str, wall_seconds: float) -> None:
         self.h5.attrs["status"] = status

@@ -68,7 +68,8 @@ summary) is finished with the same scene, resumes interrupted points from their 
 (bit-identical to an uninterrupted run), extends a finished point from its checkpoint when a later
 ``until`` asks for a longer run, and reruns a point whose scene changed (its old file kept as
 ``<name>.stale.h5``; one whose file cannot be resumed, torn by a hard kill for example, is run
-again and its file kept as ``<name>.unresumable.h5``, the reason in the manifest's ``action``).
+again and its file kept as ``<name>.unresumable.h5``, the reason in the manifest's ``action``; a
+later one of the same point is kept as ``<name>.stale-2.h5`` and so on, never over an earlier one).
 Two points that are the same run (:func:`point_identity`: the same resolved
 scene and run options, for example a parameter set to its preset's value) run once: the second
 copies the first's file (attribute ``copied_from``), and the validation suite does the same
@@ -425,6 +426,30 @@ def _stop_poller(event_name: Optional[str]):
     return stop
 
 
+# Run files a sweep set aside (its scene changed, or it could not be resumed): kept beside the
+# points' files to look at, never a point's file. A second one of a point does not replace the
+# first: <name>.stale.h5, then <name>.stale-2.h5, and so on.
+_SET_ASIDE = re.compile(r"\.(stale|unresumable)(-[0-9]+)?\.h5$")
+
+
+def is_set_aside(filename: str) -> bool:
+    """Whether ``filename`` (a name in a sweep's points folder) is a run file the sweep set aside
+    (``<name>.stale.h5``, ``<name>.unresumable-2.h5``, ...), not a point's own."""
+    return _SET_ASIDE.search(os.path.basename(filename)) is not None
+
+
+def _set_aside(folder: str, name: str, kind: str) -> str:
+    """Renames the point ``name``'s run file in ``folder`` to ``<name>.<kind>.h5``, or, where one
+    is there already, to the first free ``<name>.<kind>-N.h5`` (N = 2, 3, ...); returns the new
+    file's name."""
+    kept, n = f"{name}.{kind}.h5", 1
+    while os.path.exists(os.path.join(folder, kept)):
+        n += 1
+        kept = f"{name}.{kind}-{n}.h5"
+    os.replace(os.path.join(folder, name + ".h5"), os.path.join(folder, kept))
+    return kept
+
+
 def _point_scene(scene_spec: Mapping[str, Any], threads: int):
     """The scene of a point, run with ``threads`` OpenMP threads unless its spec sets them."""
     from . import scenes
@@ -489,8 +514,8 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                     snap = float(attrs.get("snapshot_interval", 0.0) or 0.0)
                     run.setdefault("snapshot_interval", snap or None)
                 elif not same:
-                    os.replace(path, os.path.join(folder, name + ".stale.h5"))
-                    record["action"] = "rerun: the scene or its start changed (old file kept as .stale.h5)"
+                    kept = _set_aside(folder, name, "stale")
+                    record["action"] = f"rerun: the scene or its start changed (old file kept as {kept})"
             except Exception as err:  # noqa: BLE001 - e.g. a file torn by a kill mid-flush
                 if "unable to lock file" in str(err):
                     # another process writes it: most likely this point still running elsewhere (a
@@ -501,8 +526,7 @@ def run_point(name: str, scene_spec: dict, run: dict, folder: str, stop_event: O
                 # kept, not deleted: the reason goes into the record, and the file is there to look
                 # at (a run that cannot go on from it starts again)
                 sim = None
-                kept = name + ".unresumable.h5"
-                os.replace(path, os.path.join(folder, kept))
+                kept = _set_aside(folder, name, "unresumable")
                 record["action"] = (f"run: its run file could not be resumed ({type(err).__name__}: "
                                     f"{str(err)[:300]}; kept as {kept})")
             if sim is None and os.path.exists(path):  # (a file with no checkpoint yet: nothing to go on from)

@@ -51,6 +51,7 @@ import shutil
 from typing import Optional
 
 from ..carry import FOLDER, START_FOLDER, copy_files, drop_finished, keep_start_states, keep_unfinished, seed_unfinished
+from ..sweeps import is_set_aside
 
 #: The format version of ``record.json``.
 RECORD_FORMAT = 1
@@ -137,7 +138,7 @@ def keep_finished(records: str, mode: str, case_name: str, runs: str) -> int:
     out = os.path.join(folder(records, mode, case_name), "points")
     written = 0
     for name in sorted(os.listdir(points)):
-        if not name.endswith(".h5"):
+        if not name.endswith(".h5") or is_set_aside(name):  # (a stale or unresumable file: no point's)
             continue
         src = os.path.join(points, name)
         dst = os.path.join(out, name)

@@ -155,6 +155,37 @@ def test_a_first_checkpoint_a_kill_left_half_written_is_not_resumed_from(tmp_pat
         assert runfile.checkpoint_group(h5) == "checkpoint-new"
 
 
+def test_a_checkpoint_is_on_disk_before_it_is_marked_complete(tmp_path, monkeypatch):
+    # fsync (not only a flush, which a killed process survives but a stopped machine may not)
+    # after the checkpoint's data, after its mark, and after the move; the mark never reaches the
+    # disk before the data it vouches for
+    path = tmp_path / "run.h5"
+    synced, seen = [], []
+    real_fsync, real_sync = os.fsync, runfile.RunFile._sync
+
+    def fsync(fd):
+        synced.append(fd)
+        real_fsync(fd)
+
+    def sync(self):
+        real_sync(self)
+        new = self.h5.get("checkpoint-new")
+        seen.append((synced[-1] if synced else None, self.h5.id.get_vfd_handle(),
+                     None if new is None else bool(new.attrs["complete"]),
+                     new is not None and "fluid" in new, "checkpoint" in self.h5))
+
+    monkeypatch.setattr(runfile.os, "fsync", fsync)
+    monkeypatch.setattr(runfile.RunFile, "_sync", sync)
+    pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(path), checkpoint_interval=1.0)
+    assert len(seen) >= 6 and len(seen) % 3 == 0 and len(synced) == len(seen)
+    for k in range(0, len(seen), 3):
+        fd = seen[k][1]
+        assert seen[k] == (fd, fd, False, True, k > 0)  # its data whole and on disk, not yet marked
+        assert seen[k + 1] == (fd, fd, True, True, k > 0)  # marked, the old one still there
+        assert seen[k + 2] == (fd, fd, None, False, True)  # moved over the old one
+    assert runfile.resume_info(path)[1] == pytest.approx(2.0, abs=0.01)
+
+
 def test_resuming_a_file_written_before_peak_overlap_was_recorded(tmp_path):
     part = tmp_path / "part.h5"
     pysed.Simulation(small_scene(), threads=1).run(1.0, output=str(part), checkpoint_interval=1.0)

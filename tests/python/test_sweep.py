@@ -370,6 +370,13 @@ def test_a_point_whose_run_file_cannot_be_resumed_is_run_again_and_the_file_kept
     assert (out / "points" / f"{name}.unresumable.h5").read_bytes() == b"torn: not an HDF5 file"
     ref = direct_summary({"shields": 0.3}, 1.0, tmp_path, sample_interval=0.5)
     assert ds["q_sat"].values[0] == ref["q_sat"]
+    # torn again (and no summary to fall back on): kept beside the first, which stays as it was
+    (out / "points" / f"{name}.summary.json").unlink()
+    (out / "points" / f"{name}.h5").write_bytes(b"torn again")
+    again = pysed.sweep(spec, output=str(out), scheduler=client, progress=False)
+    assert again["q_sat"].values[0] == ref["q_sat"]
+    assert (out / "points" / f"{name}.unresumable.h5").read_bytes() == b"torn: not an HDF5 file"
+    assert (out / "points" / f"{name}.unresumable-2.h5").read_bytes() == b"torn again"
     # nothing to carry: the point finished, and the kept file is not a point in progress
     assert pysed.sweeps.keep(str(out)) == 0
 
@@ -570,6 +577,28 @@ def test_keep_drops_the_carried_copy_of_a_point_finished_since(tmp_path):
     assert pysed.open(run_file).summary()["status"] == "finished"
     assert sweeps.keep(out) == 0
     assert not (out / "in-progress" / f"{name}.h5").exists()
+
+
+def test_a_set_aside_run_file_never_replaces_an_earlier_one_and_is_never_carried(tmp_path):
+    """A point's run file set aside (its scene changed, or it could not be resumed) goes to the first
+    free <name>.<kind>[-N].h5; keep carries none of them, whatever their checkpoint."""
+    out, name = tmp_path / "sweep", "shields-0.4"
+    points = out / "points"
+    points.mkdir(parents=True)
+    run_file = points / f"{name}.h5"
+    sim = pysed.Simulation(sweeps._point_scene(sweeps.point_spec(BASE, {"shields": 0.4}), 1))
+    sim.run(2.0, output=str(run_file), sample_interval=0.5, checkpoint_interval=1.0, stop=lambda: sim.time >= 1.0 - 1e-9)
+    data = run_file.read_bytes()
+    kept = []
+    for kind in ("stale", "stale", "unresumable", "stale"):
+        run_file.write_bytes(data)
+        kept.append(sweeps._set_aside(str(points), name, kind))
+    assert kept == [f"{name}.stale.h5", f"{name}.stale-2.h5", f"{name}.unresumable.h5", f"{name}.stale-3.h5"]
+    assert not run_file.exists() and all((points / k).read_bytes() == data for k in kept)
+    assert all(sweeps.is_set_aside(k) for k in kept)
+    assert not any(sweeps.is_set_aside(f) for f in (f"{name}.h5", "stale.h5", "shields-0.4-stale.h5", "a.stale-x.h5"))
+    assert sweeps.keep(out) == 0
+    assert not (out / "in-progress").exists() or not os.listdir(out / "in-progress")
 
 
 def test_a_point_starts_from_another_point_s_final_state(client, tmp_path, capsys):

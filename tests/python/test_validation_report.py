@@ -649,9 +649,13 @@ def test_a_finished_point_digested_before_loses_its_carried_run(tmp_path):
             h5.attrs["status"] = "interrupted"
     with h5py.File(os.path.join(case, "points", "shields-0.1.h5"), "w") as h5:  # its digest, written after the run
         h5.attrs.update({"status": "finished", "digest": True})
+    for aside in ("shields-0.1.stale.h5", "shields-0.1.unresumable-2.h5"):  # files a sweep set aside: no points
+        with h5py.File(runs / "points" / aside, "w") as h5:
+            h5.attrs.update({"status": "finished", "digest": True})
     assert record.keep_finished(records, "full", "alpha", str(runs)) == 0  # nothing to digest again
     assert sorted(os.listdir(os.path.join(case, "in-progress"))) == ["shields-0.2.h5"]
     assert os.path.exists(os.path.join(case, "points", "shields-0.1.h5"))
+    assert sorted(os.listdir(os.path.join(case, "points"))) == ["shields-0.1.h5"]
 
 
 def test_the_report_says_which_points_start_from_another_s_state(repo_root):
