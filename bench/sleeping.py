@@ -15,8 +15,21 @@ sleeping-from.md, the runs' summaries in from/).
     python bench/sleeping.py --preset paper-water --shields 0.3 --until 400 --seeds 1 2 3 4
     python bench/sleeping.py --preset paper-air --shields 0.01 --until 1000
     python bench/sleeping.py --preset paper-air --from air.h5 --until 400   # from a developed state
+    python bench/sleeping.py --preset paper-air --shields 0.01 --chain 6 --develop 400 --until 300
 Rerun with more seeds (or a longer --until) to tighten the error: finished runs are kept by their
 summaries in bench/results/sleeping-PRESET/ (committed; the run files are not) and never rerun.
+
+--chain N pairs along one developed run, for a scene whose transport takes long to develop from
+rest (paper-air: hundreds of sqrt(d/g)), where developing a state for each pair would cost more
+than the pair: a run from the preset's bed with sleeping off for --develop sqrt(d/g), then N
+pairs, pair k from the end of the sleeping-off run of pair k - 1 (of the development for k = 1):
+its off run carries the one trajectory on for --until, its on run starts there with sleeping on.
+The pairs' windows follow each other along that trajectory, each compared with a run from its own
+start. Every run is resumable across machine sessions: rerun the same command to go on. Kept in
+OUTPUT/chain/ (commit these): each finished run's summary, each finished off run's final state
+(states/, a few MB: where the next pair starts), and each unfinished run cut at its checkpoint
+(in-progress/, written when the command stops: Ctrl-C or SIGTERM make the runs in flight
+checkpoint first). Reports: sleeping-chain.json and sleeping-chain.md.
 """
 from __future__ import annotations
 
@@ -73,21 +86,70 @@ def analyse(ds, tolerance: float) -> dict:
     return pair_up(rows, tolerance)
 
 
-def pair_up(rows: dict, tolerance: float) -> dict:
-    """Per pair (rows: {key: {"off": run, "on": run}}) the change of q_sat, then all pairs combined."""
+def paired_change(off: dict, on: dict, sample_interval: float) -> tuple[float, float]:
+    """The change (on - off) / off of a pair whose runs start from one state, from their q_sat
+    series (``series``: sample times and q_sat; ``steady_from_time``: each run's own transient cut)
+    over the samples both have from the later steady start, with its standard error from the
+    difference series itself (its own autocorrelation time): two runs from one state stay
+    correlated for a while (0.57 over 300 sqrt(d/g) in paper-air), so their difference fluctuates
+    less than either and this error is smaller than :func:`change`'s. (NaN, NaN) without both
+    series or with fewer than 8 common samples."""
+    from pysed.statistics import mean_and_error
+    series = [r.get("series") for r in (off, on)]
+    if not all(series):
+        return math.nan, math.nan
+    starts = [r.get("steady_from_time") for r in (off, on)]
+    start = max([float(t) for t in starts if t is not None and math.isfinite(float(t))], default=-math.inf)
+    by_sample = [{round(t / sample_interval): q for t, q in zip(s["time"], s["q_sat"]) if t >= start - 1e-9}
+                 for s in series]
+    common = sorted(set(by_sample[0]) & set(by_sample[1]))
+    if len(common) < 8:
+        return math.nan, math.nan
+    q_off = [by_sample[0][k] for k in common]
+    diff = [by_sample[1][k] - by_sample[0][k] for k in common]
+    d, base = mean_and_error(diff, start=0), mean_and_error(q_off, start=0)
+    if not base.mean > 0:
+        return math.nan, math.nan
+    c = d.mean / base.mean
+    return c, math.hypot(d.stderr, c * base.stderr) / base.mean
+
+
+def _pair_order(key):
+    """Pairs in their natural order (pair-2 before pair-10; seeds as numbers)."""
+    if isinstance(key, str) and key.rsplit("-", 1)[-1].isdigit():
+        return (0, key.rsplit("-", 1)[0], int(key.rsplit("-", 1)[-1]))
+    return (1, str(key), 0) if isinstance(key, str) else (0, "", key)
+
+
+def pair_up(rows: dict, tolerance: float, sample_interval: float = 0.5) -> dict:
+    """Per pair (rows: {key: {"off": run, "on": run}}) the change of q_sat, then all pairs combined.
+    Where the runs keep their series (--chain), also the paired change (:func:`paired_change`),
+    combined the same way; from three such pairs on, the verdict is the paired one (its error
+    scaled up by the pairs' own scatter when they scatter more than it allows), otherwise the
+    independent runs' (the paired error alone was found to underestimate in water: chi^2/dof 3.7)."""
     pairs = []
-    for seed, r in sorted(rows.items()):
+    for seed, r in sorted(rows.items(), key=lambda item: _pair_order(item[0])):
         if "on" not in r or "off" not in r:
             continue
         c, s = change(r["on"]["q_sat"], r["on"]["q_sat_stderr"], r["off"]["q_sat"], r["off"]["q_sat_stderr"])
+        pc, ps = paired_change(r["off"], r["on"], sample_interval)
         eroded = any(math.isfinite(r[x]["bed_eroded_at"]) for x in ("on", "off"))
         pairs.append({"seed": seed, "off": r["off"], "on": r["on"], "change": c, "change_stderr": s,
-                      "bed_eroded": eroded,
+                      "paired_change": pc, "paired_change_stderr": ps, "bed_eroded": eroded,
                       "wall_ratio_on_over_off": r["on"]["wall_seconds"] / r["off"]["wall_seconds"]})
     good = [p for p in pairs if math.isfinite(p["change"]) and not p["bed_eroded"]]
     combined = combine([p["change"] for p in good], [p["change_stderr"] for p in good])
-    return {"pairs": pairs, **combined, "tolerance": tolerance,
-            "verdict": verdict(combined["change"], combined["change_stderr"], tolerance)}
+    runs_verdict = verdict(combined["change"], combined["change_stderr"], tolerance)
+    result = {"pairs": pairs, **combined, "tolerance": tolerance, "verdict_runs": runs_verdict,
+              "verdict": runs_verdict, "verdict_from": "runs"}
+    paired = [p for p in good if math.isfinite(p["paired_change"]) and p["paired_change_stderr"] > 0]
+    if paired:
+        result["paired"] = combine([p["paired_change"] for p in paired], [p["paired_change_stderr"] for p in paired])
+        result["paired"]["pairs"] = len(paired)
+        result["paired"]["verdict"] = verdict(result["paired"]["change"], result["paired"]["change_stderr"], tolerance)
+        if len(paired) >= 3:
+            result["verdict"], result["verdict_from"] = result["paired"]["verdict"], "paired"
+    return result
 
 
 def run_from(job: tuple) -> dict:
@@ -143,6 +205,164 @@ def analyse_from(args) -> dict:
     return pair_up(rows, args.tolerance)
 
 
+CHAIN_FOLDER = "chain"
+DEVELOP = "develop"
+
+
+def chain_plan(pairs: int) -> list[tuple[str, str | None, bool]]:
+    """The runs of a chain of ``pairs`` pairs in the order they can start: (name, the run whose
+    final state it starts from (None: the preset's bed), sleeping on)."""
+    plan = [(DEVELOP, None, False)]
+    for k in range(1, pairs + 1):
+        start = DEVELOP if k == 1 else f"pair-{k - 1}__sleep-off"
+        plan += [(f"pair-{k}__sleep-off", start, False), (f"pair-{k}__sleep-on", start, True)]
+    return plan
+
+
+def chain_run(job: tuple) -> dict:
+    """One run of a chain (:func:`chain_plan`) to the absolute time ``end``: skipped if its summary
+    says it got there, resumed from its run file or its carried copy (in-progress/) if either has a
+    checkpoint, started otherwise (from the bed, or from the final state of the run it follows,
+    kept in states/). Stops at the next sample, checkpointed, when the file ``stop_file`` appears
+    (or on Ctrl-C/SIGTERM), and then says ``interrupted``."""
+    name, start, enabled, end, scene_args, sample_interval, threads, folder, stop_file = job
+    import shutil
+    from pysed import carry
+    kept_path, out = os.path.join(folder, name + ".summary.json"), os.path.join(folder, name + ".h5")
+    if os.path.exists(kept_path):
+        with open(kept_path) as f:
+            kept = json.load(f)
+        if kept["summary"].get("status") == "finished" and kept["end"] >= end - 1e-9:
+            kept["run"] = {k: math.nan if v is None and k not in ("error", "series") else v
+                           for k, v in kept["run"].items()}
+            return kept
+    carried = os.path.join(folder, carry.FOLDER, name + ".h5")
+    if os.path.exists(carried) and not (os.path.exists(out) and carry._checkpoint_time(out) >= carry._checkpoint_time(carried)):
+        shutil.copy2(carried, out)  # (a later checkpoint than the local file's, or no local file)
+    source = None if start is None else os.path.join(folder, "states", start + ".h5")
+    try:
+        sim, output = pysed.resume(out, threads=threads), None
+    except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
+        if source is None:
+            preset, shields, size, seed = scene_args
+            scene = pysed.scenes.preset(preset, shields=shields, size=size, bed={"seed": seed},
+                                        simulation={"sleep": {"enabled": enabled}})
+            sim = pysed.Simulation(scene, threads=threads)
+        else:
+            sleep = load_checkpoint(source)[0].simulation.sleep
+            sleep.enabled = enabled
+            sim = pysed.from_checkpoint(source, threads=threads, simulation={"sleep": sleep})
+        output = out
+    start_time, wall0 = sim.time, time.perf_counter()
+    try:
+        summary = sim.run(end, output=output, sample_interval=sample_interval,
+                          checkpoint_interval=min(50.0, max((end - start_time) / 2, sample_interval)),
+                          stop=lambda: os.path.exists(stop_file))
+    except KeyboardInterrupt:  # checkpointed (Simulation.run)
+        summary = {"status": "interrupted"}
+    except (pysed.InstabilityError, pysed.SolverError) as e:  # diagnosed: recorded, the pair left out
+        summary = {"q_sat": math.nan, "q_sat_stderr": math.nan, "time": sim.time, "status": "failed", "error": str(e)}
+    if summary.get("status") == "interrupted":
+        return {"name": name, "summary": {"status": "interrupted"}, "time": sim.time}
+    series = None
+    if summary["status"] == "finished":  # (the pair's paired change needs both runs' series: paired_change)
+        ts = pysed.open(out).timeseries
+        series = {"time": [float(t) for t in ts["time"]], "q_sat": [float(q) for q in ts["q_sat"]]}
+    run = {"q_sat": summary["q_sat"], "q_sat_stderr": summary["q_sat_stderr"], "status": summary["status"],
+           "steady_from_time": summary.get("steady_from_time", math.nan), "series": series,
+           # (the summary's: over every session of a resumed run)
+           "wall_seconds": summary.get("wall_seconds", time.perf_counter() - wall0),
+           "bed_eroded_at": summary.get("bed_eroded_at", math.nan), "error": summary.get("error")}
+    kept = {"name": name, "start": start, "sleep": enabled, "end": end, "summary": summary, "run": run,
+            "pysed": pysed.__version__}
+    if summary["status"] == "finished" and not enabled:  # where the next pair starts
+        carry.carry(out, os.path.join(folder, "states", name + ".h5"), finished=True)
+    with open(kept_path + ".tmp", "w") as f:
+        json.dump(_nan_to_none(kept), f, indent=1, default=str)
+    os.replace(kept_path + ".tmp", kept_path)
+    return kept
+
+
+def _ignore_sigint() -> None:
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # (an idle worker; a running one checkpoints: Simulation.run)
+
+
+def run_chain(args) -> dict:
+    """The chain's runs (:func:`chain_plan`) on a process pool, each as soon as the run it starts
+    from has finished; returns its pairs, analysed as :func:`pair_up` does."""
+    import signal
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from pysed import carry
+    folder = os.path.join(args.output, CHAIN_FOLDER)
+    os.makedirs(os.path.join(folder, "states"), exist_ok=True)
+    # the chain's shape: pair k starts at develop + (k - 1) until, so a chain goes on only with the
+    # same scene and times (more pairs are fine)
+    shape = {"preset": args.preset, "shields": args.shields, "size": args.size, "seed": args.seeds[0],
+             "develop": args.develop, "until": args.until, "sample_interval": args.sample_interval}
+    shape_path = os.path.join(folder, "chain.json")
+    if os.path.exists(shape_path):
+        with open(shape_path) as f:
+            before = json.load(f)
+        changed = {k: (before.get(k), v) for k, v in shape.items() if before.get(k) != v}
+        if changed:
+            raise SystemExit(f"{folder} holds a chain of other settings ("
+                             + ", ".join(f"{k} {a!r} there, {b!r} asked" for k, (a, b) in changed.items())
+                             + "): go on with those, or give another -o")
+    else:
+        with open(shape_path, "w") as f:
+            json.dump(shape, f, indent=1)
+    stop_file = os.path.join(folder, f".stop-{os.getpid()}")
+    ends = {DEVELOP: args.develop}
+    for k in range(1, args.chain + 1):
+        for side in ("off", "on"):
+            ends[f"pair-{k}__sleep-{side}"] = args.develop + k * args.until
+    scene_args = (args.preset, args.shields, args.size, args.seeds[0])
+    plan, done, running = chain_plan(args.chain), {}, {}
+    stopping = []
+
+    def on_signal(signum, frame):
+        stopping.append(signum)
+        open(stop_file, "w").close()  # the runs in flight stop at their next sample, checkpointed
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with ProcessPoolExecutor(max_workers=args.workers or os.cpu_count(), initializer=_ignore_sigint) as pool:
+            while True:
+                for name, start, enabled in plan:
+                    ready = start is None or done.get(start, {}).get("summary", {}).get("status") == "finished"
+                    if (name in done or name in running.values() or not ready or stopping
+                            or len(running) >= (args.workers or os.cpu_count())):
+                        continue
+                    job = (name, start, enabled, ends[name], scene_args, args.sample_interval, args.threads, folder,
+                           stop_file)
+                    running[pool.submit(chain_run, job)] = name
+                if not running:
+                    break
+                finished, _ = wait(list(running), timeout=1.0, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    done[running.pop(fut)] = fut.result()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if os.path.exists(stop_file):
+            os.remove(stop_file)
+        into = os.path.join(folder, carry.FOLDER)
+        carry.keep_unfinished(folder, into)  # (and drops the carried copies of runs finished since)
+        if os.path.isdir(into) and not os.listdir(into):
+            os.rmdir(into)
+    if stopping:
+        print(f"stopped: the unfinished runs are kept in {os.path.join(folder, carry.FOLDER)}; rerun the same "
+              "command to go on", file=sys.stderr)
+        raise SystemExit(130 if stopping[0] == signal.SIGINT else 143)
+    rows = {}
+    for name, kept in done.items():
+        if name != DEVELOP and "run" in kept:
+            pair, side = name.split("__sleep-")
+            rows.setdefault(pair, {})[side] = kept["run"]
+    return pair_up(rows, args.tolerance, args.sample_interval)
+
+
 def combine(values: list, errors: list) -> dict:
     """The pairs' changes combined: their weighted mean (weights 1 / error^2) with its error, and,
     from three pairs on, that error scaled by sqrt(chi^2 / dof) when the pairs scatter more than
@@ -160,26 +380,46 @@ def combine(values: list, errors: list) -> dict:
 
 
 def report_text(result: dict, args) -> str:
-    if args.runfiles:
+    if args.chain:
+        title = (f"# Grain sleeping along one developed run: {args.preset} at Shields {args.shields:g}, size "
+                 f"{args.size}, bed seed {args.seeds[0]}, developed for {args.develop:g} sqrt(d/g) with sleeping off, "
+                 f"then {args.chain} pairs of {args.until:g} sqrt(d/g), each from the end of the last pair's off run, "
+                 f"{args.threads} thread(s) per run")
+    elif args.runfiles:
         title = (f"# Grain sleeping from developed states ({', '.join(os.path.basename(f) for f in args.runfiles)}), "
                  f"{args.until:g} sqrt(d/g) per run from the checkpoint, {args.threads} thread(s) per run")
     else:
         title = (f"# Grain sleeping: {args.preset} at Shields {args.shields:g}, size {args.size}, "
                  f"{args.until:g} sqrt(d/g) per run, {args.threads} thread(s) per run")
-    lines = [title, "", f"| {'state' if args.runfiles else 'seed'} | q_sat off | q_sat on | change | wall off [s] | "
-             "wall on [s] |", "|---|---|---|---|---|---|"]
+    any_paired = any(math.isfinite(p.get("paired_change", math.nan)) for p in result["pairs"])
+    kind = "pair" if args.chain else "state" if args.runfiles else "seed"
+    lines = [title, "", f"| {kind} | q_sat off | q_sat on | change | " + ("paired change | " if any_paired else "")
+             + "wall off [s] | wall on [s] |", "|---|---|---|---|" + ("---|" if any_paired else "") + "---|---|"]
     for p in result["pairs"]:
+        paired = ""
+        if any_paired:
+            paired = (f"{100 * p['paired_change']:+.2f} % +- {100 * p['paired_change_stderr']:.2f} | "
+                      if math.isfinite(p["paired_change"]) else " | ")
         lines.append(f"| {p['seed']} | {p['off']['q_sat']:.4g} +- {p['off']['q_sat_stderr']:.2g} | "
                      f"{p['on']['q_sat']:.4g} +- {p['on']['q_sat_stderr']:.2g} | "
-                     f"{100 * p['change']:+.2f} % +- {100 * p['change_stderr']:.2f} | "
+                     f"{100 * p['change']:+.2f} % +- {100 * p['change_stderr']:.2f} | " + paired +
                      f"{p['off']['wall_seconds']:.0f} | {p['on']['wall_seconds']:.0f} |"
                      + (" bed eroded: left out" if p["bed_eroded"] else "")
                      + "".join(f" {side} failed: {p[side]['error']}" for side in ("off", "on") if p[side].get("error")))
     lines += ["", f"Over all pairs: {100 * result['change']:+.2f} % +- {100 * result['change_stderr']:.2f} "
-              f"(1 sigma), tolerance {100 * result['tolerance']:g} %: **{result['verdict']}**",
+              f"(1 sigma, the runs' errors), tolerance {100 * result['tolerance']:g} %: {result['verdict_runs']}",
               "", f"(the runs' own errors give +- {100 * result['change_stderr_runs']:.2f} %; the pairs scatter with "
               f"chi^2/dof = {result['chi2_per_dof']:.2f}, and from three pairs on the error is scaled by "
               "sqrt(chi^2/dof) when that exceeds 1)"]
+    if "paired" in result:
+        q = result["paired"]
+        lines += ["", f"Paired (each pair's difference series, from one state): {100 * q['change']:+.2f} % +- "
+                  f"{100 * q['change_stderr']:.2f} over {q['pairs']} pairs (their own errors +- "
+                  f"{100 * q['change_stderr_runs']:.2f}, chi^2/dof = {q['chi2_per_dof']:.2f}): {q['verdict']}"]
+    source = "the paired changes" if result["verdict_from"] == "paired" else "the runs' errors"
+    if "paired" in result and result["verdict_from"] != "paired":
+        source += "; the paired ones decide from three pairs on, when their scatter checks their errors"
+    lines += ["", f"**Verdict: {result['verdict']}** (from {source})"]
     return "\n".join(lines) + "\n"
 
 
@@ -193,19 +433,29 @@ def main(argv=None) -> int:
     ap.add_argument("--from", dest="runfiles", nargs="+", metavar="RUNFILE",
                     help="instead of fresh beds, one pair from each run file's checkpoint (a developed state: "
                     "paper-air's saltation takes ~300 sqrt(d/g) to build up); --until counts from its time")
+    ap.add_argument("--chain", type=int, default=0, metavar="N",
+                    help="N pairs along one developed run of the preset (see above); --until per pair")
+    ap.add_argument("--develop", type=float, default=400.0,
+                    help="with --chain: the development from the bed, sleeping off [sqrt(d/g)]")
     ap.add_argument("--sample-interval", type=float, default=0.5)
     ap.add_argument("--tolerance", type=float, default=0.02, help="the allowed change of q_sat (fraction)")
     ap.add_argument("--threads", type=int, default=1, help="threads per run")
-    ap.add_argument("--workers", type=int, default=None, help="Dask workers (default: one per core)")
+    ap.add_argument("--workers", type=int, default=None, help="workers (default: one per core)")
     ap.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a local cluster)")
     ap.add_argument("-o", "--output", default=None, help="default: bench/results/sleeping-PRESET (its summaries are "
                     "meant to be committed: a later session goes on from them)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    if args.chain < 0 or (args.chain and args.runfiles):
+        ap.error(f"--chain {args.chain}: expected a number of pairs >= 1, and not with --from")
+    if args.chain and not (args.develop > 0 and args.until > 0):
+        ap.error(f"--develop {args.develop:g} and --until {args.until:g}: expected times > 0 with --chain")
     if args.output is None:
         args.output = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"sleeping-{args.preset}")
     os.makedirs(args.output, exist_ok=True)
-    if args.runfiles:
+    if args.chain:
+        result = run_chain(args)
+    elif args.runfiles:
         result = analyse_from(args)
     else:
         ds = pysed.sweep(spec_for(args), output=os.path.join(args.output, "runs"), scheduler=args.scheduler,
@@ -220,8 +470,10 @@ def main(argv=None) -> int:
                 "normal_stiffness": scene.bed.contact.normal_stiffness}
     else:
         result.update(preset=args.preset, shields=args.shields, size=args.size)
+    if args.chain:
+        result.update(seed=args.seeds[0], develop=args.develop, chain=args.chain)
     result.update(until=args.until, threads=args.threads, pysed=pysed.__version__)
-    report = "sleeping-from" if args.runfiles else "sleeping"
+    report = "sleeping-chain" if args.chain else "sleeping-from" if args.runfiles else "sleeping"
     with open(os.path.join(args.output, report + ".json"), "w") as f:
         json.dump(_nan_to_none(result), f, indent=1)  # strict JSON: NaN as null
     text = report_text(result, args)

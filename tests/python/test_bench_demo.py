@@ -343,6 +343,104 @@ def test_sleeping_script_pairs_the_runs_and_judges_the_change(repo_root, tmp_pat
     assert "failed" not in (out / "sleeping-from.md").read_text()  # a kept summary's null error is no failure
 
 
+def test_the_paired_change_of_two_runs_from_one_state_uses_their_difference_series(repo_root):
+    sleeping = _bench_module(repo_root, "sleeping")
+    rng = np.random.default_rng(3)
+    t = 100.0 + 0.5 * np.arange(1, 401)
+    shared = np.convolve(rng.normal(0.0, 0.05, t.size + 20), np.ones(20) / 20, "valid")[: t.size]  # slow, common
+    off_q = 1.0 + shared + rng.normal(0.0, 0.01, t.size)
+    on_q = 1.02 + shared + rng.normal(0.0, 0.01, t.size)
+
+    def run(q, steady_from):
+        return {"q_sat": float(q.mean()), "q_sat_stderr": 0.01, "bed_eroded_at": math.nan, "wall_seconds": 1.0,
+                "steady_from_time": steady_from, "series": {"time": (t + 1e-4).tolist(), "q_sat": q.tolist()}}
+
+    # over the samples both have from the later steady start (105), the difference's mean
+    c, err = sleeping.paired_change(run(off_q, 105.0), run(on_q, None), 0.5)
+    keep = t + 1e-4 >= 105.0
+    expected = (on_q[keep] - off_q[keep]).mean() / off_q[keep].mean()
+    assert c == pytest.approx(expected, rel=1e-12)
+    assert abs(c - 0.02) < 3 * err and err < 0.2 * 0.0141  # the shared fluctuation cancels
+    # without series (runs from other states, or older summaries): none
+    bare = {k: v for k, v in run(off_q, 105.0).items() if k != "series"}
+    assert all(math.isnan(v) for v in sleeping.paired_change(bare, run(on_q, None), 0.5))
+    # two paired pairs: the verdict stays the runs'; from three on, the paired one decides
+    rows = {f"pair-{k}": {"off": run(off_q, None), "on": run(on_q, None)} for k in (1, 2)}
+    two = sleeping.pair_up(rows, 0.03)
+    assert two["verdict_from"] == "runs" and two["paired"]["pairs"] == 2
+    rows["pair-10"] = rows["pair-3"] = {"off": run(off_q, None), "on": run(on_q, None)}
+    three = sleeping.pair_up(rows, 0.03)
+    assert [p["seed"] for p in three["pairs"]] == ["pair-1", "pair-2", "pair-3", "pair-10"]
+    assert three["verdict_from"] == "paired" and three["verdict"] == three["paired"]["verdict"] == "resolved"
+    assert three["verdict_runs"] == "unresolved"  # (2 % +- 0.7 against 3 %: independent errors cannot tell)
+
+
+def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, tmp_path):
+    """--chain: a development from the bed, then pairs each from the end of the last pair's off run.
+    The off runs are one trajectory (the same bits as one run from the bed); stopped (SIGINT), the
+    runs in flight are checkpointed and carried into chain/in-progress/, and a rerun with only the
+    kept files (another machine) goes on to the same numbers."""
+    import signal
+    import time
+    import h5py
+    args = ["--preset", "paper-water", "--size", "small", "--shields", "0.4", "--chain", "2", "--develop", "1",
+            "--until", "3", "--workers", "2"]
+    whole = tmp_path / "whole"
+    r = _bench(repo_root, "sleeping.py", *args, "-o", str(whole), "--json")
+    assert [p["seed"] for p in r["pairs"]] == ["pair-1", "pair-2"] and r["chain"] == 2 and r["develop"] == 1.0
+    chain = whole / "chain"
+    for k in (1, 2):
+        kept = {side: json.loads((chain / f"pair-{k}__sleep-{side}.summary.json").read_text()) for side in ("off", "on")}
+        assert kept["on"]["start"] == kept["off"]["start"] == ("develop" if k == 1 else f"pair-{k - 1}__sleep-off")
+        assert kept["on"]["sleep"] and not kept["off"]["sleep"]
+        assert kept["off"]["summary"]["time"] == kept["on"]["summary"]["time"] == pytest.approx(1 + 3 * k, abs=0.01)
+        assert r["pairs"][k - 1]["off"]["q_sat"] == kept["off"]["run"]["q_sat"]
+    assert "one developed run" in (whole / "sleeping-chain.md").read_text()
+    assert not (chain / "in-progress").exists()
+    # the off runs are one trajectory: the state of one run from the bed to t = 7
+    scene = pysed.scenes.preset("paper-water", shields=0.4, size="small", bed={"seed": 1},
+                                simulation={"sleep": {"enabled": False}})
+    pysed.Simulation(scene, threads=1).run(7.0, output=str(tmp_path / "one.h5"), sample_interval=0.5)
+    with h5py.File(tmp_path / "one.h5", "r") as a, h5py.File(chain / "states" / "pair-2__sleep-off.h5", "r") as b:
+        assert a["checkpoint"].attrs["steps"] == b["checkpoint"].attrs["steps"]
+        for key in ("x", "z", "vx", "vz"):
+            assert np.array_equal(a["checkpoint/grains"][key][()], b["checkpoint/grains"][key][()]), key
+    # stopped once pair 1 runs: its runs checkpoint and are carried; the run files lost, a rerun
+    # from the kept files alone gives the same pairs
+    stopped = tmp_path / "stopped"
+    proc = subprocess.Popen([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"), *args, "-o", str(stopped)],
+                            cwd="/", stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (stopped / "chain" / "pair-1__sleep-off.h5").exists():  # (3 sqrt(d/g) to go: seconds)
+        assert proc.poll() is None and time.time() - t0 < 300, proc.stderr.read() if proc.poll() is not None else "slow"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert "rerun the same command" in err
+    carried = sorted(f.name for f in (stopped / "chain" / "in-progress").glob("*.h5"))
+    # the off run carried; the on run (faster) carried too, unless it finished first
+    finished = sorted(f.name for f in (stopped / "chain").glob("pair-*.summary.json"))
+    assert "pair-1__sleep-off.h5" in carried and finished in ([], ["pair-1__sleep-on.summary.json"]), (carried, finished)
+    assert len(carried) + len(finished) == 2
+    for f in (stopped / "chain").glob("*.h5"):
+        f.unlink()
+    again = _bench(repo_root, "sleeping.py", *args, "-o", str(stopped), "--json")
+    assert [(p["off"]["q_sat"], p["on"]["q_sat"]) for p in again["pairs"]] == \
+        [(p["off"]["q_sat"], p["on"]["q_sat"]) for p in r["pairs"]]
+    assert not (stopped / "chain" / "in-progress").exists()
+    # and a third run reads the summaries: nothing run again
+    for f in (stopped / "chain").glob("*.h5"):
+        f.unlink()
+    assert _bench(repo_root, "sleeping.py", *args, "-o", str(stopped), "--json")["pairs"] == again["pairs"]
+    assert not list((stopped / "chain").glob("*.h5"))
+    # other times would break the chain (pair k starts at develop + (k - 1) until): refused
+    other = subprocess.run([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"),
+                            *[a if a != "3" else "2" for a in args], "-o", str(stopped)],
+                           cwd="/", capture_output=True, text=True, timeout=300)
+    assert other.returncode != 0 and "until 3.0 there, 2.0 asked" in other.stderr, other.stderr
+
+
 def test_an_accuracy_point_s_cpu_seconds_come_from_its_summary_where_its_run_file_stayed_behind(repo_root, tmp_path):
     """The sweep's run files stay out of git, its summaries are committed: on the next machine a
     finished point's CPU seconds (the Pareto plot's cost) come from ``<name>.summary.json``."""
