@@ -9,6 +9,10 @@ and cached in bench/.cache/.
     python bench/scaling.py --json --threads 2
     python bench/scaling.py --lengths 100 1000 --time 2
     python bench/scaling.py --threads 1 --repeat 3    # a shared machine: the median of 3, interleaved
+    python bench/scaling.py --tile --threads 1 --repeat 5
+--tile makes each bed longer than the paper's (1000 d) of copies of the paper-size bed side by side
+instead of settling it (the box is periodic in x, so the copies make a settled bed of that length,
+the same packing repeated; the 10000 d bed would take about an hour to settle on a 2-core machine).
 """
 from __future__ import annotations
 
@@ -30,6 +34,31 @@ def spread(r: dict) -> str:
     return f" (median of {len(rates)}: {min(rates):.3g} to {max(rates):.3g})" if len(rates) > 1 else ""
 
 
+PAPER_LENGTH = 1000.0
+
+
+def tiled_scene_and_bed(preset: str, shields: float, length: float, threads: int, base_length: float = PAPER_LENGTH):
+    """The preset's scene with a box ``length`` long (a whole multiple of ``base_length``) and a bed
+    of that many copies of the settled bed ``base_length`` long (:func:`scenes.scene_and_bed`'s,
+    cached), side by side in x, in spatial order as a settled bed's grains are (by 1 d column in x,
+    each copy in turn). The base bed was settled in a box periodic in x: each copy's last grains
+    touch the next copy's first as they touched the base's own first, so the copies make one settled bed."""
+    import numpy as np
+    copies = length / base_length
+    if not (copies >= 1 and abs(copies - round(copies)) < 1e-9):
+        raise SystemExit(f"--tile: length {length:g} d is not a whole multiple of {base_length:g} d")
+    base_scene, base = scene_and_bed(preset, shields, base_length, threads)
+    if round(copies) == 1:
+        return base_scene, base
+    scene = pysed.scenes.preset(preset, shields=shields, size="paper", domain={"length_x": length})
+    state = base.grains.state()
+    tiled = {k: np.concatenate([np.asarray(v) + (c * base_length if k == "x" else 0) for c in range(round(copies))])
+             if len(v) else np.asarray(v) for k, v in state.items()}
+    bed = pysed.Bed.from_state(scene.bed.domain, tiled, base.volume_fraction, base.surface_height, base.bottom_height,
+                               base.seed)
+    return scene, bed
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--preset", default="paper-water")
@@ -40,13 +69,18 @@ def main(argv=None) -> int:
     ap.add_argument("--time", type=float, default=2.0, help="simulated time measured [sqrt(d/g)]")
     ap.add_argument("--repeat", type=int, default=1,
                     help="measure each length this many times, the lengths interleaved, and report the median")
+    ap.add_argument("--tile", action="store_true",
+                    help="beds longer than the paper's made of copies of the paper-size bed (see above)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     if args.repeat < 1:
         ap.error(f"--repeat {args.repeat} is invalid: at least 1")
     results = []
     for threads in args.threads:
-        beds = {length: scene_and_bed(args.preset, args.shields, length, threads) for length in args.lengths}
+        make = (lambda length: tiled_scene_and_bed(args.preset, args.shields, length, threads)
+                if length > PAPER_LENGTH else scene_and_bed(args.preset, args.shields, length, threads)) \
+            if args.tile else (lambda length: scene_and_bed(args.preset, args.shields, length, threads))
+        beds = {length: make(length) for length in args.lengths}
         records = {length: [] for length in args.lengths}
         for _ in range(args.repeat):  # interleaved: a slow minute of the machine falls on every length alike
             for length, (scene, bed) in beds.items():

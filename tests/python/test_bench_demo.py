@@ -218,6 +218,30 @@ def test_scaling_and_switches_scripts_report_cost_per_particle_step(repo_root):
         assert 0 < r["cpu_seconds"]
 
 
+def test_a_tiled_bed_is_the_settled_bed_repeated(repo_root):
+    """scaling.py --tile: copies of a settled bed side by side make a settled bed (the base was periodic
+    in x): every copy's grains in the same place, and the same contacts, as the base's."""
+    scaling = _bench_module(repo_root, "scaling")
+    base_scene, base = scaling.scene_and_bed("paper-water", 0.3, 20.0, 1)
+    scene, bed = scaling.tiled_scene_and_bed("paper-water", 0.3, 60.0, 1, base_length=20.0)
+    assert scene.bed.domain.length_x == bed.domain.length_x == 60.0
+    n = len(base.grains)
+    x, bx = np.asarray(bed.grains.x), np.asarray(base.grains.x)
+    assert len(bed.grains) == 3 * n and bed.surface_height == base.surface_height
+    for c in range(3):
+        assert np.array_equal(x[c * n:(c + 1) * n], bx + 20.0 * c)
+        assert np.array_equal(np.asarray(bed.grains.z)[c * n:(c + 1) * n], np.asarray(base.grains.z))
+    # as the base: the same largest overlap over 0.2 sqrt(d/g) of the scene (its flow on)
+    peaks = []
+    for sc, b in ((base_scene, base), (scene, bed)):
+        sim = pysed.Simulation(sc, bed=b, threads=1)
+        sim.run_until(0.2)
+        peaks.append(sim.peak_overlap)
+    assert peaks[1] == pytest.approx(peaks[0], rel=0.05) and peaks[1] < 0.02
+    with pytest.raises(SystemExit, match="not a whole multiple"):
+        scaling.tiled_scene_and_bed("paper-water", 0.3, 50.0, 1, base_length=20.0)
+
+
 def test_accuracy_script_writes_its_table_and_pareto_plot(repo_root, tmp_path):
     out = tmp_path / "acc"
     r = _bench(repo_root, "accuracy.py", "--size", "small", "--until", "1.5", "--only", "fluid.update_interval",
