@@ -232,6 +232,63 @@ def cpu_seconds(folder: str, relative_file: str) -> float:
         return math.nan
 
 
+LATE_GROUP = 5  # blocks of the summaries' series (pysed.sweeps.SERIES_BLOCK each) per group of the late window's error
+
+
+def late_window(folder: str, relative_file: str, since: float) -> dict | None:
+    """A point's q_sat over its samples from ``since`` on (the late half of the run: a slow
+    relaxation of the bed makes the early part differ, docs/speed-accuracy.md), from the block
+    means its summary keeps (``series``, :func:`pysed.sweeps.block_series`); its standard error
+    from the scatter of groups of :data:`LATE_GROUP` consecutive blocks (50 sqrt(d/g) of 10, many
+    correlation times of q_sat). None where the summary has no series or fewer than 4 groups."""
+    try:
+        with open(os.path.splitext(os.path.join(folder, str(relative_file)))[0] + ".summary.json") as f:
+            series = json.load(f).get("series")
+    except (OSError, ValueError):
+        return None
+    if not series or "q_sat" not in series:
+        return None
+    kept = [(n, q) for t, n, q in zip(series["start"], series["samples"], series["q_sat"])
+            if t >= since - 1e-9 and n > 0 and q is not None and math.isfinite(q)]
+    groups = [kept[i:i + LATE_GROUP] for i in range(0, len(kept) - LATE_GROUP + 1, LATE_GROUP)]
+    if len(groups) < 4:
+        return None
+    means = [sum(n * q for n, q in g) / sum(n for n, _ in g) for g in groups]
+    centre = sum(means) / len(means)
+    stderr = math.sqrt(sum((m - centre) ** 2 for m in means) / (len(means) - 1) / len(means))
+    mean = sum(n * q for n, q in kept) / sum(n for n, _ in kept)  # every sample (a last, short group too)
+    return {"since": since, "q_sat": mean, "q_sat_stderr": stderr, "groups": len(groups),
+            "group_width": LATE_GROUP * float(series.get("block", math.nan))}
+
+
+def late_lines(rows) -> list:
+    """The late-half table: each point whose summary keeps its series, its q_sat over the second
+    half of its run against its whole steady part's, and, where a reference keeps its series too,
+    the error of the late halves (the mean of the references' late halves: bed 1's and bed 2's)."""
+    late = [r for r in rows if r.get("late") and r["status"] == "finished"]
+    if not late:
+        return []
+    refs = [r["late"] for r in late if r["setting"] == "reference"]
+    ref_q = sum(x["q_sat"] for x in refs) / len(refs) if refs else math.nan
+    ref_err = math.sqrt(sum(x["q_sat_stderr"] ** 2 for x in refs)) / len(refs) if refs else math.nan
+    lines = ["", "Late halves (t from half the run's length on), for the points whose summaries keep their block "
+             "means: q_sat there, its shift from the point's whole steady part, and its error against the "
+             + (f"references' late halves ({len(refs)} of them, q_sat {ref_q:.4g} +- {ref_err:.2g})" if refs else
+                "reference's late half (none kept yet: the reference on bed 2 will have it)") + ".", "",
+             "| setting | value | q_sat, late half | shift from the whole | error vs reference, late halves |",
+             "|---|---|---|---|---|"]
+    for r in late:
+        x = r["late"]
+        shift = (x["q_sat"] - r["q_sat"]) / r["q_sat"]
+        if refs and r["setting"] != "reference":
+            error = f"{100 * (x['q_sat'] / ref_q - 1):+.1f} % +- {100 * math.hypot(x['q_sat_stderr'], ref_err) / ref_q:.1f}"
+        else:
+            error = ""
+        lines.append(f"| {r['setting']} | {r['value']} | {x['q_sat']:.4g} +- {x['q_sat_stderr']:.2g} (t >= {x['since']:.0f}, "
+                     f"{x['groups']} x {x['group_width']:g} sqrt(d/g)) | {100 * shift:+.1f} % | {error} |")
+    return lines
+
+
 def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[dict], dict]:
     """The rows (one per point) and the cheapest value of each axis whose error against the
     reference stays under ``target`` at two standard errors. ``folder``: the sweep's output, where
@@ -261,6 +318,8 @@ def analyse(ds, axes, target: float, folder: str | None = None) -> tuple[list[di
                      "wall_seconds": float(ds["wall_seconds"].values[k]), "time": float(ds["time"].values[k]),
                      "cpu_seconds": (cpu_seconds(folder, ds["file"].values[k]) if folder and "file" in ds
                                      else math.nan),
+                     "late": (late_window(folder, ds["file"].values[k], 0.5 * float(ds["time"].values[k]))
+                              if folder and "file" in ds and math.isfinite(float(ds["time"].values[k])) else None),
                      "drift": float(ds["q_sat_drift"].values[k]) if "q_sat_drift" in ds else math.nan,
                      "status": str(ds["status"].values[k])})
         if seed == 1 or name not in ("reference", "preset"):
@@ -460,6 +519,7 @@ def write_outputs(rows, cheapest, folder, target, args):
                          f"correlation times: {fast['scatter'] / fast['mean_stderr']:.2f} times it); the mean's "
                          f"standard error, {fast['q_sat_stderr']:.2g}, is the larger of the two estimates.")
     lines += relaxation_lines(rows)
+    lines += late_lines(rows)
     sigmas = sorted(r["error_uncertainty"] for r in rows if math.isfinite(r["error_uncertainty"])
                     and r["setting"] not in ("reference", "fast, mean over beds"))
     two_sigma = 2 * sigmas[len(sigmas) // 2] if sigmas else 0.0  # the median point's

@@ -473,3 +473,30 @@ def test_an_accuracy_point_s_cpu_seconds_come_from_its_summary_where_its_run_fil
     (tmp_path / "points" / "p.summary.json").write_text(json.dumps({"name": "p", "cpu_seconds": 5113.2}))
     assert accuracy.cpu_seconds(str(tmp_path), "points/p.h5") == 5113.2
     assert math.isnan(accuracy.cpu_seconds(str(tmp_path), "points/missing.h5"))
+
+
+def test_an_accuracy_point_s_late_half_comes_from_its_summary_s_block_means(repo_root, tmp_path):
+    """The late half of a point (a slow relaxation of the bed): q_sat over the blocks from half the
+    run on, weighted by their samples, its error from groups of 5 blocks; none without the series."""
+    accuracy = _bench_module(repo_root, "accuracy")
+    from pysed.sweeps import block_series
+    rng = np.random.default_rng(5)
+    t = 0.5 * np.arange(1, 3001)  # to 1500
+    q = np.where(t < 750, 0.29, 0.27) + rng.normal(0, 0.01, t.size)
+    (tmp_path / "points").mkdir()
+    (tmp_path / "points" / "p.summary.json").write_text(json.dumps({"series": block_series({"time": t, "q_sat": q})}))
+    (tmp_path / "points" / "bare.summary.json").write_text(json.dumps({"name": "bare"}))
+    late = accuracy.late_window(str(tmp_path), "points/p.h5", 750.0)
+    keep = t >= 750
+    assert late["q_sat"] == pytest.approx(q[keep].mean(), rel=1e-12) and late["groups"] == 15
+    assert late["group_width"] == 50.0 and 0.2 * 0.01 / np.sqrt(keep.sum()) < late["q_sat_stderr"] < 5 * 0.01 / np.sqrt(keep.sum())
+    assert accuracy.late_window(str(tmp_path), "points/bare.h5", 750.0) is None
+    assert accuracy.late_window(str(tmp_path), "points/missing.h5", 750.0) is None
+    assert accuracy.late_window(str(tmp_path), "points/p.h5", 1400.0) is None  # 2 groups: too few
+    # the report's table: the shift from the whole steady part, the error once a reference has a late half
+    row = {"setting": "contact.normal_stiffness", "value": 2500.0, "status": "finished", "q_sat": q.mean(), "late": late}
+    text = "\n".join(accuracy.late_lines([row]))
+    assert f"{100 * (late['q_sat'] / q.mean() - 1):+.1f} %" in text and "none kept yet" in text
+    ref = {**row, "setting": "reference", "value": None, "late": {**late, "q_sat": 0.28}}
+    text = "\n".join(accuracy.late_lines([ref, row]))
+    assert f"{100 * (late['q_sat'] / 0.28 - 1):+.1f} % +- " in text and "1 of them" in text
