@@ -121,12 +121,19 @@ def _pair_order(key):
     return (1, str(key), 0) if isinstance(key, str) else (0, "", key)
 
 
+#: from this many paired pairs on, the paired changes give the verdict. With 3, the scatter test
+#: has 2 degrees of freedom: paired errors half their true size (the water pairs' chi^2/dof of 3.7)
+#: would pass it unscaled one time in four; with 6, about one time in fourteen.
+PAIRED_VERDICT_PAIRS = 6
+
+
 def pair_up(rows: dict, tolerance: float, sample_interval: float = 0.5) -> dict:
     """Per pair (rows: {key: {"off": run, "on": run}}) the change of q_sat, then all pairs combined.
     Where the runs keep their series (--chain), also the paired change (:func:`paired_change`),
-    combined the same way; from three such pairs on, the verdict is the paired one (its error
-    scaled up by the pairs' own scatter when they scatter more than it allows), otherwise the
-    independent runs' (the paired error alone was found to underestimate in water: chi^2/dof 3.7)."""
+    combined the same way; from :data:`PAIRED_VERDICT_PAIRS` such pairs on, the verdict is the
+    paired one (its error scaled up by the pairs' own scatter when they scatter more than it
+    allows), otherwise the independent runs' (the paired error alone was found to underestimate in
+    water: chi^2/dof 3.7)."""
     pairs = []
     for seed, r in sorted(rows.items(), key=lambda item: _pair_order(item[0])):
         if "on" not in r or "off" not in r:
@@ -147,7 +154,7 @@ def pair_up(rows: dict, tolerance: float, sample_interval: float = 0.5) -> dict:
         result["paired"] = combine([p["paired_change"] for p in paired], [p["paired_change_stderr"] for p in paired])
         result["paired"]["pairs"] = len(paired)
         result["paired"]["verdict"] = verdict(result["paired"]["change"], result["paired"]["change_stderr"], tolerance)
-        if len(paired) >= 3:
+        if len(paired) >= PAIRED_VERDICT_PAIRS:
             result["verdict"], result["verdict_from"] = result["paired"]["verdict"], "paired"
     return result
 
@@ -237,12 +244,12 @@ def chain_run(job: tuple) -> dict:
                            for k, v in kept["run"].items()}
             return kept
     carried = os.path.join(folder, carry.FOLDER, name + ".h5")
-    if os.path.exists(carried) and not (os.path.exists(out) and carry._checkpoint_time(out) >= carry._checkpoint_time(carried)):
+    if os.path.exists(carried) and not (os.path.exists(out) and (
+            carry._finished(out) or carry._checkpoint_time(out) >= carry._checkpoint_time(carried))):
         shutil.copy2(carried, out)  # (a later checkpoint than the local file's, or no local file)
-    source = None if start is None else os.path.join(folder, "states", start + ".h5")
-    try:
-        sim, output = pysed.resume(out, threads=threads), None
-    except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
+    sim, output = _resumed(folder, name, out, threads), None
+    if sim is None:
+        source = None if start is None else _state_of(folder, start)
         if source is None:
             preset, shields, size, seed = scene_args
             scene = pysed.scenes.preset(preset, shields=shields, size=size, bed={"seed": seed},
@@ -255,7 +262,8 @@ def chain_run(job: tuple) -> dict:
         output = out
     start_time, wall0 = sim.time, time.perf_counter()
     try:
-        summary = sim.run(end, output=output, sample_interval=sample_interval,
+        # (a run stopped at its last sample is checkpointed just past its end: it only closes)
+        summary = sim.run(max(end, sim.time), output=output, sample_interval=sample_interval,
                           checkpoint_interval=min(50.0, max((end - start_time) / 2, sample_interval)),
                           stop=lambda: os.path.exists(stop_file))
     except KeyboardInterrupt:  # checkpointed (Simulation.run)
@@ -264,12 +272,14 @@ def chain_run(job: tuple) -> dict:
         summary = {"q_sat": math.nan, "q_sat_stderr": math.nan, "time": sim.time, "status": "failed", "error": str(e)}
     if summary.get("status") == "interrupted":
         return {"name": name, "summary": {"status": "interrupted"}, "time": sim.time}
-    series = None
+    series, steady_from = None, math.nan
     if summary["status"] == "finished":  # (the pair's paired change needs both runs' series: paired_change)
-        ts = pysed.open(out).timeseries
+        result = pysed.open(out)
+        ts = result.timeseries
         series = {"time": [float(t) for t in ts["time"]], "q_sat": [float(q) for q in ts["q_sat"]]}
+        steady_from = result.summary()["steady_from_time"]  # (the run file's summary has it, the run's not)
     run = {"q_sat": summary["q_sat"], "q_sat_stderr": summary["q_sat_stderr"], "status": summary["status"],
-           "steady_from_time": summary.get("steady_from_time", math.nan), "series": series,
+           "steady_from_time": steady_from, "series": series,
            # (the summary's: over every session of a resumed run)
            "wall_seconds": summary.get("wall_seconds", time.perf_counter() - wall0),
            "bed_eroded_at": summary.get("bed_eroded_at", math.nan), "error": summary.get("error")}
@@ -283,9 +293,57 @@ def chain_run(job: tuple) -> dict:
     return kept
 
 
-def _ignore_sigint() -> None:
+def _resumed(folder: str, name: str, out: str, threads: int):
+    """The run ``out`` resumed from its checkpoint, or None where there is nothing to go on from:
+    no file, or one without a checkpoint (removed). A file with a checkpoint that cannot be resumed
+    (torn by a kill, another build's) is set aside as ``.unresumable.h5`` (never overwritten) and
+    said so; one that another process writes is an error, left alone."""
+    from pysed.runfile import resume_info
+    from pysed.sweeps import _set_aside
+    if not os.path.exists(out):
+        return None
+    why = None
+    try:
+        if math.isfinite(resume_info(out)[1]):
+            return pysed.resume(out, threads=threads)
+    except Exception as err:  # noqa: BLE001 - torn, or from another build
+        if "unable to lock file" in str(err):
+            raise RuntimeError(f"{out} is open for writing in another process (is this chain running elsewhere?): "
+                               f"left alone ({err})") from None
+        why = err
+    if why is None:
+        os.remove(out)  # (killed before its first checkpoint: nothing to go on from)
+        return None
+    kept = _set_aside(folder, name, "unresumable")
+    print(f"{name}: its run file could not be resumed ({type(why).__name__}: {str(why)[:300]}); kept as {kept}, "
+          "the run starts again", file=sys.stderr)
+    return None
+
+
+def _state_of(folder: str, name: str) -> str:
+    """The final state of the finished run ``name`` (states/<name>.h5), carried again from its run
+    file where only that is there; an error naming what to do where neither is."""
+    from pysed import carry
+    state, run_file = os.path.join(folder, "states", name + ".h5"), os.path.join(folder, name + ".h5")
+    if not os.path.exists(state) and os.path.exists(run_file) and carry._finished(run_file):
+        carry.carry(run_file, state, finished=True)
+    if not os.path.exists(state):
+        raise FileNotFoundError(f"{state}: the final state of {name}, where the next runs start, is missing (neither "
+                                f"kept nor in its run file): delete {name}.summary.json to run {name} again")
+    return state
+
+
+def _ignore_signals() -> None:
+    # an idle worker ignores Ctrl-C and SIGTERM (the main process stops the chain); a running one
+    # checkpoints on them (Simulation.run installs its own handlers)
     import signal
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # (an idle worker; a running one checkpoints: Simulation.run)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+#: with --chain, the unfinished runs are carried into in-progress/ this often [s of wall time] while
+#: they run, not only when the command stops (a machine taken away leaves the last of them)
+CARRY_EVERY = 600.0
 
 
 def run_chain(args) -> dict:
@@ -326,28 +384,42 @@ def run_chain(args) -> dict:
         open(stop_file, "w").close()  # the runs in flight stop at their next sample, checkpointed
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    into = os.path.join(folder, carry.FOLDER)
     try:
-        with ProcessPoolExecutor(max_workers=args.workers or os.cpu_count(), initializer=_ignore_sigint) as pool:
-            while True:
-                for name, start, enabled in plan:
-                    ready = start is None or done.get(start, {}).get("summary", {}).get("status") == "finished"
-                    if (name in done or name in running.values() or not ready or stopping
-                            or len(running) >= (args.workers or os.cpu_count())):
-                        continue
-                    job = (name, start, enabled, ends[name], scene_args, args.sample_interval, args.threads, folder,
-                           stop_file)
-                    running[pool.submit(chain_run, job)] = name
-                if not running:
-                    break
-                finished, _ = wait(list(running), timeout=1.0, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    done[running.pop(fut)] = fut.result()
+        with ProcessPoolExecutor(max_workers=args.workers or os.cpu_count(), initializer=_ignore_signals) as pool:
+            try:
+                carried_at = time.monotonic()
+                while True:
+                    for name, start, enabled in plan:
+                        ready = start is None or done.get(start, {}).get("summary", {}).get("status") == "finished"
+                        if (name in done or name in running.values() or not ready or stopping
+                                or len(running) >= (args.workers or os.cpu_count())):
+                            continue
+                        job = (name, start, enabled, ends[name], scene_args, args.sample_interval, args.threads,
+                               folder, stop_file)
+                        running[pool.submit(chain_run, job)] = name
+                    if not running:
+                        break
+                    finished, _ = wait(list(running), timeout=1.0, return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        name = running.pop(fut)
+                        try:
+                            done[name] = fut.result()
+                        except Exception as err:  # noqa: BLE001 - recorded; the runs after it wait for a rerun
+                            print(f"{name} failed: {type(err).__name__}: {err}", file=sys.stderr)
+                            done[name] = {"name": name, "summary": {"status": "failed",
+                                                                    "error": f"{type(err).__name__}: {err}"}}
+                    if time.monotonic() - carried_at > CARRY_EVERY:
+                        carry.keep_unfinished(folder, into)
+                        carried_at = time.monotonic()
+            except BaseException:
+                open(stop_file, "w").close()  # (the runs in flight checkpoint and stop: the pool's exit waits for them)
+                raise
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         if os.path.exists(stop_file):
             os.remove(stop_file)
-        into = os.path.join(folder, carry.FOLDER)
         carry.keep_unfinished(folder, into)  # (and drops the carried copies of runs finished since)
         if os.path.isdir(into) and not os.listdir(into):
             os.rmdir(into)
@@ -355,6 +427,10 @@ def run_chain(args) -> dict:
         print(f"stopped: the unfinished runs are kept in {os.path.join(folder, carry.FOLDER)}; rerun the same "
               "command to go on", file=sys.stderr)
         raise SystemExit(130 if stopping[0] == signal.SIGINT else 143)
+    failed = [name for name, kept in done.items() if kept.get("summary", {}).get("status") == "failed"]
+    if failed:
+        print(f"failed: {', '.join(failed)} (see above); the runs that start from them wait: rerun the same command "
+              "to try again", file=sys.stderr)
     rows = {}
     for name, kept in done.items():
         if name != DEVELOP and "run" in kept:
@@ -418,7 +494,7 @@ def report_text(result: dict, args) -> str:
                   f"{100 * q['change_stderr_runs']:.2f}, chi^2/dof = {q['chi2_per_dof']:.2f}): {q['verdict']}"]
     source = "the paired changes" if result["verdict_from"] == "paired" else "the runs' errors"
     if "paired" in result and result["verdict_from"] != "paired":
-        source += "; the paired ones decide from three pairs on, when their scatter checks their errors"
+        source += f"; the paired ones decide from {PAIRED_VERDICT_PAIRS} pairs on, when their scatter checks their errors"
     lines += ["", f"**Verdict: {result['verdict']}** (from {source})"]
     return "\n".join(lines) + "\n"
 

@@ -168,6 +168,7 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
                 dst.attrs["carried_from"] = f"{os.path.basename(source)} on {platform.node()}"
             load_checkpoint(tmp)  # complete and readable
             if _checkpoint_time(source, finished) == t:  # not moved on while it was read
+                _fsync_path(tmp)  # on disk before it replaces the last one (a machine that stops)
                 os.replace(tmp, target)
                 return t
         except (OSError, KeyError, RuntimeError, ValueError, _core.IoError) as err:
@@ -175,6 +176,14 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
     if os.path.exists(tmp):
         os.remove(tmp)
     raise _core.IoError(f"{source}: could not be read consistently in {tries} tries (the run writes it): {last}")
+
+
+def _fsync_path(path: str) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def keep_unfinished(points: str, into: str) -> int:
@@ -225,7 +234,7 @@ def copy_files(source: str, target: str, skip) -> int:
     os.makedirs(target, exist_ok=True)
     copied = 0
     for name in sorted(os.listdir(source)):
-        if not name.endswith(".h5"):
+        if not name.endswith(".h5") or is_set_aside(name):
             continue
         src, dst = os.path.join(source, name), os.path.join(target, name)
         if os.path.exists(dst) and skip(dst, src):

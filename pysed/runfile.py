@@ -276,6 +276,7 @@ class RunFile:
     def close(self, status: str, wall_seconds: float) -> None:
         self.h5.attrs["status"] = status
         self.h5.attrs["wall_seconds"] = wall_seconds
+        self._sync()  # (the final status on disk too: a "finished" lost would make the run look unfinished)
         self.h5.close()
 
 

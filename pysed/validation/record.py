@@ -190,7 +190,7 @@ def recorded_points(records: Optional[str], mode: str, case_name: str) -> int:
     if not records:
         return 0
     recorded = os.path.join(folder(records, mode, case_name), "points")
-    return sum(n.endswith(".h5") for n in os.listdir(recorded)) if os.path.isdir(recorded) else 0
+    return sum(n.endswith(".h5") and not is_set_aside(n) for n in os.listdir(recorded)) if os.path.isdir(recorded) else 0
 
 
 def _finite(v):

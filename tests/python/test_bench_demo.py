@@ -388,15 +388,19 @@ def test_the_paired_change_of_two_runs_from_one_state_uses_their_difference_seri
     # without series (runs from other states, or older summaries): none
     bare = {k: v for k, v in run(off_q, 105.0).items() if k != "series"}
     assert all(math.isnan(v) for v in sleeping.paired_change(bare, run(on_q, None), 0.5))
-    # two paired pairs: the verdict stays the runs'; from three on, the paired one decides
+    # too few paired pairs: the verdict stays the runs'; from six on, the paired one decides
     rows = {f"pair-{k}": {"off": run(off_q, None), "on": run(on_q, None)} for k in (1, 2)}
     two = sleeping.pair_up(rows, 0.03)
     assert two["verdict_from"] == "runs" and two["paired"]["pairs"] == 2
-    rows["pair-10"] = rows["pair-3"] = {"off": run(off_q, None), "on": run(on_q, None)}
-    three = sleeping.pair_up(rows, 0.03)
-    assert [p["seed"] for p in three["pairs"]] == ["pair-1", "pair-2", "pair-3", "pair-10"]
-    assert three["verdict_from"] == "paired" and three["verdict"] == three["paired"]["verdict"] == "resolved"
-    assert three["verdict_runs"] == "unresolved"  # (2 % +- 0.7 against 3 %: independent errors cannot tell)
+    for k in (3, 4, 5, 10):
+        rows[f"pair-{k}"] = {"off": run(off_q, None), "on": run(on_q, None)}
+    six = sleeping.pair_up(rows, 0.03)
+    assert [p["seed"] for p in six["pairs"]] == ["pair-1", "pair-2", "pair-3", "pair-4", "pair-5", "pair-10"]
+    assert six["paired"]["pairs"] == 6 == sleeping.PAIRED_VERDICT_PAIRS
+    assert six["verdict_from"] == "paired" and six["verdict"] == six["paired"]["verdict"] == "resolved"
+    assert six["verdict_runs"] == "unresolved"  # (2 % +- 0.6 against 3 %: independent errors cannot tell)
+    del rows["pair-10"]
+    assert sleeping.pair_up(rows, 0.03)["verdict_from"] == "runs"  # 5 pairs: too few to trust the paired errors
 
 
 def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, tmp_path):
@@ -429,6 +433,34 @@ def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, 
         assert a["checkpoint"].attrs["steps"] == b["checkpoint"].attrs["steps"]
         for key in ("x", "z", "vx", "vz"):
             assert np.array_equal(a["checkpoint/grains"][key][()], b["checkpoint/grains"][key][()]), key
+    # a finished run file without its summary is closed, not run again; a torn one is set aside and
+    # its run made again from its start state: the same bits either way
+    (chain / "pair-2__sleep-on.summary.json").unlink()
+    (chain / "pair-2__sleep-off.summary.json").unlink()
+    (chain / "pair-2__sleep-off.h5").write_bytes(b"torn")
+    numbers = ("q_sat", "q_sat_stderr", "steady_from_time", "series")
+
+    def same_pairs(a, b):
+        for p, q in zip(a, b, strict=True):
+            assert p["seed"] == q["seed"] and p["change"] == q["change"]
+            assert all(p[side][k] == q[side][k] for side in ("off", "on") for k in numbers)
+
+    again = _bench(repo_root, "sleeping.py", *args, "-o", str(whole), "--json")
+    same_pairs(again["pairs"], r["pairs"])
+    assert (chain / "pair-2__sleep-off.unresumable.h5").read_bytes() == b"torn"
+    # a state lost with its run file: the runs after it fail with what to do, the others stand
+    (chain / "states" / "pair-1__sleep-off.h5").unlink()
+    (chain / "pair-1__sleep-off.h5").unlink()
+    for side in ("off", "on"):
+        (chain / f"pair-2__sleep-{side}.summary.json").unlink()
+        (chain / f"pair-2__sleep-{side}.h5").unlink()
+    lost = subprocess.run([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"), *args, "-o", str(whole),
+                           "--json"], cwd="/", capture_output=True, text=True, timeout=300)
+    assert lost.returncode == 0 and "pair-1__sleep-off.h5: the final state of pair-1__sleep-off" in lost.stderr
+    assert "delete pair-1__sleep-off.summary.json" in lost.stderr
+    part = json.loads(lost.stdout[lost.stdout.index("{"):])
+    assert [p["seed"] for p in part["pairs"]] == ["pair-1"]
+    same_pairs(part["pairs"], r["pairs"][:1])
     # stopped once pair 1 runs: its runs checkpoint and are carried; the run files lost, a rerun
     # from the kept files alone gives the same pairs
     stopped = tmp_path / "stopped"
@@ -450,8 +482,7 @@ def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, 
     for f in (stopped / "chain").glob("*.h5"):
         f.unlink()
     again = _bench(repo_root, "sleeping.py", *args, "-o", str(stopped), "--json")
-    assert [(p["off"]["q_sat"], p["on"]["q_sat"]) for p in again["pairs"]] == \
-        [(p["off"]["q_sat"], p["on"]["q_sat"]) for p in r["pairs"]]
+    same_pairs(again["pairs"], r["pairs"])
     assert not (stopped / "chain" / "in-progress").exists()
     # and a third run reads the summaries: nothing run again
     for f in (stopped / "chain").glob("*.h5"):

@@ -155,10 +155,15 @@ def test_a_first_checkpoint_a_kill_left_half_written_is_not_resumed_from(tmp_pat
         assert runfile.checkpoint_group(h5) == "checkpoint-new"
 
 
+def runfile_status(path):
+    with h5py.File(path, "r") as h5:
+        return str(h5.attrs["status"])
+
+
 def test_a_checkpoint_is_on_disk_before_it_is_marked_complete(tmp_path, monkeypatch):
     # fsync (not only a flush, which a killed process survives but a stopped machine may not)
-    # after the checkpoint's data, after its mark, and after the move; the mark never reaches the
-    # disk before the data it vouches for
+    # after the checkpoint's data, after its mark, and after the move, and at the close; the mark
+    # never reaches the disk before the data it vouches for
     path = tmp_path / "run.h5"
     synced, seen = [], []
     real_fsync, real_sync = os.fsync, runfile.RunFile._sync
@@ -177,7 +182,10 @@ def test_a_checkpoint_is_on_disk_before_it_is_marked_complete(tmp_path, monkeypa
     monkeypatch.setattr(runfile.os, "fsync", fsync)
     monkeypatch.setattr(runfile.RunFile, "_sync", sync)
     pysed.Simulation(small_scene(), threads=1).run(2.0, output=str(path), checkpoint_interval=1.0)
-    assert len(seen) >= 6 and len(seen) % 3 == 0 and len(synced) == len(seen)
+    # each checkpoint's three, then the close's (the final status on disk too)
+    assert len(seen) >= 7 and len(seen) % 3 == 1 and len(synced) == len(seen)
+    assert seen[-1][0] == seen[-1][1] and runfile_status(path) == "finished"
+    seen = seen[:-1]
     for k in range(0, len(seen), 3):
         fd = seen[k][1]
         assert seen[k] == (fd, fd, False, True, k > 0)  # its data whole and on disk, not yet marked

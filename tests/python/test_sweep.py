@@ -599,6 +599,8 @@ def test_a_set_aside_run_file_never_replaces_an_earlier_one_and_is_never_carried
     assert not any(sweeps.is_set_aside(f) for f in (f"{name}.h5", "stale.h5", "shields-0.4-stale.h5", "a.stale-x.h5"))
     assert sweeps.keep(out) == 0
     assert not (out / "in-progress").exists() or not os.listdir(out / "in-progress")
+    from pysed import carry
+    assert carry.copy_files(str(points), str(tmp_path / "copy"), lambda dst, src: False) == 0  # (seeding a record)
 
 
 def test_a_point_starts_from_another_point_s_final_state(client, tmp_path, capsys):
