@@ -400,7 +400,7 @@ def run_chain(args) -> dict:
                         running[pool.submit(chain_run, job)] = name
                     if not running:
                         break
-                    finished, _ = wait(list(running), timeout=1.0, return_when=FIRST_COMPLETED)
+                    finished, _ = wait(list(running), timeout=min(1.0, args.carry_every), return_when=FIRST_COMPLETED)
                     for fut in finished:
                         name = running.pop(fut)
                         try:
@@ -409,8 +409,12 @@ def run_chain(args) -> dict:
                             print(f"{name} failed: {type(err).__name__}: {err}", file=sys.stderr)
                             done[name] = {"name": name, "summary": {"status": "failed",
                                                                     "error": f"{type(err).__name__}: {err}"}}
-                    if time.monotonic() - carried_at > CARRY_EVERY:
-                        carry.keep_unfinished(folder, into)
+                    if time.monotonic() - carried_at > args.carry_every:
+                        try:
+                            carry.keep_unfinished(folder, into)
+                        except Exception as err:  # noqa: BLE001 - the next time, or at the end
+                            print(f"carrying the unfinished runs failed for now: {type(err).__name__}: {err}",
+                                  file=sys.stderr)
                         carried_at = time.monotonic()
             except BaseException:
                 open(stop_file, "w").close()  # (the runs in flight checkpoint and stop: the pool's exit waits for them)
@@ -513,6 +517,8 @@ def main(argv=None) -> int:
                     help="N pairs along one developed run of the preset (see above); --until per pair")
     ap.add_argument("--develop", type=float, default=400.0,
                     help="with --chain: the development from the bed, sleeping off [sqrt(d/g)]")
+    ap.add_argument("--carry-every", type=float, default=CARRY_EVERY, metavar="SECONDS",
+                    help="with --chain: carry the unfinished runs into in-progress/ this often while they run")
     ap.add_argument("--sample-interval", type=float, default=0.5)
     ap.add_argument("--tolerance", type=float, default=0.02, help="the allowed change of q_sat (fraction)")
     ap.add_argument("--threads", type=int, default=1, help="threads per run")
@@ -524,6 +530,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.chain < 0 or (args.chain and args.runfiles):
         ap.error(f"--chain {args.chain}: expected a number of pairs >= 1, and not with --from")
+    if not args.carry_every > 0:
+        ap.error(f"--carry-every {args.carry_every:g}: expected seconds > 0")
     if args.chain and not (args.develop > 0 and args.until > 0):
         ap.error(f"--develop {args.develop:g} and --until {args.until:g}: expected times > 0 with --chain")
     if args.output is None:

@@ -137,7 +137,9 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
     last = None
     for _ in range(tries):
         t = _checkpoint_time(source, finished)
-        if not math.isfinite(t):
+        if not math.isfinite(t):  # (none, or the run finished since the last try)
+            if os.path.exists(tmp):
+                os.remove(tmp)
             raise _core.IoError(f"{source}: no checkpoint of {'a' if finished else 'an unfinished'} run to carry")
         try:
             with h5py.File(source, "r", locking=False) as src, h5py.File(tmp, "w") as dst:
@@ -171,7 +173,8 @@ def carry(source: str, target: str, *, tries: int = 5, finished: bool = False) -
                 _fsync_path(tmp)  # on disk before it replaces the last one (a machine that stops)
                 os.replace(tmp, target)
                 return t
-        except (OSError, KeyError, RuntimeError, ValueError, _core.IoError) as err:
+        except Exception as err:  # noqa: BLE001 - read while the run wrote it: HDF5's view may be any mix
+            # (a group seen as a dataset, a dataset without its chunks): make the copy again
             last = err
     if os.path.exists(tmp):
         os.remove(tmp)

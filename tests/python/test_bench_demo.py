@@ -489,6 +489,27 @@ def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, 
         f.unlink()
     assert _bench(repo_root, "sleeping.py", *args, "-o", str(stopped), "--json")["pairs"] == again["pairs"]
     assert not list((stopped / "chain").glob("*.h5"))
+    # a machine taken away (every process killed at once): the runs carried while they ran are
+    # where the next machine goes on, to the same numbers
+    # (longer runs sampled less often than above: a copy made while its run writes is made again,
+    # and a run that writes every few tenths of a second would keep it from ever succeeding)
+    longer = ["--preset", "paper-water", "--size", "small", "--shields", "0.4", "--chain", "1", "--develop", "1",
+              "--until", "16", "--sample-interval", "2", "--workers", "2"]
+    uninterrupted = _bench(repo_root, "sleeping.py", *longer, "-o", str(tmp_path / "uninterrupted"), "--json")
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"), *longer, "-o", str(killed),
+                             "--carry-every", "0.2"], cwd="/", stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    t0 = time.time()
+    while not (killed / "chain" / "in-progress" / "pair-1__sleep-off.h5").exists():
+        assert proc.poll() is None and time.time() - t0 < 300, proc.stderr.read() if proc.poll() is not None else "slow"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL  # (a copy it was making may be left as .tmp: the next one replaces it)
+    for f in (killed / "chain").glob("*.h5"):
+        f.unlink()
+    same_pairs(_bench(repo_root, "sleeping.py", *longer, "-o", str(killed), "--json")["pairs"], uninterrupted["pairs"])
     # other times would break the chain (pair k starts at develop + (k - 1) until): refused
     other = subprocess.run([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"),
                             *[a if a != "3" else "2" for a in args], "-o", str(stopped)],
