@@ -86,32 +86,42 @@ def analyse(ds, tolerance: float) -> dict:
     return pair_up(rows, tolerance)
 
 
-def paired_change(off: dict, on: dict, sample_interval: float) -> tuple[float, float]:
-    """The change (on - off) / off of a pair whose runs start from one state, from their q_sat
-    series (``series``: sample times and q_sat; ``steady_from_time``: each run's own transient cut)
-    over the samples both have from the later steady start, with its standard error from the
-    difference series itself (its own autocorrelation time): two runs from one state stay
-    correlated for a while (0.57 over 300 sqrt(d/g) in paper-air), so their difference fluctuates
-    less than either and this error is smaller than :func:`change`'s. (NaN, NaN) without both
-    series or with fewer than 8 common samples."""
-    from pysed.statistics import mean_and_error
+def difference_series(off: dict, on: dict, sample_interval: float):
+    """The q_sat of the off run and the difference on - off, sample by sample, over the samples both
+    runs have from the later of their steady starts (``series``: sample times and q_sat;
+    ``steady_from_time``: each run's own transient cut); None without both series or with fewer
+    than 8 common samples."""
     series = [r.get("series") for r in (off, on)]
     if not all(series):
-        return math.nan, math.nan
+        return None
     starts = [r.get("steady_from_time") for r in (off, on)]
     start = max([float(t) for t in starts if t is not None and math.isfinite(float(t))], default=-math.inf)
     by_sample = [{round(t / sample_interval): q for t, q in zip(s["time"], s["q_sat"]) if t >= start - 1e-9}
                  for s in series]
     common = sorted(set(by_sample[0]) & set(by_sample[1]))
     if len(common) < 8:
-        return math.nan, math.nan
-    q_off = [by_sample[0][k] for k in common]
-    diff = [by_sample[1][k] - by_sample[0][k] for k in common]
+        return None
+    return [by_sample[0][k] for k in common], [by_sample[1][k] - by_sample[0][k] for k in common]
+
+
+def paired_change(off: dict, on: dict, sample_interval: float) -> tuple[float, float, float]:
+    """The change (on - off) / off of a pair whose runs start from one state, over their
+    :func:`difference_series`, with its standard error from the difference series itself (its own
+    autocorrelation time), and that series' drift score (its two halves apart in standard errors:
+    0 +- 1 where the difference is stationary; runs from one state are identical at first and
+    drift apart). Two runs from one state stay correlated for a while (0.57 over 300 sqrt(d/g) in
+    paper-air), so their difference fluctuates less than either and this error is smaller than
+    :func:`change`'s. NaN, NaN, NaN without a difference series."""
+    from pysed.statistics import mean_and_error
+    pair = difference_series(off, on, sample_interval)
+    if pair is None:
+        return math.nan, math.nan, math.nan
+    q_off, diff = pair
     d, base = mean_and_error(diff, start=0), mean_and_error(q_off, start=0)
     if not base.mean > 0:
-        return math.nan, math.nan
+        return math.nan, math.nan, math.nan
     c = d.mean / base.mean
-    return c, math.hypot(d.stderr, c * base.stderr) / base.mean
+    return c, math.hypot(d.stderr, c * base.stderr) / base.mean, d.drift
 
 
 def _pair_order(key):
@@ -139,10 +149,10 @@ def pair_up(rows: dict, tolerance: float, sample_interval: float = 0.5) -> dict:
         if "on" not in r or "off" not in r:
             continue
         c, s = change(r["on"]["q_sat"], r["on"]["q_sat_stderr"], r["off"]["q_sat"], r["off"]["q_sat_stderr"])
-        pc, ps = paired_change(r["off"], r["on"], sample_interval)
+        pc, ps, pd = paired_change(r["off"], r["on"], sample_interval)
         eroded = any(math.isfinite(r[x]["bed_eroded_at"]) for x in ("on", "off"))
         pairs.append({"seed": seed, "off": r["off"], "on": r["on"], "change": c, "change_stderr": s,
-                      "paired_change": pc, "paired_change_stderr": ps, "bed_eroded": eroded,
+                      "paired_change": pc, "paired_change_stderr": ps, "paired_drift": pd, "bed_eroded": eroded,
                       "wall_ratio_on_over_off": r["on"]["wall_seconds"] / r["off"]["wall_seconds"]})
     good = [p for p in pairs if math.isfinite(p["change"]) and not p["bed_eroded"]]
     combined = combine([p["change"] for p in good], [p["change_stderr"] for p in good])
@@ -478,7 +488,9 @@ def report_text(result: dict, args) -> str:
     for p in result["pairs"]:
         paired = ""
         if any_paired:
-            paired = (f"{100 * p['paired_change']:+.2f} % +- {100 * p['paired_change_stderr']:.2f} | "
+            drift = p.get("paired_drift", math.nan)
+            paired = (f"{100 * p['paired_change']:+.2f} % +- {100 * p['paired_change_stderr']:.2f}"
+                      + (f" (drift {drift:+.1f})" if math.isfinite(drift) and abs(drift) > 2 else "") + " | "
                       if math.isfinite(p["paired_change"]) else " | ")
         lines.append(f"| {p['seed']} | {p['off']['q_sat']:.4g} +- {p['off']['q_sat_stderr']:.2g} | "
                      f"{p['on']['q_sat']:.4g} +- {p['on']['q_sat_stderr']:.2g} | "

@@ -380,7 +380,11 @@ def test_the_paired_change_of_two_runs_from_one_state_uses_their_difference_seri
                 "steady_from_time": steady_from, "series": {"time": (t + 1e-4).tolist(), "q_sat": q.tolist()}}
 
     # over the samples both have from the later steady start (105), the difference's mean
-    c, err = sleeping.paired_change(run(off_q, 105.0), run(on_q, None), 0.5)
+    c, err, drift = sleeping.paired_change(run(off_q, 105.0), run(on_q, None), 0.5)
+    assert abs(drift) < 4  # (a stationary difference: 0 +- 1)
+    # runs identical at first and drifting apart: the difference series says so
+    apart = on_q + np.where(t < 200.0, -0.1, 0.0)
+    assert sleeping.paired_change(run(off_q, None), run(apart, None), 0.5)[2] > 4
     keep = t + 1e-4 >= 105.0
     expected = (on_q[keep] - off_q[keep]).mean() / off_q[keep].mean()
     assert c == pytest.approx(expected, rel=1e-12)
