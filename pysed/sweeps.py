@@ -602,10 +602,15 @@ def _start_state(start: Optional[Mapping[str, Any]], start_scene: Optional[str],
 #: with these (20 s of two busy tasks on 2 cores, 2026-12-17); the 20 ms event-loop tick alone
 #: cost 4.5 %. The tick only watches for a blocked event loop; the system monitor samples memory
 #: and CPU for the dashboard, which is off. Work stealing stays on: it lets a free worker take a
-#: point queued behind another worker's long one.
+#: point queued behind another worker's long one. A worker silent for ``worker-ttl`` is restarted by
+#: the scheduler (Dask's default 5 minutes), losing its point's work since the last checkpoint: a
+#: machine suspended, or workers paused (SIGSTOP) to free the cores for a benchmark, for 8 minutes
+#: cost two points 20 minutes each on 2026-12-21 and put one behind a 7-hour point. A worker that
+#: dies is replaced at once whatever this is (its nanny sees the process end).
 OWN_CLUSTER_CONFIG = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
+    "distributed.scheduler.worker-ttl": "2 hours",
 }
 
 

@@ -530,6 +530,8 @@ def test_a_cluster_the_sweep_makes_keeps_its_housekeeping_light():
         ticks = conn.client.run_on_scheduler(
             lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
         assert ticks == 1000.0  # ms: the scheduler's own tick follows the setting
+        # a worker paused or suspended for minutes is not restarted (its point's work kept)
+        assert conn.client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.worker_ttl) == 7200.0
     finally:
         conn.close()
 
