@@ -343,6 +343,34 @@ def _state_of(folder: str, name: str) -> str:
     return state
 
 
+def chain_status(folder: str, args) -> str:
+    """Where each run of the chain stands, from what is on disk (safe beside a running chain):
+    finished (its summary), the latest checkpoint of its run file or carried copy, or waiting."""
+    from pysed import carry
+    lines = [f"{'run':22} {'from':22} {'to':>8}  status"]
+    for name, start, _ in chain_plan(args.chain):
+        end = args.develop if name == DEVELOP else args.develop + int(name.split("-")[1].split("__")[0]) * args.until
+        kept_path = os.path.join(folder, name + ".summary.json")
+        status = "waiting"
+        if os.path.exists(kept_path):
+            with open(kept_path) as f:
+                kept = json.load(f)
+            q, e = kept["run"].get("q_sat"), kept["run"].get("q_sat_stderr")
+            status = f"finished, q_sat {q:.4g} +- {e:.2g}" if q is not None and e is not None else "finished"
+        else:
+            times = {where: carry._checkpoint_time(path) for where, path in
+                     (("run file", os.path.join(folder, name + ".h5")),
+                      ("carried", os.path.join(folder, carry.FOLDER, name + ".h5"))) if os.path.exists(path)}
+            times = {k: v for k, v in times.items() if math.isfinite(v)}
+            if times:
+                where = max(times, key=times.get)
+                status = f"at t = {times[where]:.1f} ({where})"
+            elif os.path.exists(os.path.join(folder, name + ".h5")):
+                status = "started (no checkpoint yet)"
+        lines.append(f"{name:22} {start or 'the bed':22} {end:8g}  {status}")
+    return "\n".join(lines)
+
+
 def _ignore_signals() -> None:
     # an idle worker ignores Ctrl-C and SIGTERM (the main process stops the chain); a running one
     # checkpoints on them (Simulation.run installs its own handlers)
@@ -529,6 +557,8 @@ def main(argv=None) -> int:
                     help="N pairs along one developed run of the preset (see above); --until per pair")
     ap.add_argument("--develop", type=float, default=400.0,
                     help="with --chain: the development from the bed, sleeping off [sqrt(d/g)]")
+    ap.add_argument("--status", action="store_true",
+                    help="with --chain: where each run stands (summaries, run files, carried copies), running nothing")
     ap.add_argument("--carry-every", type=float, default=CARRY_EVERY, metavar="SECONDS",
                     help="with --chain: carry the unfinished runs into in-progress/ this often while they run")
     ap.add_argument("--sample-interval", type=float, default=0.5)
@@ -549,6 +579,9 @@ def main(argv=None) -> int:
     if args.output is None:
         args.output = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"sleeping-{args.preset}")
     os.makedirs(args.output, exist_ok=True)
+    if args.chain and args.status:
+        print(chain_status(os.path.join(args.output, CHAIN_FOLDER), args))
+        return 0
     if args.chain:
         result = run_chain(args)
     elif args.runfiles:

@@ -485,6 +485,12 @@ def test_sleeping_chain_pairs_along_one_run_and_goes_on_after_a_stop(repo_root, 
     assert len(carried) + len(finished) == 2
     for f in (stopped / "chain").glob("*.h5"):
         f.unlink()
+    status = subprocess.run([sys.executable, os.path.join(repo_root, "bench", "sleeping.py"), *args, "-o", str(stopped),
+                             "--status"], cwd="/", capture_output=True, text=True, timeout=60, check=True).stdout
+    rows = {line.split()[0]: line for line in status.splitlines()[1:]}
+    assert list(rows) == ["develop", "pair-1__sleep-off", "pair-1__sleep-on", "pair-2__sleep-off", "pair-2__sleep-on"]
+    assert "finished, q_sat" in rows["develop"] and "(carried)" in rows["pair-1__sleep-off"]
+    assert rows["pair-2__sleep-on"].split()[1:] == ["pair-1__sleep-off", "7", "waiting"]
     again = _bench(repo_root, "sleeping.py", *args, "-o", str(stopped), "--json")
     same_pairs(again["pairs"], r["pairs"])
     assert not (stopped / "chain" / "in-progress").exists()
