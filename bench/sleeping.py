@@ -186,13 +186,12 @@ def run_from(job: tuple) -> dict:
     scene, _, checkpoint, _ = load_checkpoint(source)  # read only: no simulation built for it
     start, sleep = float(checkpoint["time"]), scene.simulation.sleep  # the scene's sleep options, switched
     sleep.enabled = enabled
-    try:
-        sim, output = pysed.resume(out, threads=threads), None
-    except Exception:  # noqa: BLE001 - no run file, or one killed before its first checkpoint
+    sim, output = _resumed(folder, name, out, threads), None  # (as a chain's run: a torn file set aside)
+    if sim is None:
         sim, output = pysed.from_checkpoint(source, threads=threads, simulation={"sleep": sleep}), out
     wall0 = time.perf_counter()
     try:
-        summary = {**sim.run(start + until, output=output, sample_interval=sample_interval,
+        summary = {**sim.run(max(start + until, sim.time), output=output, sample_interval=sample_interval,
                              checkpoint_interval=min(50.0, until / 2)), "status": "finished"}
     except (pysed.InstabilityError, pysed.SolverError) as e:  # diagnosed: recorded, the pair left out; a rerun retries
         summary = {"q_sat": math.nan, "q_sat_stderr": math.nan, "time": sim.time, "status": "failed", "error": str(e)}
