@@ -235,6 +235,15 @@ def chain_plan(pairs: int) -> list[tuple[str, str | None, bool]]:
     return plan
 
 
+def chain_ends(args) -> dict:
+    """Each run's end time: the development's --develop, pair k's develop + k until."""
+    ends = {DEVELOP: args.develop}
+    for k in range(1, args.chain + 1):
+        for side in ("off", "on"):
+            ends[f"pair-{k}__sleep-{side}"] = args.develop + k * args.until
+    return ends
+
+
 def chain_run(job: tuple) -> dict:
     """One run of a chain (:func:`chain_plan`) to the absolute time ``end``: skipped if its summary
     says it got there, resumed from its run file or its carried copy (in-progress/) if either has a
@@ -346,9 +355,9 @@ def chain_status(folder: str, args) -> str:
     """Where each run of the chain stands, from what is on disk (safe beside a running chain):
     finished (its summary), the latest checkpoint of its run file or carried copy, or waiting."""
     from pysed import carry
-    lines = [f"{'run':22} {'from':22} {'to':>8}  status"]
+    ends, lines = chain_ends(args), [f"{'run':22} {'from':22} {'to':>8}  status"]
     for name, start, _ in chain_plan(args.chain):
-        end = args.develop if name == DEVELOP else args.develop + int(name.split("-")[1].split("__")[0]) * args.until
+        end = ends[name]
         kept_path = os.path.join(folder, name + ".summary.json")
         status = "waiting"
         if os.path.exists(kept_path):
@@ -408,10 +417,7 @@ def run_chain(args) -> dict:
         with open(shape_path, "w") as f:
             json.dump(shape, f, indent=1)
     stop_file = os.path.join(folder, f".stop-{os.getpid()}")
-    ends = {DEVELOP: args.develop}
-    for k in range(1, args.chain + 1):
-        for side in ("off", "on"):
-            ends[f"pair-{k}__sleep-{side}"] = args.develop + k * args.until
+    ends = chain_ends(args)
     scene_args = (args.preset, args.shields, args.size, args.seeds[0])
     plan, done, running = chain_plan(args.chain), {}, {}
     stopping = []
@@ -571,10 +577,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.chain < 0 or (args.chain and args.runfiles):
         ap.error(f"--chain {args.chain}: expected a number of pairs >= 1, and not with --from")
-    if not args.carry_every > 0:
+    if not (math.isfinite(args.carry_every) and args.carry_every > 0):
         ap.error(f"--carry-every {args.carry_every:g}: expected seconds > 0")
-    if args.chain and not (args.develop > 0 and args.until > 0):
-        ap.error(f"--develop {args.develop:g} and --until {args.until:g}: expected times > 0 with --chain")
+    if args.chain and not (math.isfinite(args.develop) and math.isfinite(args.until) and args.develop > 0
+                           and args.until > 0):
+        ap.error(f"--develop {args.develop:g} and --until {args.until:g}: expected finite times > 0 with --chain")
     if args.output is None:
         args.output = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"sleeping-{args.preset}")
     os.makedirs(args.output, exist_ok=True)
